@@ -1,0 +1,174 @@
+// Contact laws (DESIGN §3 "Contact laws"), used for sphere–sphere and sphere–wall alike.
+//
+// A law is a small value type with an `evaluate` member; the force loop is a template on the law
+// type, so the law is chosen once per loop (std::visit on ContactLaw) and there is no virtual call
+// per contact. To add a law: write a struct with the members of LinearSpring, add it to the
+// ContactLaw variant and to contact_law_names().
+#pragma once
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+#include <string>
+#include <variant>
+#include <vector>
+
+#include "dem/material.h"
+#include "dem/types.h"
+
+namespace demfe::dem {
+
+// Normal response of a contact at overlap U > 0.
+struct NormalResponse {
+  double force = 0.0;              // F_n [N], compressive positive
+  double tangent_stiffness = 0.0;  // dF_n/dU [N/m], used for the critical time step
+  double shear_stiffness = 0.0;    // k_s [N/m] for the incremental shear update
+  double strain_energy = 0.0;      // elastic energy stored in the normal spring [J]
+};
+
+// Linear springs: K_n = k_nA k_nB/(k_nA + k_nB), same for k_s; F_n = K_n U (PFC3D linear model).
+struct LinearSpring {
+  static constexpr const char* name = "linear";
+  struct PairConstants {
+    double kn = 0.0;  // series normal stiffness [N/m]
+    double ks = 0.0;  // series shear stiffness [N/m]
+  };
+  static PairConstants pair(const Material& a, const Material& b) {
+    return {a.normal_stiffness * b.normal_stiffness / (a.normal_stiffness + b.normal_stiffness),
+            a.shear_stiffness * b.shear_stiffness / (a.shear_stiffness + b.shear_stiffness)};
+  }
+  // A rigid wall has the wall material's own stiffness in series with the ball's.
+  static PairConstants wall_pair(const Material& ball, const Material& wall) {
+    return pair(ball, wall);
+  }
+  static NormalResponse evaluate(const PairConstants& c, double /*r_eff*/, double overlap) {
+    NormalResponse r;
+    r.force = c.kn * overlap;
+    r.tangent_stiffness = c.kn;
+    r.shear_stiffness = c.ks;
+    r.strain_energy = 0.5 * c.kn * overlap * overlap;
+    return r;
+  }
+};
+
+// Hertz–Mindlin as in PFC3D (Itasca 2005):
+//   K_n = 2<G> sqrt(2 R~) / (3 (1 - <nu>)) sqrt(U),  F_n = K_n U,  tangent k_n = 1.5 K_n,
+//   k_s = 2 (<G>^2 3 (1 - <nu>) R~)^(1/3) / (2 - <nu>) |F_n|^(1/3),
+//   R~ = 2 R_A R_B / (R_A + R_B) for two balls, R~ = R for ball–wall (ball's G and nu).
+// For two equal spheres this is exactly Hertz's F = (4/3) E* sqrt(R*) U^(3/2).
+struct HertzMindlin {
+  static constexpr const char* name = "hertz_mindlin";
+  struct PairConstants {
+    double shear_modulus = 0.0;  // <G> [Pa]
+    double poisson_ratio = 0.0;  // <nu> [-]
+  };
+  static PairConstants pair(const Material& a, const Material& b) {
+    return {0.5 * (a.shear_modulus + b.shear_modulus), 0.5 * (a.poisson_ratio + b.poisson_ratio)};
+  }
+  static PairConstants wall_pair(const Material& ball, const Material& /*wall*/) {
+    return {ball.shear_modulus, ball.poisson_ratio};
+  }
+  static NormalResponse evaluate(const PairConstants& c, double r_eff, double overlap) {
+    const double G = c.shear_modulus;
+    const double nu = c.poisson_ratio;
+    const double coef = 2.0 * G * std::sqrt(2.0 * r_eff) / (3.0 * (1.0 - nu));
+    const double sqrt_u = std::sqrt(overlap);
+    NormalResponse r;
+    r.force = coef * sqrt_u * overlap;
+    r.tangent_stiffness = 1.5 * coef * sqrt_u;
+    r.shear_stiffness =
+        2.0 * std::cbrt(G * G * 3.0 * (1.0 - nu) * r_eff) / (2.0 - nu) * std::cbrt(r.force);
+    r.strain_energy = 0.4 * r.force * overlap;  // integral of c U^(3/2) dU = (2/5) F U
+    return r;
+  }
+};
+
+using ContactLaw = std::variant<LinearSpring, HertzMindlin>;
+
+inline std::vector<std::string> contact_law_names() {
+  return {LinearSpring::name, HertzMindlin::name};
+}
+
+inline ContactLaw make_contact_law(const std::string& name) {
+  if (name == LinearSpring::name) return LinearSpring{};
+  if (name == HertzMindlin::name) return HertzMindlin{};
+  throw std::invalid_argument("unknown contact law '" + name + "'");
+}
+
+// Effective radius R~ of a ball pair as defined by the PFC Hertz model.
+inline double pfc_effective_radius(double ra, double rb) { return 2.0 * ra * rb / (ra + rb); }
+
+// Everything a contact needs besides its law constants.
+struct ContactKinematics {
+  Vec3 normal;             // unit normal pointing from body A to body B
+  double overlap;          // U > 0 [m]
+  Vec3 relative_velocity;  // velocity of B minus velocity of A at the contact point [m/s]
+  double r_eff;            // R~ [m]
+  double mass_eff;         // m_A m_B/(m_A + m_B) (or m_B against a wall) [kg]
+  double friction;         // Coulomb coefficient of the pair
+};
+
+struct ContactResult {
+  Vec3 force_on_b = Vec3::Zero();  // force on B [N]; A receives the opposite
+  double tangent_stiffness = 0.0;  // for the time step [N/m]
+  double shear_stiffness = 0.0;    // [N/m]
+  double strain_energy = 0.0;      // normal + shear spring energy [J]
+  double slip_dissipation = 0.0;   // energy dissipated by Coulomb sliding in this step [J]
+  double viscous_dissipation = 0.0;  // energy dissipated by viscous contact damping [J]
+};
+
+// Resolves one contact for one step of length dt. `shear_force` is the contact's history
+// (force on B), updated in place:
+//   1. rotate the old shear force into the current contact plane, keeping its magnitude;
+//   2. add the increment  dF_s = -k_s dU_s,  dU_s = V_s dt  (V_s: tangential relative velocity);
+//   3. cap at the Coulomb limit  |F_s| <= mu F_n  (sliding).
+// Optional viscous dashpots (critical ratio beta): F_d = -2 beta sqrt(m k) V in normal and shear.
+template <class Law>
+inline ContactResult resolve_contact(const typename Law::PairConstants& constants,
+                                     const ContactKinematics& k, double dt, double viscous_ratio,
+                                     Vec3& shear_force) {
+  ContactResult out;
+  const NormalResponse nr = Law::evaluate(constants, k.r_eff, k.overlap);
+  const Vec3& n = k.normal;
+
+  // 1. Rotate the history into the new plane (remove the normal part, restore the magnitude).
+  const double old_mag = shear_force.norm();
+  if (old_mag > 0.0) {
+    shear_force -= shear_force.dot(n) * n;
+    const double new_mag = shear_force.norm();
+    shear_force = new_mag > 0.0 ? Vec3(shear_force * (old_mag / new_mag)) : Vec3::Zero();
+  }
+  // 2. Incremental shear.
+  const double vn = k.relative_velocity.dot(n);
+  const Vec3 vs = k.relative_velocity - vn * n;
+  shear_force -= nr.shear_stiffness * dt * vs;
+  // 3. Coulomb limit.
+  const double limit = k.friction * nr.force;
+  const double mag = shear_force.norm();
+  if (mag > limit) {
+    if (nr.shear_stiffness > 0.0) out.slip_dissipation = limit * (mag - limit) / nr.shear_stiffness;
+    shear_force *= limit / mag;
+  }
+
+  // Normal force on B points along +n (repulsion, B is pushed away from A).
+  double fn = nr.force;
+  Vec3 fs_damp = Vec3::Zero();
+  if (viscous_ratio > 0.0) {
+    const double cn = 2.0 * viscous_ratio * std::sqrt(k.mass_eff * nr.tangent_stiffness);
+    const double cs = 2.0 * viscous_ratio * std::sqrt(k.mass_eff * nr.shear_stiffness);
+    // A dashpot may not pull the bodies together: the total normal force stays compressive.
+    const double fdn = std::max(-cn * vn, -fn);
+    fn += fdn;
+    fs_damp = -cs * vs;
+    out.viscous_dissipation = -(fdn * vn + fs_damp.dot(vs)) * dt;
+  }
+  out.force_on_b = fn * n + shear_force + fs_damp;
+  out.tangent_stiffness = nr.tangent_stiffness;
+  out.shear_stiffness = nr.shear_stiffness;
+  out.strain_energy = nr.strain_energy;
+  if (nr.shear_stiffness > 0.0)
+    out.strain_energy += 0.5 * shear_force.squaredNorm() / nr.shear_stiffness;
+  return out;
+}
+
+}  // namespace demfe::dem

@@ -1,0 +1,99 @@
+#include "dem/io/particle_vtu_writer.h"
+
+#include <vtkCellArray.h>
+#include <vtkCellType.h>
+#include <vtkDoubleArray.h>
+#include <vtkIdTypeArray.h>
+#include <vtkNew.h>
+#include <vtkPointData.h>
+#include <vtkPoints.h>
+#include <vtkUnsignedIntArray.h>
+#include <vtkUnstructuredGrid.h>
+#include <vtkXMLUnstructuredGridWriter.h>
+
+#include <cstdio>
+#include <filesystem>
+#include <stdexcept>
+
+namespace demfe::dem::io {
+
+namespace {
+vtkNew<vtkDoubleArray> vector_array(const char* name, const std::vector<Vec3>& v) {
+  vtkNew<vtkDoubleArray> a;
+  a->SetName(name);
+  a->SetNumberOfComponents(3);
+  a->SetNumberOfTuples(static_cast<vtkIdType>(v.size()));
+  for (std::size_t i = 0; i < v.size(); ++i)
+    a->SetTuple3(static_cast<vtkIdType>(i), v[i].x(), v[i].y(), v[i].z());
+  return a;
+}
+vtkNew<vtkDoubleArray> scalar_array(const char* name, const std::vector<double>& v) {
+  vtkNew<vtkDoubleArray> a;
+  a->SetName(name);
+  a->SetNumberOfTuples(static_cast<vtkIdType>(v.size()));
+  for (std::size_t i = 0; i < v.size(); ++i) a->SetValue(static_cast<vtkIdType>(i), v[i]);
+  return a;
+}
+}  // namespace
+
+void write_particles_vtu(const std::string& path, const ParticleStore& p,
+                         const std::vector<ScalarField>& extra) {
+  const auto n = static_cast<vtkIdType>(p.size());
+  vtkNew<vtkPoints> points;
+  points->SetDataTypeToDouble();
+  points->SetNumberOfPoints(n);
+  for (vtkIdType i = 0; i < n; ++i) {
+    const Vec3& x = p.position[static_cast<std::size_t>(i)];
+    points->SetPoint(i, x.x(), x.y(), x.z());
+  }
+  vtkNew<vtkUnstructuredGrid> grid;
+  grid->SetPoints(points);
+  vtkNew<vtkIdTypeArray> conn;
+  conn->SetNumberOfValues(n);
+  vtkNew<vtkIdTypeArray> offsets;
+  offsets->SetNumberOfValues(n + 1);
+  for (vtkIdType i = 0; i < n; ++i) {
+    conn->SetValue(i, i);
+    offsets->SetValue(i, i);
+  }
+  offsets->SetValue(n, n);
+  vtkNew<vtkCellArray> cells;
+  cells->SetData(offsets, conn);
+  grid->SetCells(VTK_VERTEX, cells);
+
+  vtkPointData* pd = grid->GetPointData();
+  pd->AddArray(scalar_array("radius", p.radius));
+  pd->AddArray(vector_array("velocity", p.velocity));
+  pd->AddArray(vector_array("angular_velocity", p.angular_velocity));
+  pd->AddArray(vector_array("force", p.force));
+  if (p.has_cumulative_rotation()) pd->AddArray(vector_array("cumulative_rotation", p.cumulative_rotation));
+  vtkNew<vtkUnsignedIntArray> ids;
+  ids->SetName("global_id");
+  ids->SetNumberOfTuples(n);
+  for (vtkIdType i = 0; i < n; ++i) ids->SetValue(i, p.global_id[static_cast<std::size_t>(i)]);
+  pd->AddArray(ids);
+  for (const auto& f : extra) {
+    if (f.values.size() != p.size())
+      throw std::invalid_argument("write_particles_vtu: field '" + f.name + "' has " +
+                                  std::to_string(f.values.size()) + " values for " +
+                                  std::to_string(p.size()) + " particles");
+    pd->AddArray(scalar_array(f.name.c_str(), f.values));
+  }
+  pd->SetActiveScalars("radius");
+
+  const std::string tmp = path + ".tmp";
+  vtkNew<vtkXMLUnstructuredGridWriter> writer;
+  writer->SetFileName(tmp.c_str());
+  writer->SetInputData(grid);
+  writer->SetDataModeToBinary();
+  writer->SetCompressorTypeToZLib();
+  if (writer->Write() != 1) {
+    std::remove(tmp.c_str());
+    throw std::runtime_error("cannot write particle file '" + path + "'");
+  }
+  std::error_code ec;
+  std::filesystem::rename(tmp, path, ec);
+  if (ec) throw std::runtime_error("cannot rename '" + tmp + "' to '" + path + "': " + ec.message());
+}
+
+}  // namespace demfe::dem::io

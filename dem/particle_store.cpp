@@ -1,0 +1,98 @@
+#include "dem/particle_store.h"
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+
+namespace demfe::dem {
+
+std::size_t ParticleStore::add(const Vec3& x, double r, double rho, int mat) {
+  if (!(r > 0.0) || !std::isfinite(r))
+    throw std::invalid_argument("ParticleStore::add: radius must be positive and finite");
+  if (!(rho > 0.0) || !std::isfinite(rho))
+    throw std::invalid_argument("ParticleStore::add: density must be positive and finite");
+  const double m = rho * 4.0 / 3.0 * M_PI * r * r * r;
+  const double I = 0.4 * m * r * r;  // solid sphere
+  position.push_back(x);
+  velocity.push_back(Vec3::Zero());
+  angular_velocity.push_back(Vec3::Zero());
+  force.push_back(Vec3::Zero());
+  torque.push_back(Vec3::Zero());
+  radius.push_back(r);
+  mass.push_back(m);
+  inertia.push_back(I);
+  inv_inertial_mass.push_back(1.0 / m);
+  inv_inertial_inertia.push_back(1.0 / I);
+  material.push_back(mat);
+  const GlobalId id = next_id_++;
+  global_id.push_back(id);
+  flags.push_back(0);
+  if (cumulative_rotation_enabled_) cumulative_rotation.push_back(Vec3::Zero());
+  const std::size_t i = size() - 1;
+  index_of_id_[id] = i;
+  return i;
+}
+
+void ParticleStore::remove(std::size_t i) {
+  if (i >= size()) throw std::out_of_range("ParticleStore::remove: index out of range");
+  const std::size_t last = size() - 1;
+  index_of_id_.erase(global_id[i]);
+  if (i != last) {
+    position[i] = position[last];
+    velocity[i] = velocity[last];
+    angular_velocity[i] = angular_velocity[last];
+    force[i] = force[last];
+    torque[i] = torque[last];
+    radius[i] = radius[last];
+    mass[i] = mass[last];
+    inertia[i] = inertia[last];
+    inv_inertial_mass[i] = inv_inertial_mass[last];
+    inv_inertial_inertia[i] = inv_inertial_inertia[last];
+    material[i] = material[last];
+    global_id[i] = global_id[last];
+    flags[i] = flags[last];
+    if (cumulative_rotation_enabled_) cumulative_rotation[i] = cumulative_rotation[last];
+    index_of_id_[global_id[i]] = i;
+  }
+  position.pop_back();
+  velocity.pop_back();
+  angular_velocity.pop_back();
+  force.pop_back();
+  torque.pop_back();
+  radius.pop_back();
+  mass.pop_back();
+  inertia.pop_back();
+  inv_inertial_mass.pop_back();
+  inv_inertial_inertia.pop_back();
+  material.pop_back();
+  global_id.pop_back();
+  flags.pop_back();
+  if (cumulative_rotation_enabled_) cumulative_rotation.pop_back();
+}
+
+std::size_t ParticleStore::index_of(GlobalId id) const {
+  const auto it = index_of_id_.find(id);
+  return it == index_of_id_.end() ? npos : it->second;
+}
+
+void ParticleStore::set_inertia_scale(std::size_t i, double scale) {
+  if (!(scale >= 1.0)) throw std::invalid_argument("ParticleStore: inertia scale must be >= 1");
+  inv_inertial_mass[i] = 1.0 / (scale * mass[i]);
+  inv_inertial_inertia[i] = 1.0 / (scale * inertia[i]);
+}
+
+void ParticleStore::enable_cumulative_rotation() {
+  if (cumulative_rotation_enabled_) return;
+  cumulative_rotation_enabled_ = true;
+  cumulative_rotation.assign(size(), Vec3::Zero());
+}
+
+double ParticleStore::min_radius() const {
+  return empty() ? 0.0 : *std::min_element(radius.begin(), radius.end());
+}
+
+double ParticleStore::max_radius() const {
+  return empty() ? 0.0 : *std::max_element(radius.begin(), radius.end());
+}
+
+}  // namespace demfe::dem

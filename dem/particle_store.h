@@ -1,0 +1,73 @@
+// Particle data in structure-of-arrays form (DESIGN §3 "Data").
+//
+// Every core array has one entry per particle, indexed by the local index 0..size()-1.
+// Removal swaps the last particle into the freed slot, so local indices change on removal;
+// global ids never change and are never reused, which is what contact and bond histories key on.
+// Optional arrays (cumulative rotation, strength, generation) exist only after an effect enables
+// them: a scene that does not ask for them pays neither memory nor copy time.
+#pragma once
+
+#include <cstddef>
+#include <limits>
+#include <unordered_map>
+#include <vector>
+
+#include "dem/types.h"
+
+namespace demfe::dem {
+
+struct ParticleFlags {
+  static constexpr std::uint32_t fixed = 1u << 0;  // velocity and spin held at zero
+};
+
+class ParticleStore {
+ public:
+  static constexpr std::size_t npos = std::numeric_limits<std::size_t>::max();
+
+  // Adds a solid sphere of radius r [m] and density rho [kg/m^3]; returns its local index.
+  std::size_t add(const Vec3& x, double r, double rho, int material);
+
+  // Removes the particle at local index i (the last particle moves into slot i).
+  void remove(std::size_t i);
+
+  std::size_t size() const { return radius.size(); }
+  bool empty() const { return radius.empty(); }
+
+  // Local index of a global id, or npos.
+  std::size_t index_of(GlobalId id) const;
+
+  // Sets the inertial mass scale of particle i (density scaling): inertial mass = scale * mass.
+  void set_inertia_scale(std::size_t i, double scale);
+
+  // Optional arrays.
+  void enable_cumulative_rotation();
+  bool has_cumulative_rotation() const { return cumulative_rotation_enabled_; }
+
+  double min_radius() const;
+  double max_radius() const;
+
+  // Core arrays (public for the hot loops; sizes are kept equal by add/remove).
+  std::vector<Vec3> position;          // [m]
+  std::vector<Vec3> velocity;          // [m/s], at the half step (leapfrog)
+  std::vector<Vec3> angular_velocity;  // [rad/s], at the half step
+  std::vector<Vec3> force;             // [N], total force of the current step
+  std::vector<Vec3> torque;            // [N m]
+  std::vector<double> radius;          // [m]
+  std::vector<double> mass;            // [kg], physical (gravitational) mass
+  std::vector<double> inertia;         // [kg m^2], physical moment of inertia 2/5 m r^2
+  std::vector<double> inv_inertial_mass;     // [1/kg], includes density scaling
+  std::vector<double> inv_inertial_inertia;  // [1/(kg m^2)], includes density scaling
+  std::vector<int> material;
+  std::vector<GlobalId> global_id;
+  std::vector<std::uint32_t> flags;
+
+  // Optional: integrated rotation vector [rad] (for shear-band pictures).
+  std::vector<Vec3> cumulative_rotation;
+
+ private:
+  GlobalId next_id_ = 0;
+  std::unordered_map<GlobalId, std::size_t> index_of_id_;
+  bool cumulative_rotation_enabled_ = false;
+};
+
+}  // namespace demfe::dem

@@ -1,0 +1,508 @@
+#include "dem/system.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <stdexcept>
+#include <string>
+#include <unordered_map>
+
+namespace demfe::dem {
+
+namespace {
+inline double sign(double x) { return (x > 0.0) - (x < 0.0); }
+}  // namespace
+
+System::System(std::vector<Material> materials, ContactLaw law, KernelSettings settings)
+    : materials_(std::move(materials)), law_(law), settings_(settings) {
+  if (materials_.empty()) throw std::invalid_argument("System: at least one material is needed");
+}
+
+std::size_t System::add_particle(const Vec3& x, double r, int material) {
+  if (material < 0 || static_cast<std::size_t>(material) >= materials_.size())
+    throw std::invalid_argument("System::add_particle: material " + std::to_string(material) +
+                                " does not exist");
+  const std::size_t i = particles_.add(x, r, materials_[material].density, material);
+  particles_changed();
+  return i;
+}
+
+void System::remove_particle(std::size_t index) {
+  particles_.remove(index);
+  particles_changed();
+}
+
+void System::set_time_step(double dt) {
+  if (!(dt > 0.0) || !std::isfinite(dt))
+    throw std::invalid_argument("System::set_time_step: time step must be positive, got " +
+                                std::to_string(dt));
+  dt_ = dt;
+}
+
+Vec3 System::shear_history(GlobalId a, GlobalId b) const {
+  const std::uint64_t key = pair_key(a, b);
+  for (const auto& c : pairs_)
+    if (pair_key(c.gid_i, c.gid_j) == key) return c.shear_force;
+  return Vec3::Zero();
+}
+
+// ---------------------------------------------------------------- neighbour lists
+
+void System::update_neighbours() {
+  const std::size_t n = particles_.size();
+  if (lists_valid_ && reference_position_.size() == n) {
+    // Rebuild when any particle has moved (or grown) by more than half the skin: two particles
+    // approaching each other then close at most the full skin, so no contact is missed.
+    double worst = 0.0;
+#pragma omp parallel for reduction(max : worst) schedule(static)
+    for (std::size_t i = 0; i < n; ++i) {
+      const double moved = (particles_.position[i] - reference_position_[i]).norm() +
+                           std::max(0.0, particles_.radius[i] - reference_radius_[i]);
+      worst = std::max(worst, moved);
+    }
+    if (worst < 0.5 * skin_) return;
+  }
+  rebuild_lists();
+}
+
+void System::rebuild_lists() {
+  ++rebuilds_;
+  const std::size_t n = particles_.size();
+  skin_ = settings_.skin_fraction * particles_.min_radius();
+
+  // Keep histories by global-id key.
+  std::unordered_map<std::uint64_t, Vec3> old_pairs;
+  old_pairs.reserve(pairs_.size());
+  for (const auto& c : pairs_)
+    if (c.shear_force.squaredNorm() > 0.0) old_pairs.emplace(pair_key(c.gid_i, c.gid_j), c.shear_force);
+  std::unordered_map<std::uint64_t, Vec3> old_walls;
+  for (const auto& c : wall_contacts_)
+    if (c.shear_force.squaredNorm() > 0.0)
+      old_walls.emplace((static_cast<std::uint64_t>(c.gid) << 16) | c.wall, c.shear_force);
+
+  grid_.find_pairs(particles_, skin_, candidate_scratch_);
+  pairs_.resize(candidate_scratch_.size());
+  for (std::size_t c = 0; c < candidate_scratch_.size(); ++c) {
+    PairContact& pc = pairs_[c];
+    pc.i = candidate_scratch_[c].first;
+    pc.j = candidate_scratch_[c].second;
+    pc.gid_i = particles_.global_id[pc.i];
+    pc.gid_j = particles_.global_id[pc.j];
+    const auto it = old_pairs.find(pair_key(pc.gid_i, pc.gid_j));
+    pc.shear_force = it == old_pairs.end() ? Vec3::Zero() : it->second;
+  }
+  pair_out_.assign(pairs_.size(), PairOutput{});
+
+  // CSR incidence, in contact order (the gather order that makes sums thread-independent).
+  incidence_begin_.assign(n + 1, 0);
+  for (const auto& c : pairs_) {
+    ++incidence_begin_[c.i + 1];
+    ++incidence_begin_[c.j + 1];
+  }
+  for (std::size_t i = 0; i < n; ++i) incidence_begin_[i + 1] += incidence_begin_[i];
+  incidence_.resize(incidence_begin_[n]);
+  {
+    std::vector<std::uint32_t> fill(incidence_begin_.begin(), incidence_begin_.end() - 1);
+    for (std::size_t c = 0; c < pairs_.size(); ++c) {
+      incidence_[fill[pairs_[c].i]++] = static_cast<std::uint32_t>(2 * c);
+      incidence_[fill[pairs_[c].j]++] = static_cast<std::uint32_t>(2 * c + 1);
+    }
+  }
+
+  // Wall candidates: every particle within radius + skin of a wall surface. Walls move, so the
+  // margin also covers a wall travelling up to skin/2 before the next rebuild is forced.
+  wall_contacts_.clear();
+  const auto& planes = walls_.planes;
+  const auto& cyls = walls_.cylinders;
+  for (std::size_t i = 0; i < n; ++i) {
+    const Vec3& x = particles_.position[i];
+    const double reach = particles_.radius[i] + skin_;
+    auto add = [&](std::uint32_t w) {
+      WallContact wc;
+      wc.particle = static_cast<std::uint32_t>(i);
+      wc.wall = w;
+      wc.gid = particles_.global_id[i];
+      const auto it = old_walls.find((static_cast<std::uint64_t>(wc.gid) << 16) | w);
+      if (it != old_walls.end()) wc.shear_force = it->second;
+      wall_contacts_.push_back(wc);
+    };
+    for (std::size_t w = 0; w < planes.size(); ++w)
+      if (planes[w].distance(x) < reach) add(static_cast<std::uint32_t>(w));
+    for (std::size_t w = 0; w < cyls.size(); ++w) {
+      const auto& cy = cyls[w];
+      if (x.z() < cy.z_min - reach || x.z() > cy.z_max + reach) continue;
+      const double rho = std::hypot(x.x() - cy.center.x(), x.y() - cy.center.y());
+      if (cy.radius - rho < reach) add(static_cast<std::uint32_t>(planes.size() + w));
+    }
+  }
+  wall_reference_planes_ = planes;
+  wall_reference_cylinders_ = cyls;
+  reference_position_ = particles_.position;
+  reference_radius_ = particles_.radius;
+  lists_valid_ = true;
+}
+
+// ---------------------------------------------------------------- forces
+
+void System::compute_forces() {
+  if (!lists_valid_) rebuild_lists();
+  std::visit([this](const auto& law) { compute_forces_impl(law); }, law_);
+}
+
+template <class Law>
+void System::compute_forces_impl(const Law&) {
+  using PC = typename Law::PairConstants;
+  const std::size_t nm = materials_.size();
+  std::vector<PC> table(nm * nm);
+  for (std::size_t a = 0; a < nm; ++a)
+    for (std::size_t b = 0; b < nm; ++b) table[a * nm + b] = Law::pair(materials_[a], materials_[b]);
+
+  ParticleStore& p = particles_;
+  const double dt = dt_;
+  const double beta = settings_.viscous_damping;
+  const std::size_t npairs = pairs_.size();
+  std::size_t active = 0;
+
+#pragma omp parallel for reduction(+ : active) schedule(static)
+  for (std::size_t c = 0; c < npairs; ++c) {
+    PairContact& pc = pairs_[c];
+    PairOutput& out = pair_out_[c];
+    const std::uint32_t i = pc.i, j = pc.j;
+    const Vec3 d = p.position[j] - p.position[i];
+    const double ri = p.radius[i], rj = p.radius[j];
+    const double dist2 = d.squaredNorm();
+    const double touch = ri + rj;
+    if (dist2 >= touch * touch || dist2 == 0.0) {
+      pc.shear_force.setZero();  // contact open: its history ends
+      out = PairOutput{};
+      continue;
+    }
+    ++active;
+    const double dist = std::sqrt(dist2);
+    ContactKinematics k;
+    k.normal = d / dist;
+    k.overlap = touch - dist;
+    // Contact point in the middle of the overlap lens.
+    const Vec3 xc = p.position[i] + (ri - 0.5 * k.overlap) * k.normal;
+    const Vec3 arm_i = xc - p.position[i], arm_j = xc - p.position[j];
+    k.relative_velocity = (p.velocity[j] + p.angular_velocity[j].cross(arm_j)) -
+                          (p.velocity[i] + p.angular_velocity[i].cross(arm_i));
+    k.r_eff = pfc_effective_radius(ri, rj);
+    const double mi = 1.0 / p.inv_inertial_mass[i], mj = 1.0 / p.inv_inertial_mass[j];
+    k.mass_eff = mi * mj / (mi + mj);
+    const Material& ma = materials_[p.material[i]];
+    const Material& mb = materials_[p.material[j]];
+    k.friction = std::min(ma.friction, mb.friction);
+    const ContactResult r = resolve_contact<Law>(
+        table[static_cast<std::size_t>(p.material[i]) * nm + p.material[j]], k, dt, beta,
+        pc.shear_force);
+    out.force_on_j = r.force_on_b;
+    out.torque_i = arm_i.cross(-r.force_on_b);
+    out.torque_j = arm_j.cross(r.force_on_b);
+    out.tangent_stiffness = r.tangent_stiffness;
+    out.shear_stiffness = r.shear_stiffness;
+    out.strain = r.strain_energy;
+    out.slip = r.slip_dissipation;
+    out.viscous = r.viscous_dissipation;
+  }
+  active_contacts_ = active;
+
+  // Gather per particle in the fixed incidence order.
+  const std::size_t n = p.size();
+#pragma omp parallel for schedule(static)
+  for (std::size_t i = 0; i < n; ++i) {
+    Vec3 f = Vec3::Zero(), t = Vec3::Zero();
+    for (std::uint32_t e = incidence_begin_[i]; e < incidence_begin_[i + 1]; ++e) {
+      const std::uint32_t entry = incidence_[e];
+      const PairOutput& o = pair_out_[entry >> 1];
+      if (entry & 1u) {
+        f += o.force_on_j;
+        t += o.torque_j;
+      } else {
+        f -= o.force_on_j;
+        t += o.torque_i;
+      }
+    }
+    p.force[i] = f;
+    p.torque[i] = t;
+  }
+
+  // Sphere–wall contacts: wall = body A (infinite mass), particle = body B.
+  const std::size_t nplanes = walls_.planes.size();
+  const std::size_t nwc = wall_contacts_.size();
+  std::size_t wall_active = 0;
+#pragma omp parallel for reduction(+ : wall_active) schedule(static)
+  for (std::size_t c = 0; c < nwc; ++c) {
+    WallContact& wc = wall_contacts_[c];
+    const std::uint32_t i = wc.particle;
+    const Vec3& x = p.position[i];
+    const double r = p.radius[i];
+    Vec3 normal, xc, vwall;
+    double overlap;
+    int wall_material;
+    if (wc.wall < nplanes) {
+      const PlaneWall& w = walls_.planes[wc.wall];
+      const double dist = w.distance(x);
+      overlap = r - dist;
+      normal = w.normal;
+      xc = x - dist * w.normal;
+      vwall = w.velocity;
+      wall_material = w.material;
+    } else {
+      const CylinderWall& w = walls_.cylinders[wc.wall - nplanes];
+      Vec3 radial(x.x() - w.center.x(), x.y() - w.center.y(), 0.0);
+      const double rho = radial.norm();
+      if (rho == 0.0 || x.z() < w.z_min || x.z() > w.z_max) {
+        overlap = -1.0;
+      } else {
+        radial /= rho;
+        overlap = r - (w.radius - rho);
+      }
+      normal = -radial;
+      xc = Vec3(w.center.x(), w.center.y(), x.z()) + w.radius * radial;
+      vwall = w.radial_velocity * radial;
+      wall_material = w.material;
+    }
+    if (!(overlap > 0.0)) {
+      wc.shear_force.setZero();
+      wc.force_on_particle.setZero();
+      wc.torque.setZero();
+      wc.tangent_stiffness = wc.shear_stiffness = wc.strain = wc.slip = wc.viscous = 0.0;
+      continue;
+    }
+    ++wall_active;
+    ContactKinematics k;
+    k.normal = normal;
+    k.overlap = overlap;
+    const Vec3 arm = xc - x;
+    k.relative_velocity = p.velocity[i] + p.angular_velocity[i].cross(arm) - vwall;
+    k.r_eff = r;
+    k.mass_eff = 1.0 / p.inv_inertial_mass[i];
+    const Material& mb = materials_[p.material[i]];
+    const Material& mw = materials_[static_cast<std::size_t>(wall_material)];
+    k.friction = std::min(mb.friction, mw.friction);
+    const ContactResult res =
+        resolve_contact<Law>(Law::wall_pair(mb, mw), k, dt, beta, wc.shear_force);
+    wc.force_on_particle = res.force_on_b;
+    wc.torque = arm.cross(res.force_on_b);
+    wc.wall_velocity = vwall;
+    wc.tangent_stiffness = res.tangent_stiffness;
+    wc.shear_stiffness = res.shear_stiffness;
+    wc.strain = res.strain_energy;
+    wc.slip = res.slip_dissipation;
+    wc.viscous = res.viscous_dissipation;
+  }
+  active_wall_contacts_ = wall_active;
+
+  // Serial pass (few contacts): particle loads, wall loads.
+  for (auto& w : walls_.planes) {
+    w.force.setZero();
+    w.contacts = 0;
+  }
+  for (auto& w : walls_.cylinders) {
+    w.force.setZero();
+    w.radial_force = 0.0;
+    w.contacts = 0;
+  }
+  for (const auto& wc : wall_contacts_) {
+    if (wc.force_on_particle.squaredNorm() == 0.0) continue;
+    p.force[wc.particle] += wc.force_on_particle;
+    p.torque[wc.particle] += wc.torque;
+    if (wc.wall < nplanes) {
+      auto& w = walls_.planes[wc.wall];
+      w.force -= wc.force_on_particle;
+      ++w.contacts;
+    } else {
+      auto& w = walls_.cylinders[wc.wall - nplanes];
+      w.force -= wc.force_on_particle;
+      const Vec3& x = p.position[wc.particle];
+      const Vec3 radial = Vec3(x.x() - w.center.x(), x.y() - w.center.y(), 0.0).normalized();
+      w.radial_force += -wc.force_on_particle.dot(radial);
+      ++w.contacts;
+    }
+  }
+
+  if (settings_.track_energy) {
+    double strain = 0.0, slip = 0.0, viscous = 0.0, work = 0.0;
+    for (const auto& o : pair_out_) {
+      strain += o.strain;
+      slip += o.slip;
+      viscous += o.viscous;
+    }
+    for (const auto& wc : wall_contacts_) {
+      strain += wc.strain;
+      slip += wc.slip;
+      viscous += wc.viscous;
+      // Wall work over this step: force on the particle times the wall's displacement.
+      work += wc.force_on_particle.dot(wc.wall_velocity) * dt;
+    }
+    energy_.strain = strain;
+    energy_.slip_dissipated += slip;
+    energy_.viscous_dissipated += viscous;
+    energy_.wall_work += work;
+  }
+}
+
+// ---------------------------------------------------------------- integration
+
+void System::integrate() {
+  ParticleStore& p = particles_;
+  const std::size_t n = p.size();
+  const double dt = dt_;
+  const double alpha = settings_.local_damping;
+  const Vec3 g = settings_.gravity;
+  const bool rot_track = p.has_cumulative_rotation();
+  double damp = 0.0, body = 0.0;
+
+  // Leapfrog: v(t+dt/2) = v(t-dt/2) + dt (F + F_d)/m, x(t+dt) = x(t) + dt v(t+dt/2).
+  // Local damping (Cundall): F_d,k = -alpha |F_k| sign(v_k), per component, with v at t-dt/2.
+#pragma omp parallel for reduction(+ : damp, body) schedule(static)
+  for (std::size_t i = 0; i < n; ++i) {
+    if (p.flags[i] & ParticleFlags::fixed) {
+      p.velocity[i].setZero();
+      p.angular_velocity[i].setZero();
+      continue;
+    }
+    Vec3 f = p.force[i] + p.mass[i] * g;
+    Vec3 t = p.torque[i];
+    Vec3& v = p.velocity[i];
+    Vec3& w = p.angular_velocity[i];
+    if (alpha > 0.0) {
+      for (int k = 0; k < 3; ++k) {
+        const double fd = -alpha * std::abs(f[k]) * sign(v[k]);
+        const double td = -alpha * std::abs(t[k]) * sign(w[k]);
+        damp -= (fd * v[k] + td * w[k]) * dt;
+        f[k] += fd;
+        t[k] += td;
+      }
+    }
+    v += (dt * p.inv_inertial_mass[i]) * f;
+    w += (dt * p.inv_inertial_inertia[i]) * t;
+    p.position[i] += dt * v;
+    body += p.mass[i] * g.dot(v) * dt;
+    if (rot_track) p.cumulative_rotation[i] += dt * w;
+  }
+  time_ += dt;
+  ++steps_;
+  ++steps_since_dt_;
+  if (settings_.track_energy) {
+    energy_.damping_dissipated += damp;
+    energy_.body_work += body;
+    energy_.kinetic = kinetic_energy();
+  }
+}
+
+void System::move_walls() {
+  const double dt = dt_;
+  for (auto& w : walls_.planes) w.point += dt * w.velocity;
+  for (auto& w : walls_.cylinders) w.radius += dt * w.radial_velocity;
+  // A moving wall can approach particles that were beyond its candidate margin: check the
+  // distance travelled since the last rebuild and force one when it exceeds half the skin.
+  for (std::size_t k = 0; k < walls_.planes.size() && k < wall_reference_planes_.size(); ++k)
+    if ((walls_.planes[k].point - wall_reference_planes_[k].point).dot(walls_.planes[k].normal) <
+        -0.5 * skin_)
+      lists_valid_ = false;
+  for (std::size_t k = 0; k < walls_.cylinders.size() && k < wall_reference_cylinders_.size(); ++k)
+    if (wall_reference_cylinders_[k].radius - walls_.cylinders[k].radius > 0.5 * skin_)
+      lists_valid_ = false;
+}
+
+void System::step() {
+  if (dt_due_ || steps_since_dt_ >= static_cast<std::uint64_t>(settings_.time_step_update_interval))
+    update_time_step();
+  update_neighbours();
+  compute_forces();
+  integrate();
+  move_walls();
+}
+
+// ---------------------------------------------------------------- time step
+
+double System::pfc_critical_time_step() const {
+  const ParticleStore& p = particles_;
+  const std::size_t n = p.size();
+  if (n == 0) return 0.0;
+  std::vector<double> k_tran(n, 0.0), k_rot(n, 0.0);
+  for (std::size_t c = 0; c < pairs_.size(); ++c) {
+    const PairOutput& o = pair_out_[c];
+    if (o.tangent_stiffness == 0.0) continue;
+    const double kt = std::max(o.tangent_stiffness, o.shear_stiffness);
+    const std::uint32_t i = pairs_[c].i, j = pairs_[c].j;
+    k_tran[i] += kt;
+    k_tran[j] += kt;
+    k_rot[i] += o.shear_stiffness * p.radius[i] * p.radius[i];
+    k_rot[j] += o.shear_stiffness * p.radius[j] * p.radius[j];
+  }
+  for (const auto& wc : wall_contacts_) {
+    if (wc.tangent_stiffness == 0.0) continue;
+    k_tran[wc.particle] += std::max(wc.tangent_stiffness, wc.shear_stiffness);
+    k_rot[wc.particle] += wc.shear_stiffness * p.radius[wc.particle] * p.radius[wc.particle];
+  }
+  double dt = std::numeric_limits<double>::infinity();
+  bool any = false;
+  for (std::size_t i = 0; i < n; ++i) {
+    if (k_tran[i] > 0.0) {
+      any = true;
+      dt = std::min(dt, std::sqrt(1.0 / (p.inv_inertial_mass[i] * k_tran[i])));
+    }
+    if (k_rot[i] > 0.0) dt = std::min(dt, std::sqrt(1.0 / (p.inv_inertial_inertia[i] * k_rot[i])));
+  }
+  if (any) return dt;
+  // No contact yet: a reference contact with an identical partner. Linear: sqrt(m/K_n).
+  // Hertz: its stiffness vanishes at zero overlap, so the Rayleigh step stands in.
+  if (std::holds_alternative<HertzMindlin>(law_)) return rayleigh_time_step();
+  for (std::size_t i = 0; i < n; ++i) {
+    const Material& m = materials_[p.material[i]];
+    const auto pc = LinearSpring::pair(m, m);
+    dt = std::min(dt, std::sqrt(1.0 / (p.inv_inertial_mass[i] * std::max(pc.kn, pc.ks))));
+  }
+  return dt;
+}
+
+double System::rayleigh_time_step() const {
+  if (!std::holds_alternative<HertzMindlin>(law_)) return 0.0;
+  const ParticleStore& p = particles_;
+  double dt = std::numeric_limits<double>::infinity();
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    const Material& m = materials_[p.material[i]];
+    // Density seen by the dynamics includes density scaling: rho_inertial = rho m_in/m.
+    const double rho = m.density / (p.inv_inertial_mass[i] * p.mass[i]);
+    dt = std::min(dt, M_PI * p.radius[i] * std::sqrt(rho / m.shear_modulus) /
+                          (0.1631 * m.poisson_ratio + 0.8766));
+  }
+  return std::isfinite(dt) ? dt : 0.0;
+}
+
+void System::update_time_step() {
+  steps_since_dt_ = 0;
+  dt_due_ = false;
+  if (settings_.fixed_time_step > 0.0) {
+    dt_ = settings_.fixed_time_step;
+    return;
+  }
+  const double est = pfc_critical_time_step();
+  if (est > 0.0 && std::isfinite(est)) dt_ = settings_.time_step_safety * est;
+}
+
+// ---------------------------------------------------------------- measurements
+
+double System::kinetic_energy() const {
+  const ParticleStore& p = particles_;
+  double e = 0.0;
+  for (std::size_t i = 0; i < p.size(); ++i)
+    e += 0.5 * (p.velocity[i].squaredNorm() / p.inv_inertial_mass[i] +
+                p.angular_velocity[i].squaredNorm() / p.inv_inertial_inertia[i]);
+  return e;
+}
+
+double System::unbalanced_force_ratio() const {
+  const ParticleStore& p = particles_;
+  double unbalanced = 0.0, contact = 0.0;
+  for (std::size_t i = 0; i < p.size(); ++i)
+    unbalanced += (p.force[i] + p.mass[i] * settings_.gravity).norm();
+  for (const auto& o : pair_out_) contact += o.force_on_j.norm();
+  for (const auto& wc : wall_contacts_) contact += wc.force_on_particle.norm();
+  return contact > 0.0 ? unbalanced / contact : 0.0;
+}
+
+}  // namespace demfe::dem

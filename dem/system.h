@@ -1,0 +1,172 @@
+// The DEM system: particles, materials, one contact law, walls, the contact lists with their
+// history, and the kernel operations a step loop calls (DESIGN §3).
+//
+// A step (as the scene's StepLoop orders it):
+//   update_neighbours()  rebuild the Verlet lists when a particle moved more than skin/2
+//   compute_forces()     sphere–sphere and sphere–wall contacts (forces, torques, wall loads)
+//   integrate()          gravity, local damping, leapfrog update of velocities and positions
+//   move_walls()         walls advance with their current velocity
+// Forces of each contact are computed in parallel into per-contact slots and then gathered per
+// particle in the fixed contact order, so results do not depend on the number of threads.
+#pragma once
+
+#include <cstdint>
+#include <vector>
+
+#include "dem/contact_law.h"
+#include "dem/material.h"
+#include "dem/neighbour_search.h"
+#include "dem/particle_store.h"
+#include "dem/walls.h"
+
+namespace demfe::dem {
+
+struct KernelSettings {
+  Vec3 gravity = Vec3::Zero();       // [m/s^2]
+  double local_damping = 0.7;        // alpha of Cundall's local non-viscous damping [-]
+  double viscous_damping = 0.0;      // critical damping ratio of contact dashpots [-]
+  double skin_fraction = 0.1;        // Verlet skin as a fraction of the smallest radius [-]
+  double time_step_safety = 0.8;     // fraction of the PFC critical step [-]
+  int time_step_update_interval = 50;  // steps between critical-step re-evaluations
+  double fixed_time_step = 0.0;      // [s]; > 0 overrides the automatic step
+  bool track_energy = false;         // energy accounting (costs a serial pass per step)
+};
+
+// Running energy tallies [J] (DESIGN §3, issue "energy accounting"). Balance:
+//   kinetic + strain + slip + local damping + viscous - wall work - body work = initial total.
+struct EnergyTally {
+  double kinetic = 0.0;             // current, translational + rotational (inertial masses)
+  double strain = 0.0;              // current elastic energy in all contact springs
+  double slip_dissipated = 0.0;     // cumulative Coulomb sliding
+  double damping_dissipated = 0.0;  // cumulative local damping
+  double viscous_dissipated = 0.0;  // cumulative contact dashpots
+  double wall_work = 0.0;           // cumulative work done by moving walls on the particles
+  double body_work = 0.0;           // cumulative work of gravity
+  double balance() const {
+    return kinetic + strain + slip_dissipated + damping_dissipated + viscous_dissipated -
+           wall_work - body_work;
+  }
+};
+
+class System {
+ public:
+  System(std::vector<Material> materials, ContactLaw law, KernelSettings settings);
+
+  // Particles. Adding or removing invalidates the Verlet lists (rebuilt at the next update);
+  // histories of untouched pairs are kept because they are keyed by global ids.
+  std::size_t add_particle(const Vec3& x, double r, int material);
+  void remove_particle(std::size_t index);
+  void particles_changed() { lists_valid_ = false; dt_due_ = true; }
+
+  ParticleStore& particles() { return particles_; }
+  const ParticleStore& particles() const { return particles_; }
+  WallSet& walls() { return walls_; }
+  const WallSet& walls() const { return walls_; }
+  const std::vector<Material>& materials() const { return materials_; }
+  const ContactLaw& law() const { return law_; }
+  const KernelSettings& settings() const { return settings_; }
+  KernelSettings& settings() { return settings_; }
+
+  // Kernel operations (the phases of a step).
+  void update_neighbours();
+  void compute_forces();
+  void integrate();
+  void move_walls();
+  // One full step in the order above, for tests and simple drivers.
+  void step();
+
+  // Time step.
+  double time_step() const { return dt_; }
+  void set_time_step(double dt);
+  // PFC-style estimate: min over particles of sqrt(m/k_tran), sqrt(I/k_rot) from the tangent
+  // stiffnesses of the current contacts (reference contact when a particle has none).
+  double pfc_critical_time_step() const;
+  // Rayleigh estimate pi R sqrt(rho/G)/(0.1631 nu + 0.8766), minimum over particles; 0 for
+  // laws without an elastic modulus.
+  double rayleigh_time_step() const;
+  // Re-evaluates the automatic step (safety * PFC estimate) unless a fixed step is set.
+  void update_time_step();
+
+  double time() const { return time_; }
+  std::uint64_t step_count() const { return steps_; }
+
+  // Measurements.
+  std::size_t contact_count() const { return active_contacts_; }
+  std::size_t wall_contact_count() const { return active_wall_contacts_; }
+  std::size_t neighbour_rebuilds() const { return rebuilds_; }
+  double kinetic_energy() const;
+  // Sum over particles of |unbalanced force| divided by the sum of |contact force|, a
+  // quasi-static measure (0 = equilibrium).
+  double unbalanced_force_ratio() const;
+  const EnergyTally& energy() const { return energy_; }
+
+  // A contact between two particles with its history (local indices valid until rebuild).
+  struct PairContact {
+    std::uint32_t i = 0, j = 0;
+    GlobalId gid_i = 0, gid_j = 0;
+    Vec3 shear_force = Vec3::Zero();  // history: shear force on j [N]
+  };
+  const std::vector<PairContact>& pair_list() const { return pairs_; }
+  // Force on j of pair-list entry c from the last compute_forces() (zero when not touching).
+  const Vec3& pair_force(std::size_t c) const { return pair_out_[c].force_on_j; }
+  // History lookup by global ids (zero vector when the pair has none).
+  Vec3 shear_history(GlobalId a, GlobalId b) const;
+
+ private:
+  template <class Law>
+  void compute_forces_impl(const Law&);
+  void rebuild_lists();
+
+  struct PairOutput {
+    Vec3 force_on_j = Vec3::Zero();
+    Vec3 torque_i = Vec3::Zero();
+    Vec3 torque_j = Vec3::Zero();
+    double tangent_stiffness = 0.0;
+    double shear_stiffness = 0.0;
+    double strain = 0.0, slip = 0.0, viscous = 0.0;
+  };
+  struct WallContact {
+    std::uint32_t particle = 0;
+    std::uint32_t wall = 0;  // planes first, then cylinders
+    GlobalId gid = 0;
+    Vec3 shear_force = Vec3::Zero();
+    // Output of the last step:
+    Vec3 force_on_particle = Vec3::Zero();
+    Vec3 torque = Vec3::Zero();
+    Vec3 wall_velocity = Vec3::Zero();
+    double tangent_stiffness = 0.0, shear_stiffness = 0.0;
+    double strain = 0.0, slip = 0.0, viscous = 0.0;
+  };
+
+  std::vector<Material> materials_;
+  ContactLaw law_;
+  KernelSettings settings_;
+  ParticleStore particles_;
+  WallSet walls_;
+  HierarchicalGrid grid_;
+
+  std::vector<PairContact> pairs_;
+  std::vector<PairOutput> pair_out_;
+  std::vector<std::uint32_t> incidence_begin_;  // CSR: contacts of each particle
+  std::vector<std::uint32_t> incidence_;        // entry = 2*contact + (particle is j)
+  std::vector<WallContact> wall_contacts_;
+  std::vector<Vec3> reference_position_;
+  std::vector<double> reference_radius_;
+  std::vector<PlaneWall> wall_reference_planes_;        // wall positions at the last rebuild
+  std::vector<CylinderWall> wall_reference_cylinders_;
+  std::vector<std::pair<std::uint32_t, std::uint32_t>> candidate_scratch_;
+  bool lists_valid_ = false;
+  bool dt_due_ = true;
+  double skin_ = 0.0;
+
+  double dt_ = 0.0;
+  double time_ = 0.0;
+  std::uint64_t steps_ = 0;
+  std::uint64_t steps_since_dt_ = 0;
+  std::size_t active_contacts_ = 0;
+  std::size_t active_wall_contacts_ = 0;
+  std::size_t rebuilds_ = 0;
+  EnergyTally energy_;
+};
+
+}  // namespace demfe::dem

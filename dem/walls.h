@@ -1,0 +1,53 @@
+// Rigid walls (DESIGN §3 "Walls"): infinite planes (platens) and finite cylinders touched from
+// the inside. A wall moves with a prescribed velocity that a load program (or a servo
+// controller) sets each step; it records the force the particles exert on it.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "dem/material.h"
+#include "dem/types.h"
+
+namespace demfe::dem {
+
+struct PlaneWall {
+  std::string name;
+  Vec3 point = Vec3::Zero();      // a point of the plane [m]
+  Vec3 normal = Vec3::UnitZ();    // unit normal pointing towards the particles
+  Vec3 velocity = Vec3::Zero();   // translation velocity [m/s]
+  int material = 0;
+  // Recorded each step:
+  Vec3 force = Vec3::Zero();      // force exerted by the particles on the wall [N]
+  std::size_t contacts = 0;
+
+  // Signed distance of x from the plane (positive on the particle side).
+  double distance(const Vec3& x) const { return (x - point).dot(normal); }
+};
+
+// Cylinder with axis parallel to z through (center.x, center.y), touched from inside and active
+// for z_min <= z <= z_max (particles outside that range do not see it). The radius may change
+// with radial_velocity (servo of a rigid lateral wall).
+struct CylinderWall {
+  std::string name;
+  Vec3 center = Vec3::Zero();   // a point on the axis [m]
+  double radius = 0.0;          // [m]
+  double z_min = -1e300;        // [m]
+  double z_max = 1e300;         // [m]
+  double radial_velocity = 0.0; // dR/dt [m/s]
+  int material = 0;
+  // Recorded each step:
+  Vec3 force = Vec3::Zero();      // net force of the particles on the wall [N]
+  double radial_force = 0.0;      // sum of outward radial force components [N]
+  std::size_t contacts = 0;
+
+  double height() const { return z_max - z_min; }
+};
+
+struct WallSet {
+  std::vector<PlaneWall> planes;
+  std::vector<CylinderWall> cylinders;
+  std::size_t size() const { return planes.size() + cylinders.size(); }
+};
+
+}  // namespace demfe::dem
