@@ -32,13 +32,25 @@ function(demfe_target_options target)
   target_compile_options(${target} PRIVATE ${DEMFE_WARNINGS} ${DEMFE_OPT})
 endfunction()
 
-# Makes a target use deal.II (include paths, flags and libraries of deal.II's own build).
+# Makes a target use deal.II: its include paths, definitions and library, with the flags of
+# deal.II's own build minus -g and -O2 (ours apply). Keyword form of target_link_libraries, so
+# it composes with the rest of the project (deal_ii_setup_target uses the plain form).
+include(${DEAL_II_TARGET_CONFIG})
+if(CMAKE_BUILD_TYPE STREQUAL "Debug" AND DEAL_II_BUILD_TYPE MATCHES "Debug")
+  set(DEMFE_DEALII_BUILD DEBUG)
+else()
+  set(DEMFE_DEALII_BUILD RELEASE)
+endif()
+set(_dealii_flags "${DEAL_II_CXX_FLAGS} ${DEAL_II_CXX_FLAGS_${DEMFE_DEALII_BUILD}}")
+separate_arguments(_dealii_flags)
+list(REMOVE_ITEM _dealii_flags -g -O2 -pedantic)
+set(DEMFE_DEALII_FLAGS ${_dealii_flags})
 function(demfe_use_dealii target)
-  if(CMAKE_BUILD_TYPE STREQUAL "Debug")
-    deal_ii_setup_target(${target} DEBUG)
-  else()
-    deal_ii_setup_target(${target} RELEASE)
-  endif()
+  target_include_directories(${target} SYSTEM PUBLIC ${DEAL_II_INCLUDE_DIRS})
+  target_compile_options(${target} PUBLIC $<$<COMPILE_LANGUAGE:CXX>:${DEMFE_DEALII_FLAGS}>)
+  target_compile_definitions(${target} PUBLIC ${DEAL_II_USER_DEFINITIONS}
+                             ${DEAL_II_USER_DEFINITIONS_${DEMFE_DEALII_BUILD}})
+  target_link_libraries(${target} PUBLIC ${DEAL_II_TARGET_${DEMFE_DEALII_BUILD}})
 endfunction()
 
 add_subdirectory(dem)

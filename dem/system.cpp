@@ -407,9 +407,13 @@ void System::move_walls() {
       lists_valid_ = false;
 }
 
-void System::step() {
+void System::update_time_step_if_due() {
   if (dt_due_ || steps_since_dt_ >= static_cast<std::uint64_t>(settings_.time_step_update_interval))
     update_time_step();
+}
+
+void System::step() {
+  update_time_step_if_due();
   update_neighbours();
   compute_forces();
   integrate();

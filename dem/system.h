@@ -86,6 +86,8 @@ class System {
   double rayleigh_time_step() const;
   // Re-evaluates the automatic step (safety * PFC estimate) unless a fixed step is set.
   void update_time_step();
+  // Re-evaluates the step when its interval has elapsed or the particles changed.
+  void update_time_step_if_due();
 
   double time() const { return time_; }
   std::uint64_t step_count() const { return steps_; }

@@ -1,0 +1,10 @@
+add_library(demfe_cli cli.cpp)
+target_include_directories(demfe_cli PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(demfe_cli PUBLIC coupling)
+demfe_target_options(demfe_cli)
+demfe_use_dealii(demfe_cli)
+
+add_executable(demfe main.cpp)
+target_link_libraries(demfe PRIVATE demfe_cli)
+demfe_target_options(demfe)
+demfe_use_dealii(demfe)

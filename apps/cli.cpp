@@ -1,0 +1,223 @@
+#include "apps/cli.h"
+
+#include <deal.II/base/exceptions.h>
+#include <deal.II/base/parameter_handler.h>
+
+#include <filesystem>
+#include <fstream>
+#include <regex>
+#include <sstream>
+
+#include "coupling/scene.h"
+#include "coupling/scene_parameters.h"
+
+namespace demfe::apps {
+
+namespace {
+
+using coupling::SceneError;
+using dealii::ParameterHandler;
+
+const char* kUsage =
+    "usage: demfe run SCENE.prm [--output DIR] [--set \"Section/Sub/name=value\" ...]\n"
+    "       demfe check SCENE.prm [--set \"Section/Sub/name=value\" ...]\n"
+    "       demfe --print-parameters\n"
+    "       demfe --help\n";
+
+// An input error to report on one line with exit code 2.
+struct InputError {
+  std::string message;
+};
+
+std::string collapse_whitespace(const std::string& s) {
+  std::string out;
+  bool space = false;
+  for (const char c : s) {
+    if (std::isspace(static_cast<unsigned char>(c))) {
+      space = !out.empty();
+    } else {
+      if (space) out += ' ';
+      space = false;
+      out += c;
+    }
+  }
+  return out;
+}
+
+// Subsection path ("A/B") open at `line` (1-based) of a parameter file.
+std::string subsection_at(const std::string& file, int line) {
+  std::ifstream in(file);
+  std::vector<std::string> path;
+  std::string text;
+  static const std::regex sub(R"(^\s*subsection\s+(.*?)\s*$)");
+  static const std::regex end(R"(^\s*end\s*(#.*)?$)");
+  for (int k = 1; k < line && std::getline(in, text); ++k) {
+    std::smatch m;
+    if (std::regex_match(text, m, sub))
+      path.push_back(m[1]);
+    else if (std::regex_match(text, end) && !path.empty())
+      path.pop_back();
+  }
+  std::string s;
+  for (const auto& p : path) s += (s.empty() ? "" : "/") + p;
+  return s;
+}
+
+// Turns a deal.II ParameterHandler exception into "file:line: [Section] message".
+std::string describe(const dealii::ExceptionBase& e, const std::string& file) {
+  std::ostringstream info;
+  e.print_info(info);
+  std::string msg = collapse_whitespace(info.str());
+  static const std::regex where(R"(^Line <(\d+)> of file <([^>]*)>:?\s*(.*)$)");
+  std::smatch m;
+  if (std::regex_match(msg, m, where)) {
+    const int line = std::stoi(m[1]);
+    const std::string section = subsection_at(file, line);
+    return file + ":" + m[1].str() + ": " + (section.empty() ? "" : "in subsection '" + section + "': ") +
+           m[3].str();
+  }
+  return file + ": " + msg;
+}
+
+struct Command {
+  std::string verb;
+  std::string scene;
+  std::string output;
+  std::vector<std::string> overrides;
+};
+
+Command parse_args(const std::vector<std::string>& args) {
+  Command c;
+  if (args.empty()) throw InputError{"no command given"};
+  c.verb = args[0];
+  if (c.verb != "run" && c.verb != "check") throw InputError{"unknown command '" + c.verb + "'"};
+  for (std::size_t k = 1; k < args.size(); ++k) {
+    const std::string& a = args[k];
+    if (a == "--output" || a == "--set") {
+      if (k + 1 >= args.size()) throw InputError{a + " needs a value"};
+      if (a == "--output") {
+        if (c.verb != "run") throw InputError{"--output is only valid with 'run'"};
+        c.output = args[++k];
+      } else {
+        c.overrides.push_back(args[++k]);
+      }
+    } else if (a.rfind("--", 0) == 0) {
+      throw InputError{"unknown option '" + a + "'"};
+    } else if (c.scene.empty()) {
+      c.scene = a;
+    } else {
+      throw InputError{"more than one scene file given ('" + c.scene + "' and '" + a + "')"};
+    }
+  }
+  if (c.scene.empty()) throw InputError{"'" + c.verb + "' needs a scene file"};
+  return c;
+}
+
+// Applies "Section/Sub/name=value" to the handler.
+void apply_override(ParameterHandler& prm, const std::string& text) {
+  const auto eq = text.find('=');
+  if (eq == std::string::npos || eq == 0)
+    throw InputError{"--set '" + text + "': expected \"Section/Sub/name=value\""};
+  std::string path = text.substr(0, eq), value = text.substr(eq + 1);
+  std::vector<std::string> parts;
+  std::stringstream ss(path);
+  for (std::string p; std::getline(ss, p, '/');) parts.push_back(collapse_whitespace(p));
+  value = collapse_whitespace(value);
+  const std::string name = parts.back();
+  parts.pop_back();
+  unsigned entered = 0;
+  try {
+    for (const auto& p : parts) {
+      if (!prm.subsection_path_exists({p})) throw InputError{"--set '" + text + "': no subsection '" + path.substr(0, path.rfind('/')) + "'"};
+      prm.enter_subsection(p);
+      ++entered;
+    }
+    prm.set(name, value);
+  } catch (const InputError&) {
+    for (; entered > 0; --entered) prm.leave_subsection();
+    throw;
+  } catch (const dealii::ExceptionBase& e) {
+    for (; entered > 0; --entered) prm.leave_subsection();
+    std::ostringstream info;
+    e.print_info(info);
+    throw InputError{"--set '" + text + "': " + collapse_whitespace(info.str())};
+  }
+  for (; entered > 0; --entered) prm.leave_subsection();
+}
+
+std::string resolved_parameters(const ParameterHandler& prm) {
+  std::ostringstream s;
+  prm.print_parameters(s, ParameterHandler::PRM);
+  return s.str();
+}
+
+}  // namespace
+
+int run_cli(const std::vector<std::string>& args, std::ostream& out, std::ostream& err) {
+  if (!args.empty() && (args[0] == "--help" || args[0] == "-h")) {
+    out << kUsage;
+    return 0;
+  }
+  if (!args.empty() && args[0] == "--print-parameters") {
+    if (args.size() > 1) {
+      err << "demfe: error: --print-parameters takes no argument\n" << kUsage;
+      return 2;
+    }
+    ParameterHandler prm;
+    coupling::SceneParameters::declare(prm);
+    prm.print_parameters(out, ParameterHandler::Text);
+    return 0;
+  }
+  Command cmd;
+  try {
+    cmd = parse_args(args);
+  } catch (const InputError& e) {
+    err << "demfe: error: " << e.message << "\n" << kUsage;
+    return 2;
+  }
+
+  try {
+    if (!std::filesystem::is_regular_file(cmd.scene))
+      throw InputError{cmd.scene + ": no such scene file"};
+    ParameterHandler prm;
+    coupling::SceneParameters::declare(prm);
+    try {
+      prm.parse_input(cmd.scene, "", /*skip_undefined=*/false, /*assert_mandatory=*/false);
+    } catch (const dealii::ExceptionBase& e) {
+      throw InputError{describe(e, cmd.scene)};
+    }
+    for (const auto& o : cmd.overrides) apply_override(prm, o);
+    coupling::SceneParameters parameters;
+    parameters.parse(prm);
+    const std::filesystem::path scene_path(cmd.scene);
+    coupling::Scene scene(parameters, scene_path.parent_path().string());
+
+    if (cmd.verb == "check") {
+      for (const auto& l : scene.effects_table()) out << l << '\n';
+      for (const auto& l : scene.numerical_checks()) out << l << '\n';
+      out << cmd.scene << ": ok\n";
+      return 0;
+    }
+    coupling::RunOptions options;
+    options.scene_file = cmd.scene;
+    const std::string name = parameters.scene.name.empty() ? scene_path.stem().string() : parameters.scene.name;
+    options.output_directory = cmd.output.empty() ? (std::filesystem::path("runs") / name).string() : cmd.output;
+    options.resolved_parameters = resolved_parameters(prm);
+    const auto status = scene.run(options);
+    return status == coupling::RunStatus::completed ? 0 : 130;
+  } catch (const InputError& e) {
+    err << "demfe: error: " << e.message << '\n';
+    return 2;
+  } catch (const SceneError& e) {
+    err << "demfe: error: " << cmd.scene << ": " << e.what() << '\n';
+    return 2;
+  } catch (const coupling::RunFailure& e) {
+    err << "demfe: run failed: " << e.what() << '\n';
+    return 1;
+  } catch (const std::exception& e) {
+    err << "demfe: run failed: " << e.what() << '\n';
+    return 1;
+  }
+}
+
+}  // namespace demfe::apps

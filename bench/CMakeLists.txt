@@ -1,0 +1,7 @@
+# Benchmarks report figures (particle-steps per second, time to finish a scene); ctest does not
+# run them. Build: cmake --build build --target benchmarks; run: build/bench/dem_kernel_bench
+find_package(benchmark REQUIRED)
+add_executable(dem_kernel_bench dem_kernel_bench.cpp)
+target_link_libraries(dem_kernel_bench PRIVATE dem benchmark::benchmark)
+demfe_target_options(dem_kernel_bench)
+add_custom_target(benchmarks DEPENDS dem_kernel_bench)

@@ -1,0 +1,11 @@
+# Where the DEM and the membrane meet: scene builder, load programs, run output.
+add_library(coupling
+  scene_parameters.cpp
+  scene.cpp
+  load_program.cpp
+  run_output.cpp
+)
+target_include_directories(coupling PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(coupling PUBLIC dem dem_io membrane_fe)
+demfe_target_options(coupling)
+demfe_use_dealii(coupling)

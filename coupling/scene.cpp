@@ -1,0 +1,491 @@
+#include "coupling/scene.h"
+
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <csignal>
+#include <filesystem>
+#include <fstream>
+#include <iomanip>
+#include <random>
+#include <sstream>
+
+#ifdef _OPENMP
+#include <omp.h>
+#endif
+
+#include "coupling/run_output.h"
+#include "dem/io/particle_vtu_writer.h"
+
+namespace demfe::coupling {
+
+namespace {
+
+std::atomic<int> g_stop_signal{0};
+extern "C" void on_stop_signal(int sig) { g_stop_signal = sig; }
+
+std::string fmt(double v, int precision = 4) {
+  std::ostringstream s;
+  s << std::setprecision(precision) << v;
+  return s.str();
+}
+
+std::string row(const std::string& key, const std::string& value) {
+  std::ostringstream s;
+  s << "  " << std::left << std::setw(20) << key << value;
+  return s.str();
+}
+
+// Reads a packing: CSV, header "x_m,y_m,z_m,r_m", one particle per line.
+std::vector<std::pair<dem::Vec3, double>> read_packing_csv(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw SceneError("Specimen/packing file = '" + path + "': cannot open the file");
+  std::string line;
+  std::getline(in, line);
+  if (!line.empty() && line.back() == '\r') line.pop_back();
+  if (line != "x_m,y_m,z_m,r_m")
+    throw SceneError(path + ":1: expected the header 'x_m,y_m,z_m,r_m', found '" + line + "'");
+  std::vector<std::pair<dem::Vec3, double>> out;
+  int lineno = 1;
+  while (std::getline(in, line)) {
+    ++lineno;
+    if (line.empty() || line == "\r") continue;
+    std::replace(line.begin(), line.end(), ',', ' ');
+    std::istringstream s(line);
+    double x, y, z, r;
+    std::string extra;
+    if (!(s >> x >> y >> z >> r) || (s >> extra))
+      throw SceneError(path + ":" + std::to_string(lineno) +
+                       ": expected four numbers x_m,y_m,z_m,r_m");
+    if (!std::isfinite(x) || !std::isfinite(y) || !std::isfinite(z) || !(r > 0.0) ||
+        !std::isfinite(r))
+      throw SceneError(path + ":" + std::to_string(lineno) +
+                       ": coordinates must be finite and the radius positive");
+    out.emplace_back(dem::Vec3(x, y, z), r);
+  }
+  if (out.empty()) throw SceneError(path + ": the packing holds no particle");
+  return out;
+}
+
+}  // namespace
+
+const std::vector<std::string>& step_phase_names() {
+  static const std::vector<std::string> names = {
+      "time_step",        // re-evaluate the critical time step at its interval
+      "neighbour_search", // Verlet-list rebuild when a particle moved half the skin
+      "contact_forces",   // grain–grain and grain–wall contact laws
+      "bond_forces",      // parallel / contact bonds
+      "membrane_contact", // sphere–membrane contacts (FE membrane)
+      "membrane_forces",  // membrane internal forces and pressure
+      "integration",      // gravity, damping, leapfrog update of the grains
+      "membrane_integration",
+      "boundary_motion",  // load program: platens, servo walls
+      "breakage",         // breakage checks and splitting
+      "output",           // measurements, history, VTU, progress
+  };
+  return names;
+}
+
+Scene::Scene(const SceneParameters& parameters, const std::string& scene_directory)
+    : prm_(parameters) {
+  // Effects named by the scene that this build does not provide: refuse, never ignore.
+  auto unavailable = [](const std::string& entry, const std::string& value) {
+    return SceneError(entry + " = '" + value +
+                      "': this effect is not available yet in this build; use 'none'");
+  };
+  if (prm_.effects.bonds != "none") throw unavailable("Bonds/model", prm_.effects.bonds);
+  if (prm_.effects.breakage != "none") throw unavailable("Breakage/model", prm_.effects.breakage);
+  if (prm_.effects.creep != "none") throw unavailable("Creep/model", prm_.effects.creep);
+  const std::string& lateral = prm_.container.lateral_boundary;
+  if (lateral == "bonded-ball membrane" || lateral == "fe membrane")
+    throw SceneError("Container/lateral boundary = '" + lateral +
+                     "': this boundary is not available yet in this build; use 'rigid cylinder' "
+                     "or 'none'");
+
+  if (prm_.scene.threads > 0) {
+#ifdef _OPENMP
+    omp_set_num_threads(static_cast<int>(prm_.scene.threads));
+#endif
+  }
+
+  dem::Material grain;
+  grain.name = "grain";
+  grain.density = prm_.grains.density;
+  grain.friction = prm_.grains.friction;
+  grain.normal_stiffness = prm_.contact.normal_stiffness;
+  grain.shear_stiffness = prm_.contact.shear_stiffness;
+  grain.shear_modulus = prm_.contact.shear_modulus;
+  grain.poisson_ratio = prm_.contact.poisson_ratio;
+  dem::Material wall = grain;
+  wall.name = "wall";
+  wall.friction = prm_.container.wall_friction;
+  wall.normal_stiffness = prm_.container.wall_normal_stiffness;
+  wall.shear_stiffness = prm_.container.wall_shear_stiffness;
+
+  dem::KernelSettings ks;
+  ks.gravity = dem::Vec3(0.0, 0.0, -prm_.numerics.gravity);
+  ks.local_damping = prm_.numerics.local_damping;
+  ks.viscous_damping = prm_.numerics.viscous_damping;
+  ks.skin_fraction = prm_.numerics.skin_fraction;
+  ks.time_step_safety = prm_.numerics.time_step_safety;
+  ks.time_step_update_interval = static_cast<int>(prm_.numerics.time_step_update_interval);
+  ks.fixed_time_step = prm_.numerics.fixed_time_step;
+  ks.track_energy = prm_.output.energy_accounting;
+
+  system_ = std::make_unique<dem::System>(std::vector<dem::Material>{grain, wall},
+                                          dem::make_contact_law(prm_.contact.model), ks);
+  build_specimen(scene_directory);
+  build_container();
+  system_->update_time_step();
+  program_ = std::make_unique<PlatenCompression>(
+      top_wall_, bottom_wall_, prm_.platen_compression.platen_speed,
+      prm_.platen_compression.ramp_steps, prm_.platen_compression.settle_steps,
+      prm_.platen_compression.target_axial_strain, initial_height_);
+}
+
+Scene::~Scene() = default;
+
+void Scene::build_specimen(const std::string& scene_directory) {
+  const auto& sp = prm_.specimen;
+  const double R = 0.5 * prm_.container.diameter;
+  auto& sys = *system_;
+  if (sp.generation == "file") {
+    if (sp.packing_file.empty())
+      throw SceneError("Specimen/packing file is empty but Specimen/generation = 'file'");
+    std::filesystem::path path(sp.packing_file);
+    if (path.is_relative()) path = std::filesystem::path(scene_directory) / path;
+    for (const auto& [x, r] : read_packing_csv(path.string())) {
+      if (std::hypot(x.x(), x.y()) + r > R * (1.0 + 1e-9) && prm_.container.lateral_boundary != "none")
+        throw SceneError("packing file '" + path.string() + "': a particle at (" + fmt(x.x()) +
+                         ", " + fmt(x.y()) + ", " + fmt(x.z()) + ") m with radius " + fmt(r) +
+                         " m lies outside Container/diameter = " + fmt(prm_.container.diameter));
+      if (x.z() - r < -1e-12)
+        throw SceneError("packing file '" + path.string() + "': a particle at z = " + fmt(x.z()) +
+                         " m with radius " + fmt(r) + " m crosses the bottom platen at z = 0");
+      sys.add_particle(x, r, 0);
+    }
+  } else {
+    // Square lattice layers inside the cylinder; sites spaced by the largest diameter plus a gap
+    // so that no two particles overlap whatever their drawn size and jitter.
+    const double d_max = sp.particle_diameter * (1.0 + sp.diameter_spread);
+    const double spacing = d_max * (1.0 + sp.lattice_gap);
+    const double room = spacing - d_max;  // free room between two largest neighbours
+    const double r_site = R - 0.5 * spacing;
+    if (r_site < 0.0)
+      throw SceneError("Container/diameter = " + fmt(prm_.container.diameter) +
+                       " m is smaller than one lattice site (" + fmt(spacing) +
+                       " m = largest particle diameter plus lattice gap)");
+    std::vector<dem::Vec3> layer;
+    const int m = static_cast<int>(std::floor(r_site / spacing));
+    for (int ix = -m; ix <= m; ++ix)
+      for (int iy = -m; iy <= m; ++iy) {
+        const dem::Vec3 s(ix * spacing, iy * spacing, 0.0);
+        if (s.norm() <= r_site + 1e-12 * R) layer.push_back(s);
+      }
+    std::mt19937_64 rng(prm_.scene.seed);
+    std::uniform_real_distribution<double> u(-1.0, 1.0);
+    unsigned created = 0;
+    for (int k = 0; created < sp.particle_count; ++k) {
+      const double z = 0.5 * spacing + k * spacing;
+      for (const auto& s : layer) {
+        if (created == sp.particle_count) break;
+        const double r = 0.5 * sp.particle_diameter * (1.0 + sp.diameter_spread * u(rng));
+        const dem::Vec3 jitter = 0.5 * sp.jitter * room * dem::Vec3(u(rng), u(rng), u(rng));
+        sys.add_particle(s + dem::Vec3(0.0, 0.0, z) + jitter, r, 0);
+        ++created;
+      }
+    }
+  }
+  for (std::size_t i = 0; i < sys.particles().size(); ++i)
+    solid_volume_ += 4.0 / 3.0 * M_PI * std::pow(sys.particles().radius[i], 3);
+}
+
+void Scene::build_container() {
+  auto& sys = *system_;
+  const double R = 0.5 * prm_.container.diameter;
+  double top = 0.0;
+  for (std::size_t i = 0; i < sys.particles().size(); ++i)
+    top = std::max(top, sys.particles().position[i].z() + sys.particles().radius[i]);
+  double H = prm_.container.height;
+  if (H == 0.0) H = top;
+  if (H < top * (1.0 - 1e-12))
+    throw SceneError("Container/height = " + fmt(H) + " m is below the top of the specimen (" +
+                     fmt(top) + " m); use 0 to fit the platen to the specimen");
+  dem::PlaneWall bottom;
+  bottom.name = "bottom_platen";
+  bottom.point = dem::Vec3::Zero();
+  bottom.normal = dem::Vec3::UnitZ();
+  bottom.material = 1;
+  dem::PlaneWall top_wall = bottom;
+  top_wall.name = "top_platen";
+  top_wall.point = dem::Vec3(0.0, 0.0, H);
+  top_wall.normal = -dem::Vec3::UnitZ();
+  sys.walls().planes = {bottom, top_wall};
+  bottom_wall_ = 0;
+  top_wall_ = 1;
+  if (prm_.container.lateral_boundary == "rigid cylinder") {
+    dem::CylinderWall c;
+    c.name = "cylinder";
+    c.radius = R;
+    c.material = 1;
+    sys.walls().cylinders = {c};
+    has_cylinder_ = true;
+  }
+  area_ = M_PI * R * R;
+  initial_height_ = H;
+}
+
+std::vector<std::string> Scene::active_effect_names() const {
+  std::vector<std::string> e = {"contact law " + prm_.contact.model};
+  if (prm_.numerics.local_damping > 0.0) e.push_back("local damping");
+  if (prm_.numerics.viscous_damping > 0.0) e.push_back("viscous contact damping");
+  if (prm_.numerics.gravity > 0.0) e.push_back("gravity");
+  e.push_back("lateral boundary " + prm_.container.lateral_boundary);
+  if (prm_.output.energy_accounting) e.push_back("energy accounting");
+  e.push_back("load program " + prm_.scene.procedure);
+  return e;
+}
+
+std::vector<std::string> Scene::effects_table() const {
+  std::vector<std::string> t = {"Active effects"};
+  if (prm_.contact.model == "linear")
+    t.push_back(row("contact law", "linear springs, k_n = " + fmt(prm_.contact.normal_stiffness) +
+                                       " N/m, k_s = " + fmt(prm_.contact.shear_stiffness) + " N/m"));
+  else
+    t.push_back(row("contact law", "Hertz-Mindlin, G = " + fmt(prm_.contact.shear_modulus) +
+                                       " Pa, nu = " + fmt(prm_.contact.poisson_ratio)));
+  t.push_back(row("friction", "grains " + fmt(prm_.grains.friction) + ", walls " +
+                                  fmt(prm_.container.wall_friction)));
+  t.push_back(row("local damping", prm_.numerics.local_damping > 0.0
+                                       ? "alpha = " + fmt(prm_.numerics.local_damping)
+                                       : std::string("none")));
+  t.push_back(row("viscous damping", prm_.numerics.viscous_damping > 0.0
+                                         ? "critical ratio " + fmt(prm_.numerics.viscous_damping)
+                                         : std::string("none")));
+  t.push_back(row("gravity", prm_.numerics.gravity > 0.0 ? fmt(prm_.numerics.gravity) + " m/s^2"
+                                                         : std::string("none")));
+  t.push_back(row("lateral boundary", prm_.container.lateral_boundary +
+                                          (has_cylinder_ ? " (D = " + fmt(prm_.container.diameter) + " m)"
+                                                         : std::string())));
+  t.push_back(row("bonds", prm_.effects.bonds));
+  t.push_back(row("breakage", prm_.effects.breakage));
+  t.push_back(row("creep", prm_.effects.creep));
+  t.push_back(row("energy accounting", prm_.output.energy_accounting ? "on" : "off"));
+  t.push_back(row("load program", program_->description()));
+  return t;
+}
+
+std::vector<std::string> Scene::numerical_checks() const {
+  const auto& sys = *system_;
+  const auto& p = sys.particles();
+  std::vector<std::string> t = {"Numerical checks"};
+  t.push_back(row("particles", std::to_string(p.size()) + ", radius " + fmt(p.min_radius()) +
+                                   " .. " + fmt(p.max_radius()) + " m (size ratio " +
+                                   fmt(p.max_radius() / p.min_radius()) + ")"));
+  t.push_back(row("specimen", "H_0 = " + fmt(initial_height_) + " m, e_0 = " +
+                                  fmt(area_ * initial_height_ / solid_volume_ - 1.0)));
+  const double pfc = sys.pfc_critical_time_step();
+  const double ray = sys.rayleigh_time_step();
+  std::string ts = "dt = " + fmt(sys.time_step()) + " s";
+  if (prm_.numerics.fixed_time_step > 0.0)
+    ts += " (fixed)";
+  else
+    ts += " = " + fmt(prm_.numerics.time_step_safety) + " x PFC estimate " + fmt(pfc) + " s";
+  t.push_back(row("time step", ts));
+  if (ray > 0.0)
+    t.push_back(row("Rayleigh step", fmt(ray) + " s (dt / Rayleigh = " + fmt(sys.time_step() / ray) + ")"));
+  t.push_back(row("neighbour skin", fmt(prm_.numerics.skin_fraction) + " x r_min = " +
+                                        fmt(prm_.numerics.skin_fraction * p.min_radius()) + " m"));
+  int threads = 1;
+#ifdef _OPENMP
+  threads = omp_get_max_threads();
+#endif
+  t.push_back(row("threads", std::to_string(threads)));
+  return t;
+}
+
+struct Scene::Measurements {
+  double sigma_v = 0.0, sigma_top = 0.0, sigma_bottom = 0.0, sigma_h = 0.0, K0 = 0.0;
+  double e = 0.0, eps_a = 0.0, height = 0.0;
+};
+
+Scene::Measurements Scene::measure() const {
+  const auto& sys = *system_;
+  const auto& w = sys.walls();
+  Measurements m;
+  m.height = w.planes[top_wall_].point.z() - w.planes[bottom_wall_].point.z();
+  m.sigma_top = w.planes[top_wall_].force.z() / area_;
+  m.sigma_bottom = -w.planes[bottom_wall_].force.z() / area_;
+  // sigma_v = (sigma_top + sigma_bottom)/2 (DESIGN §6).
+  m.sigma_v = 0.5 * (m.sigma_top + m.sigma_bottom);
+  if (has_cylinder_) {
+    const auto& c = w.cylinders[0];
+    m.sigma_h = c.radial_force / (2.0 * M_PI * c.radius * m.height);
+  }
+  m.K0 = m.sigma_v > 0.0 ? m.sigma_h / m.sigma_v : 0.0;
+  m.e = area_ * m.height / solid_volume_ - 1.0;
+  const double h0 = program_->initial_height();
+  m.eps_a = (h0 - m.height) / h0;
+  return m;
+}
+
+RunStatus Scene::run(const RunOptions& options) {
+  namespace fs = std::filesystem;
+  using clock = std::chrono::steady_clock;
+  const auto t_start = clock::now();
+  auto elapsed = [&] { return std::chrono::duration<double>(clock::now() - t_start).count(); };
+
+  const fs::path dir(options.output_directory);
+  std::error_code ec;
+  fs::create_directories(dir, ec);
+  if (ec) throw RunFailure("cannot create the run directory '" + dir.string() + "': " + ec.message());
+  write_file_atomically((dir / "scene.prm").string(), options.resolved_parameters);
+  RunLog log((dir / "log.txt").string());
+  log.line("demfe run of " + options.scene_file + " into " + dir.string());
+  for (const auto& l : effects_table()) log.line(l);
+  for (const auto& l : numerical_checks()) log.line(l);
+
+  auto& sys = *system_;
+  const bool energy = prm_.output.energy_accounting;
+  std::vector<std::string> columns = {"step", "time_s", "wall_s", "dt_s", "particles", "contacts",
+                                      "kinetic_J", "unbalanced_ratio", "sigma_v_Pa", "sigma_top_Pa",
+                                      "sigma_bottom_Pa"};
+  if (has_cylinder_) columns.insert(columns.end(), {"sigma_h_Pa", "K0"});
+  columns.insert(columns.end(), {"e", "eps_a"});
+  if (energy)
+    columns.insert(columns.end(), {"strain_J", "slip_J", "damping_J", "viscous_J", "wall_work_J",
+                                   "body_work_J", "energy_balance_J"});
+  HistoryWriter history((dir / "history.csv").string(), columns);
+  VtuSeries particles_series(dir.string(), "particles");
+
+  auto record = [&] {
+    const Measurements m = measure();
+    std::vector<double> v = {static_cast<double>(sys.step_count()), sys.time(), elapsed(),
+                             sys.time_step(), static_cast<double>(sys.particles().size()),
+                             static_cast<double>(sys.contact_count()), sys.kinetic_energy(),
+                             sys.unbalanced_force_ratio(), m.sigma_v, m.sigma_top, m.sigma_bottom};
+    if (has_cylinder_) v.insert(v.end(), {m.sigma_h, m.K0});
+    v.insert(v.end(), {m.e, m.eps_a});
+    if (energy) {
+      const auto& en = sys.energy();
+      v.insert(v.end(), {en.strain, en.slip_dissipated, en.damping_dissipated,
+                         en.viscous_dissipated, en.wall_work, en.body_work, en.balance()});
+    }
+    if (!std::isfinite(v[6]))
+      throw RunFailure("the kinetic energy is not finite at step " +
+                       std::to_string(sys.step_count()) +
+                       ": the run became unstable (try a smaller Numerics/time step safety)");
+    history.add_row(v);
+  };
+  auto write_particles = [&] {
+    dem::io::write_particles_vtu(particles_series.next_path(), sys.particles());
+    particles_series.commit(sys.time());
+  };
+
+  dem::StepLoop loop(step_phase_names());
+  loop.attach("time_step", [&] { sys.update_time_step_if_due(); });
+  loop.attach("neighbour_search", [&] { sys.update_neighbours(); });
+  loop.attach("contact_forces", [&] { sys.compute_forces(); });
+  loop.attach("integration", [&] { sys.integrate(); });
+  loop.attach("boundary_motion", [&] {
+    program_->apply(sys);
+    sys.move_walls();
+  });
+  double last_progress = 0.0, last_flush = 0.0;
+  loop.attach("output", [&] {
+    const auto step = sys.step_count();
+    if (step % prm_.output.history_interval == 0) record();
+    if (prm_.output.particle_interval > 0 && step % prm_.output.particle_interval == 0)
+      write_particles();
+    const double now = elapsed();
+    if (prm_.output.progress_interval > 0.0 && now - last_progress >= prm_.output.progress_interval) {
+      last_progress = now;
+      const double f = program_->progress();
+      std::ostringstream s;
+      s << "[" << std::fixed << std::setprecision(1) << std::setw(5) << 100.0 * f << " %] step "
+        << step << ", " << program_->stage() << ", elapsed " << std::setprecision(0) << now
+        << " s, left ";
+      if (f > 1e-6)
+        s << std::setprecision(0) << now * (1.0 - f) / f << " s";
+      else
+        s << "?";
+      log.line(s.str());
+    }
+    if (now - last_flush >= prm_.output.history_flush_interval) {
+      last_flush = now;
+      history.flush();
+    }
+  });
+
+  g_stop_signal = 0;
+  auto old_int = std::signal(SIGINT, on_stop_signal);
+  auto old_term = std::signal(SIGTERM, on_stop_signal);
+  RunStatus status = RunStatus::completed;
+  std::string failure;
+  try {
+    sys.compute_forces();  // contact state of the initial configuration
+    record();
+    write_particles();
+    while (!program_->finished()) {
+      if (g_stop_signal != 0) {
+        status = RunStatus::interrupted;
+        break;
+      }
+      loop.step();
+    }
+    const auto t0 = clock::now();
+    if (history.rows() == 0 ||
+        history.last_row()[0] != static_cast<double>(sys.step_count()))
+      record();
+    write_particles();
+    history.flush();
+    loop.add_time("output", std::chrono::duration<double>(clock::now() - t0).count());
+  } catch (const std::exception& e) {
+    failure = e.what();
+  }
+  std::signal(SIGINT, old_int);
+  std::signal(SIGTERM, old_term);
+
+  // Summary (also on failure, so a failed run says why).
+  std::ostringstream js;
+  js << std::setprecision(10);
+  js << "{\n  \"scene\": " << json_string(options.scene_file) << ",\n";
+  js << "  \"name\": " << json_string(dir.filename().string()) << ",\n";
+  js << "  \"procedure\": " << json_string(prm_.scene.procedure) << ",\n";
+  js << "  \"status\": "
+     << json_string(!failure.empty() ? "failed" : status == RunStatus::completed ? "completed" : "interrupted")
+     << ",\n";
+  if (!failure.empty()) js << "  \"error\": " << json_string(failure) << ",\n";
+  js << "  \"active_effects\": [";
+  const auto eff = active_effect_names();
+  for (std::size_t k = 0; k < eff.size(); ++k) js << (k ? ", " : "") << json_string(eff[k]);
+  js << "],\n  \"steps\": " << sys.step_count() << ",\n  \"simulated_time_s\": " << sys.time()
+     << ",\n  \"wall_s\": " << elapsed() << ",\n  \"neighbour_rebuilds\": " << sys.neighbour_rebuilds()
+     << ",\n  \"phases_s\": {";
+  for (std::size_t k = 0; k < loop.phases().size(); ++k) {
+    const auto& ph = loop.phases()[k];
+    js << (k ? ", " : "") << json_string(ph.name) << ": " << ph.seconds;
+  }
+  js << "},\n  \"final\": {";
+  if (history.rows() > 0)
+    for (std::size_t k = 0; k < history.columns().size(); ++k)
+      js << (k ? ", " : "") << json_string(history.columns()[k]) << ": "
+         << (std::isfinite(history.last_row()[k]) ? fmt(history.last_row()[k], 10) : std::string("null"));
+  js << "}\n}\n";
+  write_file_atomically((dir / "summary.json").string(), js.str());
+
+  log.line("Time per phase [s]");
+  for (const auto& ph : loop.phases()) log.line(row(ph.name, fmt(ph.seconds, 3)));
+  if (!failure.empty()) {
+    log.line("run failed at step " + std::to_string(sys.step_count()) + ": " + failure);
+    throw RunFailure(failure);
+  }
+  const Measurements m = measure();
+  log.line(std::string(status == RunStatus::completed ? "completed" : "interrupted") + ": " +
+           std::to_string(sys.step_count()) + " steps, simulated " + fmt(sys.time()) + " s in " +
+           fmt(elapsed(), 3) + " s wall; eps_a = " + fmt(m.eps_a) + ", sigma_v = " +
+           fmt(m.sigma_v) + " Pa, e = " + fmt(m.e));
+  return status;
+}
+
+}  // namespace demfe::coupling

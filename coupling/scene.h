@@ -1,0 +1,78 @@
+// The scene builder (DESIGN §5 "Scene builder"): turns SceneParameters into a running model with
+// only the effects the scene names, and runs it.
+//
+// A scene is assembled in this order: materials and contact law, walls of the container and the
+// lateral boundary, the specimen, the load program, then the step loop whose phases receive hooks
+// only from active effects. Impossible combinations and effects this build does not provide are
+// refused with a SceneError (a user error, exit code 2), never ignored.
+#pragma once
+
+#include <memory>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "coupling/load_program.h"
+#include "coupling/scene_parameters.h"
+#include "dem/step_loop.h"
+#include "dem/system.h"
+
+namespace demfe::coupling {
+
+// An error in the scene a user wrote (bad combination, bad file): reported, exit code 2.
+class SceneError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+// A failure while running (instability, I/O): reported, exit code 1.
+class RunFailure : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+// The fixed phases of a step, in order (docs/architecture.md explains each).
+const std::vector<std::string>& step_phase_names();
+
+struct RunOptions {
+  std::string output_directory;  // the run directory (created if missing)
+  std::string resolved_parameters;  // text of scene.prm to store in the run directory
+  std::string scene_file;
+};
+
+enum class RunStatus { completed, interrupted };
+
+class Scene {
+ public:
+  // scene_directory resolves relative file names given in the scene (packing file).
+  Scene(const SceneParameters& parameters, const std::string& scene_directory);
+  ~Scene();
+
+  // Human-readable table of the active effects and of the derived numerical checks.
+  std::vector<std::string> effects_table() const;
+  std::vector<std::string> numerical_checks() const;
+  std::vector<std::string> active_effect_names() const;
+
+  // Runs the load program to its end (or until SIGINT/SIGTERM) writing the run directory.
+  RunStatus run(const RunOptions& options);
+
+  dem::System& system() { return *system_; }
+  const dem::System& system() const { return *system_; }
+
+ private:
+  void build_container();
+  void build_specimen(const std::string& scene_directory);
+  struct Measurements;
+  Measurements measure() const;
+
+  SceneParameters prm_;
+  std::unique_ptr<dem::System> system_;
+  std::unique_ptr<PlatenCompression> program_;
+  std::size_t bottom_wall_ = 0, top_wall_ = 1;
+  bool has_cylinder_ = false;
+  double area_ = 0.0;           // platen area pi R^2 [m^2]
+  double initial_height_ = 0.0; // H_0 [m]
+  double solid_volume_ = 0.0;   // [m^3]
+};
+
+}  // namespace demfe::coupling

@@ -1,0 +1,282 @@
+#include "coupling/scene_parameters.h"
+
+namespace demfe::coupling {
+
+using dealii::Patterns::Bool;
+using dealii::Patterns::Double;
+using dealii::Patterns::Anything;
+using dealii::Patterns::Integer;
+using dealii::Patterns::Selection;
+
+void SceneSection::declare(ParameterHandler& prm) {
+  prm.enter_subsection("Scene");
+  prm.declare_entry("name", "", Anything(),
+                    "Run name, used for the default output directory runs/<name>. "
+                    "Empty: the scene file's name without extension.");
+  prm.declare_entry("procedure", "platen compression", Selection("platen compression"),
+                    "Load program. 'platen compression': the top platen moves down at a "
+                    "prescribed speed until a target axial strain.");
+  prm.declare_entry("seed", "1", Integer(0), "Seed of every random choice of the scene [-].");
+  prm.declare_entry("threads", "0", Integer(0, 1024),
+                    "Number of threads of the force and integration loops [-]; 0 = all cores.");
+  prm.leave_subsection();
+}
+
+void SceneSection::parse(ParameterHandler& prm) {
+  prm.enter_subsection("Scene");
+  name = prm.get("name");
+  procedure = prm.get("procedure");
+  seed = static_cast<unsigned int>(prm.get_integer("seed"));
+  threads = static_cast<unsigned int>(prm.get_integer("threads"));
+  prm.leave_subsection();
+}
+
+void SpecimenSection::declare(ParameterHandler& prm) {
+  prm.enter_subsection("Specimen");
+  prm.declare_entry("generation", "lattice", Selection("lattice|file"),
+                    "How the particles are created. 'lattice': layers of a square lattice "
+                    "filling the container, sizes drawn uniformly around the mean diameter and "
+                    "positions jittered; 'file': positions and radii read from 'packing file'.");
+  prm.declare_entry("particle diameter", "0.002", Double(1e-9),
+                    "Mean particle diameter d_0 [m].");
+  prm.declare_entry("diameter spread", "0.0", Double(0.0, 0.9),
+                    "Relative half-width of the uniform size distribution around d_0 [-] "
+                    "(0 = monodisperse).");
+  prm.declare_entry("particle count", "500", Integer(1),
+                    "Number of particles created by the lattice generation [-].");
+  prm.declare_entry("lattice gap", "0.02", Double(0.0, 1.0),
+                    "Gap between lattice sites as a fraction of the largest diameter [-].");
+  prm.declare_entry("jitter", "0.5", Double(0.0, 1.0),
+                    "Random displacement of each lattice site, per axis, as a fraction of the "
+                    "free room between two largest neighbours [-]; at most 1, so no two "
+                    "particles overlap.");
+  prm.declare_entry("packing file", "", Anything(),
+                    "Packing to load when generation = file: CSV with header 'x_m,y_m,z_m,r_m' "
+                    "(one particle per line, SI units).");
+  prm.leave_subsection();
+}
+
+void SpecimenSection::parse(ParameterHandler& prm) {
+  prm.enter_subsection("Specimen");
+  generation = prm.get("generation");
+  particle_diameter = prm.get_double("particle diameter");
+  diameter_spread = prm.get_double("diameter spread");
+  particle_count = static_cast<unsigned int>(prm.get_integer("particle count"));
+  lattice_gap = prm.get_double("lattice gap");
+  jitter = prm.get_double("jitter");
+  packing_file = prm.get("packing file");
+  prm.leave_subsection();
+}
+
+void ContainerSection::declare(ParameterHandler& prm) {
+  prm.enter_subsection("Container");
+  prm.declare_entry("diameter", "0.03", Double(1e-6), "Inner diameter of the container [m].");
+  prm.declare_entry("height", "0", Double(0.0),
+                    "Initial distance between the platens [m]; 0 = just above the specimen.");
+  prm.declare_entry("wall friction", "0.0", Double(0.0, 10.0),
+                    "Coulomb friction coefficient of platens and cylinder [-].");
+  prm.declare_entry("wall normal stiffness", "1e8", Double(1.0),
+                    "Normal stiffness of the walls for the linear law [N/m] "
+                    "(in series with the grain's).");
+  prm.declare_entry("wall shear stiffness", "1e8", Double(1.0),
+                    "Shear stiffness of the walls for the linear law [N/m].");
+  prm.declare_entry("lateral boundary", "rigid cylinder",
+                    Selection("none|rigid cylinder|bonded-ball membrane|fe membrane"),
+                    "What confines the specimen laterally: nothing, a rigid cylinder, the "
+                    "bonded-ball membrane of the reference study, or the finite-element membrane.");
+  prm.leave_subsection();
+}
+
+void ContainerSection::parse(ParameterHandler& prm) {
+  prm.enter_subsection("Container");
+  diameter = prm.get_double("diameter");
+  height = prm.get_double("height");
+  wall_friction = prm.get_double("wall friction");
+  wall_normal_stiffness = prm.get_double("wall normal stiffness");
+  wall_shear_stiffness = prm.get_double("wall shear stiffness");
+  lateral_boundary = prm.get("lateral boundary");
+  prm.leave_subsection();
+}
+
+void GrainSection::declare(ParameterHandler& prm) {
+  prm.enter_subsection("Grains");
+  prm.declare_entry("density", "2650", Double(1e-3), "Solid density of the grains [kg/m^3].");
+  prm.declare_entry("friction", "0.5", Double(0.0, 10.0),
+                    "Coulomb friction coefficient between grains [-].");
+  prm.leave_subsection();
+}
+
+void GrainSection::parse(ParameterHandler& prm) {
+  prm.enter_subsection("Grains");
+  density = prm.get_double("density");
+  friction = prm.get_double("friction");
+  prm.leave_subsection();
+}
+
+void ContactSection::declare(ParameterHandler& prm) {
+  prm.enter_subsection("Contact law");
+  prm.declare_entry("model", "hertz_mindlin", Selection("linear|hertz_mindlin"),
+                    "Contact law of grain–grain and grain–wall contacts.");
+  prm.enter_subsection("Linear");
+  prm.declare_entry("normal stiffness", "1e7", Double(1e-6),
+                    "Normal stiffness k_n of one grain [N/m]; a contact uses k_nA k_nB/(k_nA+k_nB).");
+  prm.declare_entry("shear stiffness", "1e7", Double(1e-6),
+                    "Shear stiffness k_s of one grain [N/m]; combined in series like k_n.");
+  prm.leave_subsection();
+  prm.enter_subsection("Hertz-Mindlin");
+  prm.declare_entry("shear modulus", "28e9", Double(1.0), "Shear modulus G of the grains [Pa].");
+  prm.declare_entry("poisson ratio", "0.25", Double(0.0, 0.4999),
+                    "Poisson's ratio nu of the grains [-].");
+  prm.leave_subsection();
+  prm.leave_subsection();
+}
+
+void ContactSection::parse(ParameterHandler& prm) {
+  prm.enter_subsection("Contact law");
+  model = prm.get("model");
+  prm.enter_subsection("Linear");
+  normal_stiffness = prm.get_double("normal stiffness");
+  shear_stiffness = prm.get_double("shear stiffness");
+  prm.leave_subsection();
+  prm.enter_subsection("Hertz-Mindlin");
+  shear_modulus = prm.get_double("shear modulus");
+  poisson_ratio = prm.get_double("poisson ratio");
+  prm.leave_subsection();
+  prm.leave_subsection();
+}
+
+void NumericsSection::declare(ParameterHandler& prm) {
+  prm.enter_subsection("Numerics");
+  prm.declare_entry("local damping", "0.7", Double(0.0, 0.99),
+                    "Coefficient alpha of local non-viscous damping F_d = -alpha |F| sign(v) "
+                    "[-] (PFC3D 3.x used 0.7). Accuracy knob: measure its effect.");
+  prm.declare_entry("viscous damping", "0.0", Double(0.0, 1.0),
+                    "Critical damping ratio of viscous dashpots at every contact [-].");
+  prm.declare_entry("time step safety", "0.8", Double(1e-3, 1.0),
+                    "Fraction of the PFC critical time step min(sqrt(m/k_tran), sqrt(I/k_rot)) "
+                    "used as the step [-]. Accuracy knob.");
+  prm.declare_entry("time step update interval", "50", Integer(1),
+                    "Steps between re-evaluations of the critical time step [-].");
+  prm.declare_entry("fixed time step", "0", Double(0.0),
+                    "Time step [s]; 0 = automatic (safety fraction of the critical step).");
+  prm.declare_entry("skin fraction", "0.1", Double(1e-3, 2.0),
+                    "Verlet skin of the neighbour lists as a fraction of the smallest radius [-]; "
+                    "lists are rebuilt when a particle has moved half the skin.");
+  prm.declare_entry("gravity", "0", Double(0.0, 1e4),
+                    "Gravitational acceleration acting along -z [m/s^2].");
+  prm.leave_subsection();
+}
+
+void NumericsSection::parse(ParameterHandler& prm) {
+  prm.enter_subsection("Numerics");
+  local_damping = prm.get_double("local damping");
+  viscous_damping = prm.get_double("viscous damping");
+  time_step_safety = prm.get_double("time step safety");
+  time_step_update_interval = static_cast<unsigned int>(prm.get_integer("time step update interval"));
+  fixed_time_step = prm.get_double("fixed time step");
+  skin_fraction = prm.get_double("skin fraction");
+  gravity = prm.get_double("gravity");
+  prm.leave_subsection();
+}
+
+void EffectsSection::declare(ParameterHandler& prm) {
+  prm.enter_subsection("Bonds");
+  prm.declare_entry("model", "none", Selection("none|parallel|contact"),
+                    "Cementation bonds between grains: none, parallel bonds (Potyondy & Cundall "
+                    "2004) or contact bonds.");
+  prm.leave_subsection();
+  prm.enter_subsection("Breakage");
+  prm.declare_entry("model", "none", Selection("none|weibull"),
+                    "Grain crushing: none, or octahedral shear stress against Weibull strengths.");
+  prm.leave_subsection();
+  prm.enter_subsection("Creep");
+  prm.declare_entry("model", "none", Selection("none|time-dependent strength"),
+                    "Creep: none, or strengths degrading as q(t) = q(t0) (t0/t)^(1/n).");
+  prm.leave_subsection();
+}
+
+void EffectsSection::parse(ParameterHandler& prm) {
+  prm.enter_subsection("Bonds");
+  bonds = prm.get("model");
+  prm.leave_subsection();
+  prm.enter_subsection("Breakage");
+  breakage = prm.get("model");
+  prm.leave_subsection();
+  prm.enter_subsection("Creep");
+  creep = prm.get("model");
+  prm.leave_subsection();
+}
+
+void PlatenCompressionSection::declare(ParameterHandler& prm) {
+  prm.enter_subsection("Platen compression");
+  prm.declare_entry("platen speed", "0.05", Double(1e-9, 100.0),
+                    "Final speed of the top platen moving down [m/s].");
+  prm.declare_entry("ramp steps", "1000", Integer(0),
+                    "Steps over which the platen speed rises linearly from 0 [-].");
+  prm.declare_entry("target axial strain", "0.05", Double(1e-6, 0.9),
+                    "Axial strain (H_0 - H)/H_0 at which the program ends [-].");
+  prm.declare_entry("settle steps", "0", Integer(0),
+                    "Steps of settling (gravity, platens at rest) before compression [-].");
+  prm.leave_subsection();
+}
+
+void PlatenCompressionSection::parse(ParameterHandler& prm) {
+  prm.enter_subsection("Platen compression");
+  platen_speed = prm.get_double("platen speed");
+  ramp_steps = static_cast<unsigned int>(prm.get_integer("ramp steps"));
+  target_axial_strain = prm.get_double("target axial strain");
+  settle_steps = static_cast<unsigned int>(prm.get_integer("settle steps"));
+  prm.leave_subsection();
+}
+
+void OutputSection::declare(ParameterHandler& prm) {
+  prm.enter_subsection("Output");
+  prm.declare_entry("history interval", "100", Integer(1),
+                    "Steps between rows of history.csv [-].");
+  prm.declare_entry("particle interval", "0", Integer(0),
+                    "Steps between particle VTU files [-]; 0 = first and last state only.");
+  prm.declare_entry("progress interval", "2", Double(0.0),
+                    "Wall-clock seconds between progress lines [s]; 0 = none.");
+  prm.declare_entry("history flush interval", "10", Double(0.0),
+                    "Wall-clock seconds between atomic rewrites of history.csv [s].");
+  prm.declare_entry("energy accounting", "false", Bool(),
+                    "Track kinetic, strain, dissipated energy and boundary work (adds a serial "
+                    "pass over contacts per step) and write them to history.csv.");
+  prm.leave_subsection();
+}
+
+void OutputSection::parse(ParameterHandler& prm) {
+  prm.enter_subsection("Output");
+  history_interval = static_cast<unsigned int>(prm.get_integer("history interval"));
+  particle_interval = static_cast<unsigned int>(prm.get_integer("particle interval"));
+  progress_interval = prm.get_double("progress interval");
+  history_flush_interval = prm.get_double("history flush interval");
+  energy_accounting = prm.get_bool("energy accounting");
+  prm.leave_subsection();
+}
+
+void SceneParameters::declare(ParameterHandler& prm) {
+  SceneSection::declare(prm);
+  SpecimenSection::declare(prm);
+  ContainerSection::declare(prm);
+  GrainSection::declare(prm);
+  ContactSection::declare(prm);
+  NumericsSection::declare(prm);
+  EffectsSection::declare(prm);
+  PlatenCompressionSection::declare(prm);
+  OutputSection::declare(prm);
+}
+
+void SceneParameters::parse(ParameterHandler& prm) {
+  scene.parse(prm);
+  specimen.parse(prm);
+  container.parse(prm);
+  grains.parse(prm);
+  contact.parse(prm);
+  numerics.parse(prm);
+  effects.parse(prm);
+  platen_compression.parse(prm);
+  output.parse(prm);
+}
+
+}  // namespace demfe::coupling

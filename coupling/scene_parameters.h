@@ -1,0 +1,121 @@
+// Parameters of a scene, as read from a deal.II ParameterHandler file (DESIGN §7).
+//
+// Each model declares its own subsection (declare) and reads it back (parse), in the manner of
+// deal.II's step-44. Every entry has a default, a Patterns:: validator and a documentation
+// string with its unit. Optional models accept `none`; a scene switches an effect on by naming it.
+#pragma once
+
+#include <deal.II/base/parameter_handler.h>
+
+#include <string>
+
+namespace demfe::coupling {
+
+using dealii::ParameterHandler;
+
+struct SceneSection {
+  std::string name;       // run name; empty = the scene file's stem
+  std::string procedure;  // load program
+  unsigned int seed = 1;
+  unsigned int threads = 0;
+  static void declare(ParameterHandler& prm);
+  void parse(ParameterHandler& prm);
+};
+
+struct SpecimenSection {
+  std::string generation;  // lattice | file
+  double particle_diameter = 0.0;  // [m]
+  double diameter_spread = 0.0;    // [-]
+  unsigned int particle_count = 0;
+  double lattice_gap = 0.0;        // [-]
+  double jitter = 0.0;             // [-]
+  std::string packing_file;
+  static void declare(ParameterHandler& prm);
+  void parse(ParameterHandler& prm);
+};
+
+struct ContainerSection {
+  double diameter = 0.0;  // [m]
+  double height = 0.0;    // [m] initial platen separation; 0 = fitted to the specimen
+  double wall_friction = 0.0;
+  double wall_normal_stiffness = 0.0;  // [N/m]
+  double wall_shear_stiffness = 0.0;   // [N/m]
+  std::string lateral_boundary;        // none | rigid cylinder | bonded-ball membrane | fe membrane
+  static void declare(ParameterHandler& prm);
+  void parse(ParameterHandler& prm);
+};
+
+struct GrainSection {
+  double density = 0.0;   // [kg/m^3]
+  double friction = 0.0;  // [-]
+  static void declare(ParameterHandler& prm);
+  void parse(ParameterHandler& prm);
+};
+
+struct ContactSection {
+  std::string model;  // linear | hertz_mindlin
+  double normal_stiffness = 0.0;  // [N/m] linear
+  double shear_stiffness = 0.0;   // [N/m] linear
+  double shear_modulus = 0.0;     // [Pa] Hertz–Mindlin
+  double poisson_ratio = 0.0;     // [-]  Hertz–Mindlin
+  static void declare(ParameterHandler& prm);
+  void parse(ParameterHandler& prm);
+};
+
+struct NumericsSection {
+  double local_damping = 0.0;
+  double viscous_damping = 0.0;
+  double time_step_safety = 0.0;
+  unsigned int time_step_update_interval = 0;
+  double fixed_time_step = 0.0;
+  double skin_fraction = 0.0;
+  double gravity = 0.0;  // [m/s^2], acting along -z
+  static void declare(ParameterHandler& prm);
+  void parse(ParameterHandler& prm);
+};
+
+// Effects that later modules provide; named here so a scene can ask for them and get a clear
+// answer instead of silence.
+struct EffectsSection {
+  std::string bonds;     // none | parallel | contact
+  std::string breakage;  // none | weibull
+  std::string creep;     // none | time-dependent strength
+  static void declare(ParameterHandler& prm);
+  void parse(ParameterHandler& prm);
+};
+
+struct PlatenCompressionSection {
+  double platen_speed = 0.0;       // [m/s]
+  unsigned int ramp_steps = 0;     // steps over which the speed ramps up linearly
+  double target_axial_strain = 0.0;  // [-]
+  unsigned int settle_steps = 0;   // steps of settling under gravity before the platen moves
+  static void declare(ParameterHandler& prm);
+  void parse(ParameterHandler& prm);
+};
+
+struct OutputSection {
+  unsigned int history_interval = 0;    // [steps]
+  unsigned int particle_interval = 0;   // [steps], 0 = first and last only
+  double progress_interval = 0.0;       // [s] of wall time
+  double history_flush_interval = 0.0;  // [s] of wall time
+  bool energy_accounting = false;
+  static void declare(ParameterHandler& prm);
+  void parse(ParameterHandler& prm);
+};
+
+struct SceneParameters {
+  SceneSection scene;
+  SpecimenSection specimen;
+  ContainerSection container;
+  GrainSection grains;
+  ContactSection contact;
+  NumericsSection numerics;
+  EffectsSection effects;
+  PlatenCompressionSection platen_compression;
+  OutputSection output;
+
+  static void declare(ParameterHandler& prm);
+  void parse(ParameterHandler& prm);
+};
+
+}  // namespace demfe::coupling

@@ -1,0 +1,105 @@
+#include "membrane_fe/sleeve.h"
+
+#include <deal.II/grid/tria_description.h>
+
+#include <algorithm>
+#include <cmath>
+#include <map>
+#include <stdexcept>
+#include <string>
+
+namespace demfe::membrane_fe {
+
+SleeveResolution sleeve_resolution(const SleeveGeometry& g) {
+  if (!(g.radius > 0.0)) throw std::invalid_argument("sleeve radius must be positive, got " + std::to_string(g.radius));
+  if (!(g.length > 0.0)) throw std::invalid_argument("sleeve length must be positive, got " + std::to_string(g.length));
+  if (!(g.element_size > 0.0) || g.element_size > g.length)
+    throw std::invalid_argument("membrane element size must be in (0, length], got " +
+                                std::to_string(g.element_size));
+  SleeveResolution r;
+  r.around = std::max(8u, static_cast<unsigned int>(std::ceil(2.0 * M_PI * g.radius / g.element_size)));
+  r.along = std::max(1u, static_cast<unsigned int>(std::ceil(g.length / g.element_size)));
+  return r;
+}
+
+void make_sleeve(dealii::Triangulation<2, 3>& tria, const SleeveGeometry& g) {
+  const SleeveResolution res = sleeve_resolution(g);
+  const unsigned int na = res.around, nz = res.along;
+  std::vector<dealii::Point<3>> vertices;
+  vertices.reserve(static_cast<std::size_t>(na) * (nz + 1));
+  for (unsigned int k = 0; k <= nz; ++k)
+    for (unsigned int i = 0; i < na; ++i) {
+      const double phi = 2.0 * M_PI * i / na;
+      vertices.emplace_back(g.radius * std::cos(phi), g.radius * std::sin(phi),
+                            g.z_bottom + g.length * k / nz);
+    }
+  auto id = [na](unsigned int i, unsigned int k) { return k * na + (i % na); };
+  std::vector<dealii::CellData<2>> cells;
+  for (unsigned int k = 0; k < nz; ++k)
+    for (unsigned int i = 0; i < na; ++i) {
+      // Counter-clockwise seen from outside: normal (x2-x1)x(x3-x1) points outward.
+      const unsigned int a = id(i, k), b = id(i + 1, k), c = id(i + 1, k + 1), d = id(i, k + 1);
+      dealii::CellData<2> t1(3), t2(3);
+      if ((i + k) % 2 == 0) {
+        t1.vertices = {a, b, c};
+        t2.vertices = {a, c, d};
+      } else {
+        t1.vertices = {a, b, d};
+        t2.vertices = {b, c, d};
+      }
+      cells.push_back(t1);
+      cells.push_back(t2);
+    }
+  tria.clear();
+  tria.create_triangulation(vertices, cells, dealii::SubCellData());
+  for (const auto& cell : tria.active_cell_iterators())
+    for (const unsigned int f : cell->face_indices())
+      if (cell->face(f)->at_boundary()) {
+        const double z = cell->face(f)->center()[2];
+        cell->face(f)->set_boundary_id(z < g.z_bottom + 0.5 * g.length ? bottom_ring_id : top_ring_id);
+      }
+}
+
+double enclosed_volume(const std::vector<dealii::Point<3>>& nodes,
+                       const std::vector<std::array<unsigned int, 3>>& triangles,
+                       const std::vector<std::vector<unsigned int>>& caps) {
+  auto triple = [](const dealii::Point<3>& a, const dealii::Point<3>& b, const dealii::Point<3>& c) {
+    return dealii::scalar_product(dealii::Tensor<1, 3>(a), dealii::cross_product_3d(b, c));
+  };
+  double six_v = 0.0;
+  for (const auto& t : triangles) six_v += triple(nodes[t[0]], nodes[t[1]], nodes[t[2]]);
+  for (const auto& loop : caps) {
+    if (loop.size() < 3) throw std::invalid_argument("enclosed_volume: a cap loop needs 3 nodes");
+    dealii::Point<3> centre;
+    for (const unsigned int n : loop) centre += nodes[n];
+    centre /= static_cast<double>(loop.size());
+    for (std::size_t k = 0; k < loop.size(); ++k)
+      six_v += triple(centre, nodes[loop[k]], nodes[loop[(k + 1) % loop.size()]]);
+  }
+  return six_v / 6.0;
+}
+
+SurfaceMesh surface_mesh(const dealii::Triangulation<2, 3>& tria) {
+  SurfaceMesh m;
+  m.nodes = tria.get_vertices();
+  std::map<dealii::types::boundary_id, std::vector<unsigned int>> ring_nodes;
+  for (const auto& cell : tria.active_cell_iterators()) {
+    m.triangles.push_back({{cell->vertex_index(0), cell->vertex_index(1), cell->vertex_index(2)}});
+    for (const unsigned int f : cell->face_indices())
+      if (cell->face(f)->at_boundary())
+        for (unsigned int v = 0; v < 2; ++v)
+          ring_nodes[cell->face(f)->boundary_id()].push_back(cell->face(f)->vertex_index(v));
+  }
+  for (auto& [bid, ids] : ring_nodes) {
+    std::sort(ids.begin(), ids.end());
+    ids.erase(std::unique(ids.begin(), ids.end()), ids.end());
+    std::sort(ids.begin(), ids.end(), [&](unsigned int a, unsigned int b) {
+      return std::atan2(m.nodes[a][1], m.nodes[a][0]) < std::atan2(m.nodes[b][1], m.nodes[b][0]);
+    });
+    if (bid == bottom_ring_id) std::reverse(ids.begin(), ids.end());
+    m.rings.push_back(ids);
+  }
+  return m;
+}
+
+}  // namespace demfe::membrane_fe

@@ -1,0 +1,56 @@
+// The membrane sleeve geometry (DESIGN §4): a cylinder of linear triangles as a deal.II
+// Triangulation<2,3>, with the two end rings marked by boundary ids, and the enclosed volume
+// of the sleeve closed by flat end caps. Knows nothing of spheres.
+#pragma once
+
+#include <deal.II/base/point.h>
+#include <deal.II/base/types.h>
+#include <deal.II/grid/tria.h>
+
+#include <array>
+#include <vector>
+
+namespace demfe::membrane_fe {
+
+// Boundary ids of the end rings.
+constexpr dealii::types::boundary_id bottom_ring_id = 1;
+constexpr dealii::types::boundary_id top_ring_id = 2;
+
+struct SleeveGeometry {
+  double radius = 0.025;       // [m]
+  double length = 0.12;        // [m]
+  double z_bottom = -0.01;     // height of the bottom ring [m]
+  double element_size = 0.0025;  // target edge length [m]; an accuracy knob
+};
+
+// Segments around the circumference and along the axis for a target element size.
+struct SleeveResolution {
+  unsigned int around = 0;
+  unsigned int along = 0;
+};
+SleeveResolution sleeve_resolution(const SleeveGeometry& g);
+
+// Builds the sleeve: vertices on the cylinder x^2 + y^2 = R^2, each quad of the structured
+// (around x along) grid split into two triangles along alternating diagonals. Throws
+// std::invalid_argument naming the bad dimension.
+void make_sleeve(dealii::Triangulation<2, 3>& tria, const SleeveGeometry& g);
+
+// Volume enclosed by a closed surface of triangles oriented outward: V = (1/6) sum x1.(x2 x x3)
+// (divergence theorem). `caps` lists the open boundary loops of the surface, each closed by a fan
+// of triangles (centroid, loop[k], loop[k+1]) -- a flat end cap; a loop must be ordered so that
+// its fan faces outward.
+double enclosed_volume(const std::vector<dealii::Point<3>>& nodes,
+                       const std::vector<std::array<unsigned int, 3>>& triangles,
+                       const std::vector<std::vector<unsigned int>>& caps);
+
+// Nodes and triangles of a Triangulation<2,3> (vertex indices), and its two end rings ordered for
+// enclosed_volume: rings[0] the bottom ring (clockwise seen from +z, its cap faces -z),
+// rings[1] the top ring (counter-clockwise, its cap faces +z).
+struct SurfaceMesh {
+  std::vector<dealii::Point<3>> nodes;
+  std::vector<std::array<unsigned int, 3>> triangles;
+  std::vector<std::vector<unsigned int>> rings;
+};
+SurfaceMesh surface_mesh(const dealii::Triangulation<2, 3>& tria);
+
+}  // namespace demfe::membrane_fe

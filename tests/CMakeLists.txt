@@ -1,0 +1,65 @@
+find_package(GTest REQUIRED)
+include(GoogleTest)
+
+# Every test carries a label (unit, app, slow) and a timeout (seconds).
+set(DEMFE_UNIT_TIMEOUT 300)
+set(DEMFE_APP_TIMEOUT 600)
+
+# --- unit tests: one GoogleTest executable per module -------------------------------------
+add_executable(dem_unit_tests
+  unit/test_contact_laws.cpp
+  unit/test_neighbour_search.cpp
+  unit/test_particle_store.cpp
+  unit/test_system.cpp
+)
+target_link_libraries(dem_unit_tests PRIVATE dem GTest::gtest_main)
+demfe_target_options(dem_unit_tests)
+gtest_discover_tests(dem_unit_tests PROPERTIES LABELS unit TIMEOUT ${DEMFE_UNIT_TIMEOUT}
+                     DISCOVERY_TIMEOUT 60)
+
+add_executable(membrane_unit_tests unit/test_sleeve.cpp)
+target_link_libraries(membrane_unit_tests PRIVATE membrane_fe GTest::gtest)
+demfe_target_options(membrane_unit_tests)
+demfe_use_dealii(membrane_unit_tests)
+target_link_libraries(membrane_unit_tests PRIVATE GTest::gtest_main)
+gtest_discover_tests(membrane_unit_tests PROPERTIES LABELS unit TIMEOUT ${DEMFE_UNIT_TIMEOUT}
+                     DISCOVERY_TIMEOUT 60)
+
+add_executable(cli_unit_tests unit/test_cli.cpp unit/test_run_output.cpp)
+target_link_libraries(cli_unit_tests PRIVATE demfe_cli GTest::gtest)
+demfe_target_options(cli_unit_tests)
+demfe_use_dealii(cli_unit_tests)
+target_link_libraries(cli_unit_tests PRIVATE GTest::gtest_main)
+target_compile_definitions(cli_unit_tests PRIVATE
+  DEMFE_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/data"
+  DEMFE_SCENES="${PROJECT_SOURCE_DIR}/apps/scenes")
+gtest_discover_tests(cli_unit_tests PROPERTIES LABELS unit TIMEOUT ${DEMFE_UNIT_TIMEOUT}
+                     DISCOVERY_TIMEOUT 60 WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
+
+# --- tools -------------------------------------------------------------------------------
+add_executable(compare_csv tools/compare_csv.cpp)
+demfe_target_options(compare_csv)
+
+# --- app regression tests: run a short scene, compare history.csv with the expected file ----
+# demfe_app_test(NAME scene.prm expected.csv "column=rel_tol,abs_tol;...")
+function(demfe_app_test name scene expected tolerances)
+  add_test(NAME app.${name}
+    COMMAND ${CMAKE_COMMAND}
+      -DDEMFE=$<TARGET_FILE:demfe> -DCOMPARE=$<TARGET_FILE:compare_csv>
+      -DSCENE=${scene} -DEXPECTED=${expected} -DTOLERANCES=${tolerances}
+      -DRUN_DIR=${CMAKE_CURRENT_BINARY_DIR}/app_runs/${name}
+      -P ${CMAKE_CURRENT_SOURCE_DIR}/app/run_and_compare.cmake)
+  set_tests_properties(app.${name} PROPERTIES LABELS app TIMEOUT ${DEMFE_APP_TIMEOUT})
+endfunction()
+
+# Process-level check of the exit code and message for a bad scene.
+# demfe_cli_error_test(NAME scene.prm "regex" [extra args...])
+function(demfe_cli_error_test name scene regex)
+  add_test(NAME cli.${name}
+    COMMAND ${CMAKE_COMMAND} -DDEMFE=$<TARGET_FILE:demfe> -DSCENE=${scene}
+      "-DREGEX=${regex}" "-DEXTRA=${ARGN}"
+      -P ${CMAKE_CURRENT_SOURCE_DIR}/app/expect_input_error.cmake)
+  set_tests_properties(cli.${name} PROPERTIES LABELS app TIMEOUT 60)
+endfunction()
+
+include(app/tests.cmake)
