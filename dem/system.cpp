@@ -368,16 +368,21 @@ void System::integrate() {
     Vec3& v = p.velocity[i];
     Vec3& w = p.angular_velocity[i];
     if (alpha > 0.0) {
+      Vec3 fd, td;
       for (int k = 0; k < 3; ++k) {
-        const double fd = -alpha * std::abs(f[k]) * sign(v[k]);
-        const double td = -alpha * std::abs(t[k]) * sign(w[k]);
-        damp -= (fd * v[k] + td * w[k]) * dt;
-        f[k] += fd;
-        t[k] += td;
+        fd[k] = -alpha * std::abs(f[k]) * sign(v[k]);
+        td[k] = -alpha * std::abs(t[k]) * sign(w[k]);
       }
+      const Vec3 v_old = v, w_old = w;
+      v += (dt * p.inv_inertial_mass[i]) * (f + fd);
+      w += (dt * p.inv_inertial_inertia[i]) * (t + td);
+      // Work of the damping forces over the step, with the mid-step velocity (v_old+v_new)/2:
+      // exact for the kinetic-energy change of the leapfrog update.
+      damp -= 0.5 * dt * (fd.dot(v_old + v) + td.dot(w_old + w));
+    } else {
+      v += (dt * p.inv_inertial_mass[i]) * f;
+      w += (dt * p.inv_inertial_inertia[i]) * t;
     }
-    v += (dt * p.inv_inertial_mass[i]) * f;
-    w += (dt * p.inv_inertial_inertia[i]) * t;
     p.position[i] += dt * v;
     body += p.mass[i] * g.dot(v) * dt;
     if (rot_track) p.cumulative_rotation[i] += dt * w;

@@ -1,0 +1,22 @@
+# App regression tests. Tolerances: the run is deterministic for a given build and thread count
+# (per-contact force slots gathered in a fixed order), so values agree to the last bits on the
+# same machine kind; 1e-6 relative absorbs libm differences between machines, with absolute
+# floors at the scale of each quantity's round-off (stresses near zero early in the run).
+set(_app ${CMAKE_CURRENT_SOURCE_DIR}/app)
+demfe_app_test(compression_short ${_app}/compression_short.prm ${_app}/compression_short.expected.csv
+  "step=0,0;time_s=1e-6,1e-12;particles=0,0;contacts=0,0;kinetic_J=1e-6,1e-15;sigma_v_Pa=1e-6,1e-6;sigma_h_Pa=1e-6,1e-6;e=1e-9,0;eps_a=1e-9,1e-12;energy_balance_J=1e-6,1e-12")
+
+set(_data ${CMAKE_CURRENT_SOURCE_DIR}/data)
+demfe_cli_error_test(unknown_parameter ${_data}/unknown_parameter.prm "unknown_parameter.prm:3: .*partcle diameter")
+demfe_cli_error_test(wrong_type ${_data}/wrong_type.prm "wrong_type.prm:2: .*two millimetres")
+demfe_cli_error_test(out_of_range ${_data}/out_of_range.prm "out_of_range.prm:2: .*1.5")
+demfe_cli_error_test(missing_file ${_data}/missing.prm "missing.prm: no such scene file")
+demfe_cli_error_test(unavailable_effect ${_data}/unavailable_effect.prm "Breakage/model = 'weibull': this effect is not available yet")
+
+# The shipped scenes must pass `demfe check`.
+file(GLOB _scenes ${PROJECT_SOURCE_DIR}/apps/scenes/*.prm)
+foreach(scene ${_scenes})
+  get_filename_component(n ${scene} NAME_WE)
+  add_test(NAME scene_check.${n} COMMAND demfe check ${scene})
+  set_tests_properties(scene_check.${n} PROPERTIES LABELS app TIMEOUT 60)
+endforeach()

@@ -1,0 +1,144 @@
+// The demfe command line: every kind of bad input gives one clear line and exit code 2.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include "apps/cli.h"
+
+using demfe::apps::run_cli;
+
+namespace {
+
+struct Result {
+  int code;
+  std::string out, err;
+};
+
+Result cli(const std::vector<std::string>& args) {
+  std::ostringstream out, err;
+  const int code = run_cli(args, out, err);
+  return {code, out.str(), err.str()};
+}
+
+std::string data(const std::string& f) { return std::string(DEMFE_TEST_DATA) + "/" + f; }
+
+int lines(const std::string& s) { return static_cast<int>(std::count(s.begin(), s.end(), '\n')); }
+
+}  // namespace
+
+TEST(Cli, PrintParametersListsEveryEntryWithUnitAndDefault) {
+  const Result r = cli({"--print-parameters"});
+  EXPECT_EQ(r.code, 0);
+  for (const char* s : {"subsection Specimen", "particle diameter", "[m]", "subsection Numerics",
+                        "local damping", "subsection Contact law", "Hertz-Mindlin", "[Pa]",
+                        "subsection Bonds", "subsection Breakage", "lateral boundary"})
+    EXPECT_NE(r.out.find(s), std::string::npos) << s;
+  // Every documentation string states a unit or says it is dimensionless / a choice.
+  EXPECT_NE(r.out.find("set local damping"), std::string::npos);
+}
+
+TEST(Cli, CheckAcceptsAValidScene) {
+  const Result r = cli({"check", data("tiny.prm")});
+  EXPECT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.out.find("Active effects"), std::string::npos);
+  EXPECT_NE(r.out.find("Numerical checks"), std::string::npos);
+  EXPECT_NE(r.out.find("particles           20"), std::string::npos) << r.out;
+}
+
+TEST(Cli, UnknownParameterNamesFileLineAndEntry) {
+  const Result r = cli({"check", data("unknown_parameter.prm")});
+  EXPECT_EQ(r.code, 2);
+  EXPECT_EQ(lines(r.err), 1) << r.err;
+  EXPECT_NE(r.err.find("unknown_parameter.prm:3"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("partcle diameter"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("Specimen"), std::string::npos) << r.err;
+}
+
+TEST(Cli, WrongTypeNamesValueAndPattern) {
+  const Result r = cli({"check", data("wrong_type.prm")});
+  EXPECT_EQ(r.code, 2);
+  EXPECT_EQ(lines(r.err), 1) << r.err;
+  EXPECT_NE(r.err.find("wrong_type.prm:2"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("two millimetres"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("particle diameter"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("Double"), std::string::npos) << r.err;
+}
+
+TEST(Cli, OutOfRangeNamesTheAllowedRange) {
+  const Result r = cli({"check", data("out_of_range.prm")});
+  EXPECT_EQ(r.code, 2);
+  EXPECT_EQ(lines(r.err), 1) << r.err;
+  EXPECT_NE(r.err.find("out_of_range.prm:2"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("1.5"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("0.99"), std::string::npos) << r.err;
+}
+
+TEST(Cli, MissingFile) {
+  const Result r = cli({"check", data("does_not_exist.prm")});
+  EXPECT_EQ(r.code, 2);
+  EXPECT_EQ(lines(r.err), 1) << r.err;
+  EXPECT_NE(r.err.find("does_not_exist.prm: no such scene file"), std::string::npos) << r.err;
+}
+
+TEST(Cli, UnavailableEffectIsRefusedNotIgnored) {
+  const Result r = cli({"check", data("unavailable_effect.prm")});
+  EXPECT_EQ(r.code, 2);
+  EXPECT_EQ(lines(r.err), 1) << r.err;
+  EXPECT_NE(r.err.find("Breakage/model = 'weibull'"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("not available yet"), std::string::npos) << r.err;
+  const Result m = cli({"check", data("tiny.prm"), "--set", "Container/lateral boundary=fe membrane"});
+  EXPECT_EQ(m.code, 2);
+  EXPECT_NE(m.err.find("fe membrane"), std::string::npos) << m.err;
+}
+
+TEST(Cli, SetOverridesAreValidatedLikeTheFile) {
+  EXPECT_EQ(cli({"check", data("tiny.prm"), "--set", "Specimen/particle count=30"}).code, 0);
+  const Result bad = cli({"check", data("tiny.prm"), "--set", "Specimen/particle count=-3"});
+  EXPECT_EQ(bad.code, 2);
+  EXPECT_NE(bad.err.find("Specimen/particle count=-3"), std::string::npos) << bad.err;
+  EXPECT_EQ(cli({"check", data("tiny.prm"), "--set", "Specimen/no such entry=1"}).code, 2);
+  EXPECT_EQ(cli({"check", data("tiny.prm"), "--set", "Nowhere/x=1"}).code, 2);
+  EXPECT_EQ(cli({"check", data("tiny.prm"), "--set", "novalue"}).code, 2);
+}
+
+TEST(Cli, BadCommandLines) {
+  EXPECT_EQ(cli({}).code, 2);
+  EXPECT_EQ(cli({"fly", data("tiny.prm")}).code, 2);
+  EXPECT_EQ(cli({"run"}).code, 2);
+  EXPECT_EQ(cli({"check", data("tiny.prm"), "--bogus"}).code, 2);
+  EXPECT_EQ(cli({"check", data("tiny.prm"), "--set"}).code, 2);
+  EXPECT_EQ(cli({"--help"}).code, 0);
+}
+
+TEST(Cli, BadPackingFileNamesTheLine) {
+  const Result r = cli({"check", data("bad_packing.prm")});
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.err.find("bad_packing.csv:3"), std::string::npos) << r.err;
+}
+
+TEST(Cli, PackingFileIsLoaded) {
+  const Result r = cli({"check", data("packing.prm")});
+  EXPECT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.out.find("particles           3"), std::string::npos) << r.out;
+}
+
+TEST(Cli, RunWritesTheRunDirectory) {
+  const std::string dir = "cli_run_tiny";
+  std::filesystem::remove_all(dir);
+  const Result r = cli({"run", data("tiny.prm"), "--output", dir});
+  ASSERT_EQ(r.code, 0) << r.err;
+  for (const char* f : {"scene.prm", "log.txt", "history.csv", "summary.json", "particles.pvd",
+                        "particles_000000.vtu", "particles_000001.vtu"})
+    EXPECT_TRUE(std::filesystem::exists(std::filesystem::path(dir) / f)) << f;
+  for (const auto& e : std::filesystem::directory_iterator(dir))
+    EXPECT_NE(e.path().extension(), ".tmp") << "temporary file left: " << e.path();
+  std::ifstream summary(std::filesystem::path(dir) / "summary.json");
+  std::stringstream s;
+  s << summary.rdbuf();
+  EXPECT_NE(s.str().find("\"status\": \"completed\""), std::string::npos);
+  EXPECT_NE(s.str().find("\"bond_forces\": 0"), std::string::npos);  // inactive phase costs 0
+  // The resolved parameter file is itself a valid scene.
+  EXPECT_EQ(cli({"check", (std::filesystem::path(dir) / "scene.prm").string()}).code, 0);
+}

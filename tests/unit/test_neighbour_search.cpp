@@ -1,0 +1,48 @@
+// The hierarchical grid finds exactly the pairs a brute-force O(N^2) search finds, for size
+// ratios 1 to 1000 (identical candidate pairs imply identical forces).
+#include <gtest/gtest.h>
+
+#include <random>
+
+#include "dem/neighbour_search.h"
+
+using namespace demfe::dem;
+
+namespace {
+
+// Dense random polydisperse packing (overlaps allowed): radii log-uniform in [r_max/ratio, r_max].
+ParticleStore random_packing(std::size_t n, double ratio, unsigned seed) {
+  std::mt19937_64 rng(seed);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  const double r_max = 1e-3;
+  ParticleStore p;
+  double volume = 0.0;
+  std::vector<double> radii(n);
+  for (auto& r : radii) {
+    r = r_max * std::pow(ratio, -u(rng));
+    volume += 4.0 / 3.0 * M_PI * r * r * r;
+  }
+  const double box = std::cbrt(volume / 0.6);  // solid fraction 0.6
+  for (const double r : radii) p.add(Vec3(u(rng), u(rng), u(rng)) * box, r, 2650.0, 0);
+  return p;
+}
+
+}  // namespace
+
+class GridAgainstBruteForce : public ::testing::TestWithParam<double> {};
+
+TEST_P(GridAgainstBruteForce, SamePairs) {
+  const ParticleStore p = random_packing(5000, GetParam(), 7);
+  const double skin = 0.1 * p.min_radius();
+  std::vector<std::pair<std::uint32_t, std::uint32_t>> grid_pairs, brute;
+  HierarchicalGrid grid;
+  grid.find_pairs(p, skin, grid_pairs);
+  brute_force_pairs(p, skin, brute);
+  ASSERT_FALSE(brute.empty());
+  EXPECT_EQ(grid_pairs, brute);
+  if (GetParam() > 5) {
+    EXPECT_GT(grid.level_count(), 1u);
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(SizeRatios, GridAgainstBruteForce, ::testing::Values(1.0, 10.0, 100.0, 1000.0));

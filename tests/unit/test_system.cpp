@@ -1,0 +1,139 @@
+// Whole-system invariants: energy balance under wall compression, thread independence,
+// a resting column carries exactly its weight.
+#include <gtest/gtest.h>
+
+#include <random>
+
+#ifdef _OPENMP
+#include <omp.h>
+#endif
+
+#include "dem/system.h"
+
+using namespace demfe::dem;
+
+namespace {
+
+// Particles on a jittered cubic lattice in a box of six plane walls; the top wall moves down.
+System compressed_box(double alpha, double viscous, int threads_hint = 0) {
+  (void)threads_hint;
+  Material g;
+  g.friction = 0.5;
+  Material w = g;
+  w.friction = 0.3;
+  KernelSettings s;
+  s.local_damping = alpha;
+  s.viscous_damping = viscous;
+  s.track_energy = true;
+  System sys({g, w}, LinearSpring{}, s);
+  std::mt19937_64 rng(3);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  const double r = 1e-3, sp = 2.05e-3;
+  const int n = 6;
+  for (int i = 0; i < n; ++i)
+    for (int j = 0; j < n; ++j)
+      for (int k = 0; k < n; ++k)
+        sys.add_particle(Vec3((i + 0.5) * sp, (j + 0.5) * sp, (k + 0.5) * sp) +
+                             0.02e-3 * Vec3(u(rng), u(rng), u(rng)),
+                         r * (1.0 + 0.02 * u(rng)), 0);
+  const double L = n * sp;
+  auto plane = [&](Vec3 p, Vec3 nrm) {
+    PlaneWall pw;
+    pw.point = p;
+    pw.normal = nrm;
+    pw.material = 1;
+    sys.walls().planes.push_back(pw);
+  };
+  plane(Vec3::Zero(), Vec3::UnitZ());
+  plane(Vec3(0, 0, L), -Vec3::UnitZ());
+  plane(Vec3::Zero(), Vec3::UnitX());
+  plane(Vec3(L, 0, 0), -Vec3::UnitX());
+  plane(Vec3::Zero(), Vec3::UnitY());
+  plane(Vec3(0, L, 0), -Vec3::UnitY());
+  sys.walls().planes[1].velocity = Vec3(0, 0, -0.2);
+  return sys;
+}
+
+}  // namespace
+
+class EnergyBalance : public ::testing::TestWithParam<std::pair<double, double>> {};
+
+TEST_P(EnergyBalance, ClosesWithinOnePercentOfWallWork) {
+  System sys = compressed_box(GetParam().first, GetParam().second);
+  sys.update_time_step();
+  sys.compute_forces();
+  const double e0 = sys.energy().balance();
+  for (int k = 0; k < 30000; ++k) sys.step();
+  const EnergyTally& e = sys.energy();
+  ASSERT_GT(e.wall_work, 0.0);
+  ASSERT_GT(sys.contact_count(), 100u);
+  // Balance: kinetic + strain + slip + damping + viscous - wall work = initial. The leapfrog's
+  // half-step kinetic energy and the explicit wall work are first-order in dt per event, so the
+  // 1 % bound of the issue (relative to the work put in) is the tolerance.
+  EXPECT_NEAR(e.balance() - e0, 0.0, 0.01 * e.wall_work)
+      << "kinetic " << e.kinetic << " strain " << e.strain << " slip " << e.slip_dissipated
+      << " damping " << e.damping_dissipated << " viscous " << e.viscous_dissipated << " work "
+      << e.wall_work;
+}
+
+INSTANTIATE_TEST_SUITE_P(DampingOnOff, EnergyBalance,
+                         ::testing::Values(std::make_pair(0.0, 0.0), std::make_pair(0.7, 0.0),
+                                           std::make_pair(0.0, 0.2)));
+
+TEST(System, ResultsDoNotDependOnThreadCount) {
+#ifdef _OPENMP
+  const int saved = omp_get_max_threads();
+  std::vector<Vec3> pos[2];
+  for (int t = 0; t < 2; ++t) {
+    omp_set_num_threads(t + 1);
+    System sys = compressed_box(0.7, 0.0);
+    sys.update_time_step();
+    for (int k = 0; k < 3000; ++k) sys.step();
+    pos[t] = sys.particles().position;
+  }
+  omp_set_num_threads(saved);
+  // Per-contact slots gathered in a fixed order: bit-identical, not just close.
+  ASSERT_EQ(pos[0].size(), pos[1].size());
+  for (std::size_t i = 0; i < pos[0].size(); ++i) EXPECT_EQ(pos[0][i], pos[1][i]) << i;
+#else
+  GTEST_SKIP() << "built without OpenMP";
+#endif
+}
+
+TEST(System, RestingColumnCarriesItsWeight) {
+  Material g;
+  Material w = g;
+  w.normal_stiffness = 1e8;
+  KernelSettings s;
+  s.gravity = Vec3(0, 0, -9.81);
+  System sys({g, w}, LinearSpring{}, s);
+  const double r = 1e-3;
+  for (int k = 0; k < 5; ++k) sys.add_particle(Vec3(0, 0, r * (1.1 + 2.2 * k)), r, 0);
+  PlaneWall bottom;
+  bottom.material = 1;
+  sys.walls().planes.push_back(bottom);
+  for (int k = 0; k < 200000; ++k) sys.step();
+  const double weight = 5 * sys.particles().mass[0] * 9.81;
+  // At rest the platen force equals the weight; 1e-6 allows the residual oscillation left by
+  // local damping after 200000 steps.
+  EXPECT_NEAR(-sys.walls().planes[0].force.z() / weight, 1.0, 1e-6);
+  EXPECT_LT(sys.unbalanced_force_ratio(), 1e-6);
+}
+
+TEST(System, CylinderCarriesRadialLoad) {
+  // One sphere pressed against the inside of a cylinder records the normal force as radial load.
+  Material g;
+  KernelSettings s;
+  s.local_damping = 0.0;
+  s.fixed_time_step = 1e-8;
+  System sys({g}, LinearSpring{}, s);
+  CylinderWall c;
+  c.radius = 0.01;
+  sys.walls().cylinders.push_back(c);
+  const double r = 1e-3, overlap = 1e-5;
+  sys.add_particle(Vec3(c.radius - r + overlap, 0, 0), r, 0);
+  sys.compute_forces();
+  const double kn = LinearSpring::pair(g, g).kn;
+  EXPECT_NEAR(sys.walls().cylinders[0].radial_force, kn * overlap, 1e-9 * kn * overlap);
+  EXPECT_NEAR(sys.particles().force[0].x(), -kn * overlap, 1e-9 * kn * overlap);
+}
