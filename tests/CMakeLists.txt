@@ -1,7 +1,10 @@
 find_package(GTest REQUIRED)
 include(GoogleTest)
 
-# Every test carries a label (unit, app, slow) and a timeout (seconds).
+# Every test carries a label (unit, app; `slow` is reserved for long validation cases) and a
+# timeout (seconds). Unit tests run single-threaded: ctest runs two at once on two cores, and
+# OpenMP teams of two per test would oversubscribe the machine (tests that need threads set
+# their own count).
 set(DEMFE_UNIT_TIMEOUT 300)
 set(DEMFE_APP_TIMEOUT 600)
 
@@ -14,7 +17,7 @@ add_executable(dem_unit_tests
 )
 target_link_libraries(dem_unit_tests PRIVATE dem GTest::gtest_main)
 demfe_target_options(dem_unit_tests)
-gtest_discover_tests(dem_unit_tests PROPERTIES LABELS unit TIMEOUT ${DEMFE_UNIT_TIMEOUT}
+gtest_discover_tests(dem_unit_tests PROPERTIES LABELS unit TIMEOUT ${DEMFE_UNIT_TIMEOUT} ENVIRONMENT OMP_NUM_THREADS=1
                      DISCOVERY_TIMEOUT 60)
 
 add_executable(membrane_unit_tests unit/test_sleeve.cpp)
@@ -22,7 +25,7 @@ target_link_libraries(membrane_unit_tests PRIVATE membrane_fe GTest::gtest)
 demfe_target_options(membrane_unit_tests)
 demfe_use_dealii(membrane_unit_tests)
 target_link_libraries(membrane_unit_tests PRIVATE GTest::gtest_main)
-gtest_discover_tests(membrane_unit_tests PROPERTIES LABELS unit TIMEOUT ${DEMFE_UNIT_TIMEOUT}
+gtest_discover_tests(membrane_unit_tests PROPERTIES LABELS unit TIMEOUT ${DEMFE_UNIT_TIMEOUT} ENVIRONMENT OMP_NUM_THREADS=1
                      DISCOVERY_TIMEOUT 60)
 
 add_executable(cli_unit_tests unit/test_cli.cpp unit/test_run_output.cpp)
@@ -33,7 +36,7 @@ target_link_libraries(cli_unit_tests PRIVATE GTest::gtest_main)
 target_compile_definitions(cli_unit_tests PRIVATE
   DEMFE_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/data"
   DEMFE_SCENES="${PROJECT_SOURCE_DIR}/apps/scenes")
-gtest_discover_tests(cli_unit_tests PROPERTIES LABELS unit TIMEOUT ${DEMFE_UNIT_TIMEOUT}
+gtest_discover_tests(cli_unit_tests PROPERTIES LABELS unit TIMEOUT ${DEMFE_UNIT_TIMEOUT} ENVIRONMENT OMP_NUM_THREADS=1
                      DISCOVERY_TIMEOUT 60 WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
 
 # --- tools -------------------------------------------------------------------------------
