@@ -285,7 +285,6 @@ void System::compute_forces_impl(const Law&) {
         resolve_contact<Law>(Law::wall_pair(mb, mw), k, dt, beta, wc.shear_force);
     wc.force_on_particle = res.force_on_b;
     wc.torque = arm.cross(res.force_on_b);
-    wc.wall_velocity = vwall;
     wc.tangent_stiffness = res.tangent_stiffness;
     wc.shear_stiffness = res.shear_stiffness;
     wc.strain = res.strain_energy;
@@ -297,11 +296,14 @@ void System::compute_forces_impl(const Law&) {
   // Serial pass (few contacts): particle loads, wall loads.
   for (auto& w : walls_.planes) {
     w.force.setZero();
+    w.torque.setZero();
+    w.stiffness = 0.0;
     w.contacts = 0;
   }
   for (auto& w : walls_.cylinders) {
     w.force.setZero();
     w.radial_force = 0.0;
+    w.stiffness = 0.0;
     w.contacts = 0;
   }
   for (const auto& wc : wall_contacts_) {
@@ -311,10 +313,17 @@ void System::compute_forces_impl(const Law&) {
     if (wc.wall < nplanes) {
       auto& w = walls_.planes[wc.wall];
       w.force -= wc.force_on_particle;
+      // Torque about the wall's reference point; the contact point is the particle centre
+      // projected on the plane.
+      const Vec3& x = p.position[wc.particle];
+      const Vec3 xc = x - w.distance(x) * w.normal;
+      w.torque += (xc - w.point).cross(-wc.force_on_particle);
+      w.stiffness += wc.tangent_stiffness;
       ++w.contacts;
     } else {
       auto& w = walls_.cylinders[wc.wall - nplanes];
       w.force -= wc.force_on_particle;
+      w.stiffness += wc.tangent_stiffness;
       const Vec3& x = p.position[wc.particle];
       const Vec3 radial = Vec3(x.x() - w.center.x(), x.y() - w.center.y(), 0.0).normalized();
       w.radial_force += -wc.force_on_particle.dot(radial);
@@ -323,7 +332,7 @@ void System::compute_forces_impl(const Law&) {
   }
 
   if (settings_.track_energy) {
-    double strain = 0.0, slip = 0.0, viscous = 0.0, work = 0.0;
+    double strain = 0.0, slip = 0.0, viscous = 0.0;
     for (const auto& o : pair_out_) {
       strain += o.strain;
       slip += o.slip;
@@ -333,13 +342,10 @@ void System::compute_forces_impl(const Law&) {
       strain += wc.strain;
       slip += wc.slip;
       viscous += wc.viscous;
-      // Wall work over this step: force on the particle times the wall's displacement.
-      work += wc.force_on_particle.dot(wc.wall_velocity) * dt;
     }
     energy_.strain = strain;
     energy_.slip_dissipated += slip;
     energy_.viscous_dissipated += viscous;
-    energy_.wall_work += work;
   }
 }
 
@@ -399,8 +405,19 @@ void System::integrate() {
 
 void System::move_walls() {
   const double dt = dt_;
-  for (auto& w : walls_.planes) w.point += dt * w.velocity;
-  for (auto& w : walls_.cylinders) w.radius += dt * w.radial_velocity;
+  // Work done by the walls on the particles over this step: the particles push a wall with
+  // `force`, so the wall does -force . v dt on them (radial for a cylinder). Walls are few, so
+  // this runs always; it feeds the kinetic-to-work ratio and the energy balance.
+  double work = 0.0;
+  for (auto& w : walls_.planes) {
+    work -= w.force.dot(w.velocity) * dt;
+    w.point += dt * w.velocity;
+  }
+  for (auto& w : walls_.cylinders) {
+    work -= w.radial_force * w.radial_velocity * dt;
+    w.radius += dt * w.radial_velocity;
+  }
+  energy_.wall_work += work;
   // A moving wall can approach particles that were beyond its candidate margin: check the
   // distance travelled since the last rebuild and force one when it exceeds half the skin.
   for (std::size_t k = 0; k < walls_.planes.size() && k < wall_reference_planes_.size(); ++k)
@@ -427,10 +444,14 @@ void System::step() {
 
 // ---------------------------------------------------------------- time step
 
-double System::pfc_critical_time_step() const {
+std::vector<double> System::particle_critical_steps() const {
+  std::vector<char> touching;
+  return critical_steps(touching);
+}
+
+std::vector<double> System::critical_steps(std::vector<char>& touching) const {
   const ParticleStore& p = particles_;
   const std::size_t n = p.size();
-  if (n == 0) return 0.0;
   std::vector<double> k_tran(n, 0.0), k_rot(n, 0.0);
   for (std::size_t c = 0; c < pairs_.size(); ++c) {
     const PairOutput& o = pair_out_[c];
@@ -447,25 +468,47 @@ double System::pfc_critical_time_step() const {
     k_tran[wc.particle] += std::max(wc.tangent_stiffness, wc.shear_stiffness);
     k_rot[wc.particle] += wc.shear_stiffness * p.radius[wc.particle] * p.radius[wc.particle];
   }
-  double dt = std::numeric_limits<double>::infinity();
-  bool any = false;
+  // A particle without contacts gets a reference contact with an identical partner. Linear:
+  // K = max(k_n, k_s) in series with itself. Hertz: its stiffness vanishes at zero overlap, so
+  // the particle's Rayleigh step stands in.
+  const bool hertz = std::holds_alternative<HertzMindlin>(law_);
+  const double inf = std::numeric_limits<double>::infinity();
+  std::vector<double> dt(n, inf);
+  touching.assign(n, 0);
   for (std::size_t i = 0; i < n; ++i) {
+    touching[i] = k_tran[i] > 0.0;
+    // Steps are computed with physical masses: density scaling then raises inertia to reach
+    // its target, and the inertial masses enter the step taken.
+    const double m = 1.0 / p.inv_inertial_mass[i], I = 1.0 / p.inv_inertial_inertia[i];
     if (k_tran[i] > 0.0) {
-      any = true;
-      dt = std::min(dt, std::sqrt(1.0 / (p.inv_inertial_mass[i] * k_tran[i])));
+      dt[i] = std::sqrt(m / k_tran[i]);
+      if (k_rot[i] > 0.0) dt[i] = std::min(dt[i], std::sqrt(I / k_rot[i]));
+    } else if (hertz) {
+      const Material& mat = materials_[p.material[i]];
+      const double rho = m / (4.0 / 3.0 * M_PI * std::pow(p.radius[i], 3));
+      dt[i] = M_PI * p.radius[i] * std::sqrt(rho / mat.shear_modulus) /
+              (0.1631 * mat.poisson_ratio + 0.8766);
+    } else {
+      const Material& mat = materials_[p.material[i]];
+      const auto pc = LinearSpring::pair(mat, mat);
+      dt[i] = std::sqrt(m / std::max(pc.kn, pc.ks));
     }
-    if (k_rot[i] > 0.0) dt = std::min(dt, std::sqrt(1.0 / (p.inv_inertial_inertia[i] * k_rot[i])));
-  }
-  if (any) return dt;
-  // No contact yet: a reference contact with an identical partner. Linear: sqrt(m/K_n).
-  // Hertz: its stiffness vanishes at zero overlap, so the Rayleigh step stands in.
-  if (std::holds_alternative<HertzMindlin>(law_)) return rayleigh_time_step();
-  for (std::size_t i = 0; i < n; ++i) {
-    const Material& m = materials_[p.material[i]];
-    const auto pc = LinearSpring::pair(m, m);
-    dt = std::min(dt, std::sqrt(1.0 / (p.inv_inertial_mass[i] * std::max(pc.kn, pc.ks))));
   }
   return dt;
+}
+
+double System::pfc_critical_time_step() const {
+  // Minimum over particles in contact: a particle in free flight imposes no limit. Only when
+  // nothing touches yet do the reference contacts decide.
+  std::vector<char> touching;
+  const std::vector<double> dt = critical_steps(touching);
+  double in_contact = std::numeric_limits<double>::infinity(), any = in_contact;
+  for (std::size_t i = 0; i < dt.size(); ++i) {
+    any = std::min(any, dt[i]);
+    if (touching[i]) in_contact = std::min(in_contact, dt[i]);
+  }
+  if (dt.empty()) return 0.0;
+  return std::isfinite(in_contact) ? in_contact : any;
 }
 
 double System::rayleigh_time_step() const {
@@ -487,6 +530,24 @@ void System::update_time_step() {
   dt_due_ = false;
   if (settings_.fixed_time_step > 0.0) {
     dt_ = settings_.fixed_time_step;
+    return;
+  }
+  ParticleStore& p = particles_;
+  if (settings_.density_scaling_step > 0.0) {
+    // Density scaling: each particle's inertial mass and inertia are raised by the factor
+    // s_i = max(1, (dt_target / (safety dt_i))^2) computed with its physical mass, so that
+    // safety * sqrt(s_i) * dt_i >= dt_target for every particle and the target step is stable.
+    for (std::size_t i = 0; i < p.size(); ++i) p.set_inertia_scale(i, 1.0);
+    const std::vector<double> dti = particle_critical_steps();
+    double max_scale = 1.0;
+    for (std::size_t i = 0; i < p.size(); ++i) {
+      const double ratio = settings_.density_scaling_step / (settings_.time_step_safety * dti[i]);
+      const double scale = std::max(1.0, ratio * ratio);
+      p.set_inertia_scale(i, scale);
+      max_scale = std::max(max_scale, scale);
+    }
+    max_inertia_scale_ = max_scale;
+    dt_ = settings_.density_scaling_step;
     return;
   }
   const double est = pfc_critical_time_step();

@@ -29,6 +29,7 @@ struct KernelSettings {
   double time_step_safety = 0.8;     // fraction of the PFC critical step [-]
   int time_step_update_interval = 50;  // steps between critical-step re-evaluations
   double fixed_time_step = 0.0;      // [s]; > 0 overrides the automatic step
+  double density_scaling_step = 0.0; // [s]; > 0: inertial masses raised so this step is stable
   bool track_energy = false;         // energy accounting (costs a serial pass per step)
 };
 
@@ -41,6 +42,7 @@ struct EnergyTally {
   double damping_dissipated = 0.0;  // cumulative local damping
   double viscous_dissipated = 0.0;  // cumulative contact dashpots
   double wall_work = 0.0;           // cumulative work done by moving walls on the particles
+                                    // (always tracked: walls are few)
   double body_work = 0.0;           // cumulative work of gravity
   double balance() const {
     return kinetic + strain + slip_dissipated + damping_dissipated + viscous_dissipated -
@@ -81,6 +83,10 @@ class System {
   // PFC-style estimate: min over particles of sqrt(m/k_tran), sqrt(I/k_rot) from the tangent
   // stiffnesses of the current contacts (reference contact when a particle has none).
   double pfc_critical_time_step() const;
+  // Per-particle PFC critical steps (same order as the store).
+  std::vector<double> particle_critical_steps() const;
+  // Largest inertial mass factor applied by density scaling (1 without it).
+  double max_inertia_scale() const { return max_inertia_scale_; }
   // Rayleigh estimate pi R sqrt(rho/G)/(0.1631 nu + 0.8766), minimum over particles; 0 for
   // laws without an elastic modulus.
   double rayleigh_time_step() const;
@@ -118,6 +124,8 @@ class System {
   template <class Law>
   void compute_forces_impl(const Law&);
   void rebuild_lists();
+  // Per-particle critical steps; touching[i] says whether particle i has a contact.
+  std::vector<double> critical_steps(std::vector<char>& touching) const;
 
   struct PairOutput {
     Vec3 force_on_j = Vec3::Zero();
@@ -135,7 +143,6 @@ class System {
     // Output of the last step:
     Vec3 force_on_particle = Vec3::Zero();
     Vec3 torque = Vec3::Zero();
-    Vec3 wall_velocity = Vec3::Zero();
     double tangent_stiffness = 0.0, shear_stiffness = 0.0;
     double strain = 0.0, slip = 0.0, viscous = 0.0;
   };
@@ -168,6 +175,7 @@ class System {
   std::size_t active_contacts_ = 0;
   std::size_t active_wall_contacts_ = 0;
   std::size_t rebuilds_ = 0;
+  double max_inertia_scale_ = 1.0;
   EnergyTally energy_;
 };
 

@@ -19,6 +19,8 @@ struct PlaneWall {
   int material = 0;
   // Recorded each step:
   Vec3 force = Vec3::Zero();      // force exerted by the particles on the wall [N]
+  Vec3 torque = Vec3::Zero();     // torque of those forces about `point` [N m]
+  double stiffness = 0.0;         // sum of the tangent normal stiffnesses of its contacts [N/m]
   std::size_t contacts = 0;
 
   // Signed distance of x from the plane (positive on the particle side).
@@ -39,6 +41,7 @@ struct CylinderWall {
   // Recorded each step:
   Vec3 force = Vec3::Zero();      // net force of the particles on the wall [N]
   double radial_force = 0.0;      // sum of outward radial force components [N]
+  double stiffness = 0.0;         // sum of the tangent normal stiffnesses of its contacts [N/m]
   std::size_t contacts = 0;
 
   double height() const { return z_max - z_min; }

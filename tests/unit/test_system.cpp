@@ -8,6 +8,7 @@
 #include <omp.h>
 #endif
 
+#include "dem/servo.h"
 #include "dem/system.h"
 
 using namespace demfe::dem;
@@ -136,4 +137,97 @@ TEST(System, CylinderCarriesRadialLoad) {
   const double kn = LinearSpring::pair(g, g).kn;
   EXPECT_NEAR(sys.walls().cylinders[0].radial_force, kn * overlap, 1e-9 * kn * overlap);
   EXPECT_NEAR(sys.particles().force[0].x(), -kn * overlap, 1e-9 * kn * overlap);
+}
+
+TEST(System, SkiddingSphereSlidesAtTheCoulombLimitThenRolls) {
+  // A sphere thrown along a plane without spin (gravity, equilibrium overlap, no damping)
+  // skids with |F_s| = mu F_n exactly, decelerating at mu g while friction spins it up, until
+  // it rolls at v = (5/7) v_0 (solid sphere: I = 2/5 m r^2).
+  Material g;
+  g.friction = 0.3;
+  KernelSettings s;
+  s.local_damping = 0.0;
+  s.gravity = Vec3(0, 0, -9.81);
+  s.fixed_time_step = 1e-7;
+  s.track_energy = true;
+  System sys({g}, LinearSpring{}, s);
+  const double r = 1e-3, v0 = 0.01;
+  const double m = g.density * 4.0 / 3.0 * M_PI * r * r * r;
+  const double kn = LinearSpring::pair(g, g).kn;
+  sys.add_particle(Vec3(0, 0, r - m * 9.81 / kn), r, 0);
+  sys.particles().velocity[0] = Vec3(v0, 0, 0);
+  sys.walls().planes.push_back(PlaneWall{});
+  int sliding_steps = 0;
+  for (int k = 0; k < 20000; ++k) {
+    sys.step();
+    const Vec3 f = sys.particles().force[0];
+    const double fn = f.z(), fs = std::hypot(f.x(), f.y());
+    ASSERT_GT(fn, 0.0);
+    EXPECT_LE(fs, 0.3 * fn * (1.0 + 1e-12));  // never above the Coulomb limit
+    if (fs >= 0.3 * fn * (1.0 - 1e-12)) ++sliding_steps;
+  }
+  // Skidding lasts (2/7) v0 / (mu g) = 9.7e-4 s, 9700 steps; the spring's loading and the
+  // normal oscillation blur the end by a few steps.
+  EXPECT_NEAR(sliding_steps, 9707, 100);
+  // Rolling speed 5/7 v0: 0.5 % allows the small stick-slip oscillation of the shear spring.
+  EXPECT_NEAR(sys.particles().velocity[0].x() / (5.0 / 7.0 * v0), 1.0, 0.005);
+  EXPECT_NEAR(sys.particles().angular_velocity[0].y() * r / sys.particles().velocity[0].x(), 1.0, 0.005);
+  EXPECT_GT(sys.energy().slip_dissipated, 0.0);
+}
+
+TEST(System, ServoHoldsTheTargetStress) {
+  // One sphere between two platens; the top platen is servo-controlled to a target stress over
+  // a nominal area. At the end the stress is on target and both platens carry the same force.
+  Material g;
+  KernelSettings s;
+  System sys({g}, LinearSpring{}, s);
+  const double r = 1e-3, area = 4e-6, target = 2.5e5;  // 1 N
+  sys.add_particle(Vec3(0, 0, r), r, 0);
+  PlaneWall bottom, top;
+  top.point = Vec3(0, 0, 2 * r + 1e-4);
+  top.normal = -Vec3::UnitZ();
+  sys.walls().planes = {bottom, top};
+  ServoController servo;
+  servo.target_stress = target;
+  servo.max_speed = 0.05;
+  int on_target = 0;
+  for (int k = 0; k < 200000 && on_target < 2000; ++k) {
+    sys.update_time_step_if_due();
+    sys.update_neighbours();
+    sys.compute_forces();
+    sys.integrate();
+    auto& w = sys.walls().planes[1];
+    const double sigma = w.force.dot(-w.normal) / area;
+    const double v = servo.update(sigma, area, w.stiffness, sys.time_step());
+    w.velocity = v * w.normal;
+    sys.move_walls();
+    on_target = servo.on_target(sigma) ? on_target + 1 : 0;
+  }
+  const auto& w = sys.walls().planes;
+  EXPECT_EQ(on_target, 2000);
+  EXPECT_NEAR(w[1].force.z() / area, target, 0.01 * target);  // the servo's tolerance
+  EXPECT_NEAR(-w[0].force.z(), w[1].force.z(), 1e-3 * w[1].force.z());  // equilibrium
+}
+
+TEST(System, DensityScalingReachesTheTargetStepAndConservesEnergy) {
+  System sys = compressed_box(0.0, 0.0);
+  sys.update_time_step();
+  for (int k = 0; k < 2000; ++k) sys.step();  // contacts formed
+  const double natural = sys.pfc_critical_time_step();
+  sys.settings().density_scaling_step = 5.0 * natural;
+  sys.update_time_step();
+  EXPECT_DOUBLE_EQ(sys.time_step(), 5.0 * natural);
+  EXPECT_GT(sys.max_inertia_scale(), 25.0);
+  // Every particle's scaled step covers the target with the safety fraction.
+  const auto& p = sys.particles();
+  const std::vector<double> dti = sys.particle_critical_steps();
+  for (std::size_t i = 0; i < p.size(); ++i)
+    EXPECT_GE(sys.settings().time_step_safety * dti[i] * (1.0 + 1e-12), sys.time_step());
+  // Stable and energy-consistent with the inertial masses (same 1 % bound as above).
+  sys.compute_forces();
+  const double e0 = sys.energy().balance(), w0 = sys.energy().wall_work;
+  for (int k = 0; k < 5000; ++k) sys.step();
+  const double work = sys.energy().wall_work - w0;
+  ASSERT_GT(work, 0.0);
+  EXPECT_NEAR(sys.energy().balance() - e0, 0.0, 0.01 * work);
 }
