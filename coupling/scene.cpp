@@ -7,6 +7,7 @@
 #include <filesystem>
 #include <fstream>
 #include <iomanip>
+#include <limits>
 #include <random>
 #include <sstream>
 
@@ -130,6 +131,11 @@ Scene::Scene(const SceneParameters& parameters, const std::string& scene_directo
   ks.time_step_safety = prm_.numerics.time_step_safety;
   ks.time_step_update_interval = static_cast<int>(prm_.numerics.time_step_update_interval);
   ks.fixed_time_step = prm_.numerics.fixed_time_step;
+  ks.density_scaling_step = prm_.numerics.density_scaling_step;
+  if (ks.fixed_time_step > 0.0 && ks.density_scaling_step > 0.0)
+    throw SceneError("Numerics/fixed time step = " + fmt(ks.fixed_time_step) +
+                     " and Numerics/density scaling step = " + fmt(ks.density_scaling_step) +
+                     " exclude each other: set one of them to 0");
   ks.track_energy = prm_.output.energy_accounting;
 
   system_ = std::make_unique<dem::System>(std::vector<dem::Material>{grain, wall},
@@ -289,6 +295,8 @@ std::vector<std::string> Scene::numerical_checks() const {
   std::string ts = "dt = " + fmt(sys.time_step()) + " s";
   if (prm_.numerics.fixed_time_step > 0.0)
     ts += " (fixed)";
+  else if (prm_.numerics.density_scaling_step > 0.0)
+    ts += " (density scaling, largest inertia factor " + fmt(sys.max_inertia_scale()) + ")";
   else
     ts += " = " + fmt(prm_.numerics.time_step_safety) + " x PFC estimate " + fmt(pfc) + " s";
   t.push_back(row("time step", ts));
@@ -307,6 +315,7 @@ std::vector<std::string> Scene::numerical_checks() const {
 struct Scene::Measurements {
   double sigma_v = 0.0, sigma_top = 0.0, sigma_bottom = 0.0, sigma_h = 0.0, K0 = 0.0;
   double e = 0.0, eps_a = 0.0, height = 0.0;
+  double inertial_number = 0.0, kinetic_to_work = 0.0;
 };
 
 Scene::Measurements Scene::measure() const {
@@ -326,6 +335,17 @@ Scene::Measurements Scene::measure() const {
   m.e = area_ * m.height / solid_volume_ - 1.0;
   const double h0 = program_->initial_height();
   m.eps_a = (h0 - m.height) / h0;
+  // Inertial number I = eps_rate d sqrt(rho/p) (DESIGN §3): below about 1e-3 the loading is
+  // quasi-static. p: mean stress (sigma_v + 2 sigma_h)/3 with a lateral wall, else sigma_v.
+  const double rate = std::abs(w.planes[top_wall_].velocity.z() - w.planes[bottom_wall_].velocity.z()) / m.height;
+  const double p = has_cylinder_ ? (m.sigma_v + 2.0 * m.sigma_h) / 3.0 : m.sigma_v;
+  double mean_d = 0.0;
+  for (const double r : sys.particles().radius) mean_d += 2.0 * r;
+  mean_d /= static_cast<double>(std::max<std::size_t>(1, sys.particles().size()));
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  m.inertial_number = p > 0.0 ? rate * mean_d * std::sqrt(prm_.grains.density / p) : nan;
+  const double work = sys.energy().wall_work;
+  m.kinetic_to_work = work > 0.0 ? sys.kinetic_energy() / work : nan;
   return m;
 }
 
@@ -351,7 +371,7 @@ RunStatus Scene::run(const RunOptions& options) {
                                       "kinetic_J", "unbalanced_ratio", "sigma_v_Pa", "sigma_top_Pa",
                                       "sigma_bottom_Pa"};
   if (has_cylinder_) columns.insert(columns.end(), {"sigma_h_Pa", "K0"});
-  columns.insert(columns.end(), {"e", "eps_a"});
+  columns.insert(columns.end(), {"e", "eps_a", "inertial_number", "kinetic_to_work"});
   if (energy)
     columns.insert(columns.end(), {"strain_J", "slip_J", "damping_J", "viscous_J", "wall_work_J",
                                    "body_work_J", "energy_balance_J"});
@@ -365,13 +385,13 @@ RunStatus Scene::run(const RunOptions& options) {
                              static_cast<double>(sys.contact_count()), sys.kinetic_energy(),
                              sys.unbalanced_force_ratio(), m.sigma_v, m.sigma_top, m.sigma_bottom};
     if (has_cylinder_) v.insert(v.end(), {m.sigma_h, m.K0});
-    v.insert(v.end(), {m.e, m.eps_a});
+    v.insert(v.end(), {m.e, m.eps_a, m.inertial_number, m.kinetic_to_work});
     if (energy) {
       const auto& en = sys.energy();
       v.insert(v.end(), {en.strain, en.slip_dissipated, en.damping_dissipated,
                          en.viscous_dissipated, en.wall_work, en.body_work, en.balance()});
     }
-    if (!std::isfinite(v[6]))
+    if (!std::isfinite(v[6]) || !std::isfinite(v[8]))
       throw RunFailure("the kinetic energy is not finite at step " +
                        std::to_string(sys.step_count()) +
                        ": the run became unstable (try a smaller Numerics/time step safety)");

@@ -159,6 +159,10 @@ void NumericsSection::declare(ParameterHandler& prm) {
                     "Steps between re-evaluations of the critical time step [-].");
   prm.declare_entry("fixed time step", "0", Double(0.0),
                     "Time step [s]; 0 = automatic (safety fraction of the critical step).");
+  prm.declare_entry("density scaling step", "0", Double(0.0),
+                    "Target time step of density scaling [s]; 0 = off. Inertial masses are raised "
+                    "per particle so that this step is stable (gravity keeps the real mass). "
+                    "Accuracy knob: watch inertial_number and kinetic_to_work in history.csv.");
   prm.declare_entry("skin fraction", "0.1", Double(1e-3, 2.0),
                     "Verlet skin of the neighbour lists as a fraction of the smallest radius [-]; "
                     "lists are rebuilt when a particle has moved half the skin.");
@@ -174,6 +178,7 @@ void NumericsSection::parse(ParameterHandler& prm) {
   time_step_safety = prm.get_double("time step safety");
   time_step_update_interval = static_cast<unsigned int>(prm.get_integer("time step update interval"));
   fixed_time_step = prm.get_double("fixed time step");
+  density_scaling_step = prm.get_double("density scaling step");
   skin_fraction = prm.get_double("skin fraction");
   gravity = prm.get_double("gravity");
   prm.leave_subsection();

@@ -68,6 +68,7 @@ struct NumericsSection {
   double time_step_safety = 0.0;
   unsigned int time_step_update_interval = 0;
   double fixed_time_step = 0.0;
+  double density_scaling_step = 0.0;  // [s]
   double skin_fraction = 0.0;
   double gravity = 0.0;  // [m/s^2], acting along -z
   static void declare(ParameterHandler& prm);

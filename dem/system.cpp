@@ -331,6 +331,16 @@ void System::compute_forces_impl(const Law&) {
     }
   }
 
+  // Second half of the trapezoidal wall work of the last move (see move_walls).
+  double work = 0.0;
+  for (std::size_t k = 0; k < pending_plane_moves_.size() && k < walls_.planes.size(); ++k)
+    work -= 0.5 * walls_.planes[k].force.dot(pending_plane_moves_[k]);
+  for (std::size_t k = 0; k < pending_cylinder_moves_.size() && k < walls_.cylinders.size(); ++k)
+    work -= 0.5 * walls_.cylinders[k].radial_force * pending_cylinder_moves_[k];
+  energy_.wall_work += work;
+  pending_plane_moves_.clear();
+  pending_cylinder_moves_.clear();
+
   if (settings_.track_energy) {
     double strain = 0.0, slip = 0.0, viscous = 0.0;
     for (const auto& o : pair_out_) {
@@ -405,17 +415,25 @@ void System::integrate() {
 
 void System::move_walls() {
   const double dt = dt_;
-  // Work done by the walls on the particles over this step: the particles push a wall with
-  // `force`, so the wall does -force . v dt on them (radial for a cylinder). Walls are few, so
-  // this runs always; it feeds the kinetic-to-work ratio and the energy balance.
+  // A wall's displacement over this step is paired with its force at both ends of the step
+  // (trapezoidal rule, second order like the leapfrog): the half with the current force is
+  // booked now, the half with the force after the move at the next compute_forces().
+  pending_plane_moves_.resize(walls_.planes.size());
+  pending_cylinder_moves_.resize(walls_.cylinders.size());
   double work = 0.0;
-  for (auto& w : walls_.planes) {
-    work -= w.force.dot(w.velocity) * dt;
-    w.point += dt * w.velocity;
+  for (std::size_t k = 0; k < walls_.planes.size(); ++k) {
+    auto& w = walls_.planes[k];
+    const Vec3 d = dt * w.velocity;
+    work -= 0.5 * w.force.dot(d);
+    pending_plane_moves_[k] = d;
+    w.point += d;
   }
-  for (auto& w : walls_.cylinders) {
-    work -= w.radial_force * w.radial_velocity * dt;
-    w.radius += dt * w.radial_velocity;
+  for (std::size_t k = 0; k < walls_.cylinders.size(); ++k) {
+    auto& w = walls_.cylinders[k];
+    const double d = dt * w.radial_velocity;
+    work -= 0.5 * w.radial_force * d;
+    pending_cylinder_moves_[k] = d;
+    w.radius += d;
   }
   energy_.wall_work += work;
   // A moving wall can approach particles that were beyond its candidate margin: check the

@@ -176,6 +176,8 @@ class System {
   std::size_t active_wall_contacts_ = 0;
   std::size_t rebuilds_ = 0;
   double max_inertia_scale_ = 1.0;
+  std::vector<Vec3> pending_plane_moves_;       // wall displacements of the last move [m]
+  std::vector<double> pending_cylinder_moves_;  // radius changes of the last move [m]
   EnergyTally energy_;
 };
 
