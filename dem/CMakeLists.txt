@@ -4,6 +4,8 @@ add_library(dem
   neighbour_search.cpp
   system.cpp
   step_loop.cpp
+  measurements.cpp
+  specimen.cpp
 )
 target_include_directories(dem PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(dem PUBLIC Eigen3::Eigen OpenMP::OpenMP_CXX)

@@ -81,7 +81,7 @@ void HierarchicalGrid::find_pairs(const ParticleStore& p, double skin,
 #endif
   std::vector<std::vector<std::pair<std::uint32_t, std::uint32_t>>> local(
       static_cast<std::size_t>(nthreads));
-#pragma omp parallel
+#pragma omp parallel if (n > 4096)
   {
     int t = 0;
 #ifdef _OPENMP

@@ -75,6 +75,16 @@ std::size_t ParticleStore::index_of(GlobalId id) const {
   return it == index_of_id_.end() ? npos : it->second;
 }
 
+void ParticleStore::set_radius(std::size_t i, double r, double rho) {
+  if (!(r > 0.0) || !std::isfinite(r))
+    throw std::invalid_argument("ParticleStore::set_radius: radius must be positive and finite");
+  radius[i] = r;
+  mass[i] = rho * 4.0 / 3.0 * M_PI * r * r * r;
+  inertia[i] = 0.4 * mass[i] * r * r;
+  inv_inertial_mass[i] = 1.0 / mass[i];
+  inv_inertial_inertia[i] = 1.0 / inertia[i];
+}
+
 void ParticleStore::set_inertia_scale(std::size_t i, double scale) {
   if (!(scale >= 1.0)) throw std::invalid_argument("ParticleStore: inertia scale must be >= 1");
   inv_inertial_mass[i] = 1.0 / (scale * mass[i]);

@@ -36,6 +36,10 @@ class ParticleStore {
   // Local index of a global id, or npos.
   std::size_t index_of(GlobalId id) const;
 
+  // Changes the radius of particle i [m], with mass and inertia for density rho [kg/m^3]
+  // (radius expansion, fragments). Any density scaling of the particle is reset.
+  void set_radius(std::size_t i, double r, double rho);
+
   // Sets the inertial mass scale of particle i (density scaling): inertial mass = scale * mass.
   void set_inertia_scale(std::size_t i, double scale);
 

@@ -11,6 +11,9 @@ namespace demfe::dem {
 
 namespace {
 inline double sign(double x) { return (x > 0.0) - (x < 0.0); }
+// Below this many items a loop runs on one thread: starting a parallel region costs more than
+// the work it would share.
+constexpr std::size_t kParallelThreshold = 4096;
 }  // namespace
 
 System::System(std::vector<Material> materials, ContactLaw law, KernelSettings settings)
@@ -30,6 +33,11 @@ std::size_t System::add_particle(const Vec3& x, double r, int material) {
 void System::remove_particle(std::size_t index) {
   particles_.remove(index);
   particles_changed();
+}
+
+void System::set_radius(std::size_t index, double r) {
+  particles_.set_radius(index, r, materials_[particles_.material[index]].density);
+  dt_due_ = true;
 }
 
 void System::set_time_step(double dt) {
@@ -54,7 +62,7 @@ void System::update_neighbours() {
     // Rebuild when any particle has moved (or grown) by more than half the skin: two particles
     // approaching each other then close at most the full skin, so no contact is missed.
     double worst = 0.0;
-#pragma omp parallel for reduction(max : worst) schedule(static)
+#pragma omp parallel for reduction(max : worst) schedule(static) if (n > kParallelThreshold)
     for (std::size_t i = 0; i < n; ++i) {
       const double moved = (particles_.position[i] - reference_position_[i]).norm() +
                            std::max(0.0, particles_.radius[i] - reference_radius_[i]);
@@ -163,7 +171,7 @@ void System::compute_forces_impl(const Law&) {
   const std::size_t npairs = pairs_.size();
   std::size_t active = 0;
 
-#pragma omp parallel for reduction(+ : active) schedule(static)
+#pragma omp parallel for reduction(+ : active) schedule(static) if (npairs > kParallelThreshold)
   for (std::size_t c = 0; c < npairs; ++c) {
     PairContact& pc = pairs_[c];
     PairOutput& out = pair_out_[c];
@@ -209,7 +217,7 @@ void System::compute_forces_impl(const Law&) {
 
   // Gather per particle in the fixed incidence order.
   const std::size_t n = p.size();
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(static) if (n > kParallelThreshold)
   for (std::size_t i = 0; i < n; ++i) {
     Vec3 f = Vec3::Zero(), t = Vec3::Zero();
     for (std::uint32_t e = incidence_begin_[i]; e < incidence_begin_[i + 1]; ++e) {
@@ -231,7 +239,7 @@ void System::compute_forces_impl(const Law&) {
   const std::size_t nplanes = walls_.planes.size();
   const std::size_t nwc = wall_contacts_.size();
   std::size_t wall_active = 0;
-#pragma omp parallel for reduction(+ : wall_active) schedule(static)
+#pragma omp parallel for reduction(+ : wall_active) schedule(static) if (nwc > kParallelThreshold)
   for (std::size_t c = 0; c < nwc; ++c) {
     WallContact& wc = wall_contacts_[c];
     const std::uint32_t i = wc.particle;
@@ -267,6 +275,7 @@ void System::compute_forces_impl(const Law&) {
       wc.shear_force.setZero();
       wc.force_on_particle.setZero();
       wc.torque.setZero();
+      wc.arm.setZero();
       wc.tangent_stiffness = wc.shear_stiffness = wc.strain = wc.slip = wc.viscous = 0.0;
       continue;
     }
@@ -284,6 +293,7 @@ void System::compute_forces_impl(const Law&) {
     const ContactResult res =
         resolve_contact<Law>(Law::wall_pair(mb, mw), k, dt, beta, wc.shear_force);
     wc.force_on_particle = res.force_on_b;
+    wc.arm = arm;
     wc.torque = arm.cross(res.force_on_b);
     wc.tangent_stiffness = res.tangent_stiffness;
     wc.shear_stiffness = res.shear_stiffness;
@@ -372,7 +382,7 @@ void System::integrate() {
 
   // Leapfrog: v(t+dt/2) = v(t-dt/2) + dt (F + F_d)/m, x(t+dt) = x(t) + dt v(t+dt/2).
   // Local damping (Cundall): F_d,k = -alpha |F_k| sign(v_k), per component, with v at t-dt/2.
-#pragma omp parallel for reduction(+ : damp, body) schedule(static)
+#pragma omp parallel for reduction(+ : damp, body) schedule(static) if (n > kParallelThreshold)
   for (std::size_t i = 0; i < n; ++i) {
     if (p.flags[i] & ParticleFlags::fixed) {
       p.velocity[i].setZero();
@@ -470,63 +480,77 @@ std::vector<double> System::particle_critical_steps() const {
 std::vector<double> System::critical_steps(std::vector<char>& touching) const {
   const ParticleStore& p = particles_;
   const std::size_t n = p.size();
+  const bool hertz = std::holds_alternative<HertzMindlin>(law_);
+  const double u_ref = settings_.reference_overlap;
+  // Hertz stiffness grows like sqrt(U): a contact that has only just closed (or a particle in
+  // free flight about to hit something) would allow a step far too long for the overlap it
+  // reaches a few steps later. Its tangent stiffness is therefore taken at least at the
+  // reference overlap U_ref = reference_overlap * R~ (k_n = 1.5 c sqrt(U), c of the PFC law).
+  auto hertz_floor = [&](std::size_t i, double r_eff) {
+    const Material& m = materials_[p.material[i]];
+    const auto pc = HertzMindlin::pair(m, m);
+    return HertzMindlin::evaluate(pc, r_eff, u_ref * r_eff);
+  };
   std::vector<double> k_tran(n, 0.0), k_rot(n, 0.0);
+  touching.assign(n, 0);
+  auto add = [&](std::size_t i, double kt, double ks) {
+    touching[i] = 1;
+    k_tran[i] += std::max(kt, ks);
+    k_rot[i] += ks * p.radius[i] * p.radius[i];
+  };
   for (std::size_t c = 0; c < pairs_.size(); ++c) {
     const PairOutput& o = pair_out_[c];
     if (o.tangent_stiffness == 0.0) continue;
-    const double kt = std::max(o.tangent_stiffness, o.shear_stiffness);
     const std::uint32_t i = pairs_[c].i, j = pairs_[c].j;
-    k_tran[i] += kt;
-    k_tran[j] += kt;
-    k_rot[i] += o.shear_stiffness * p.radius[i] * p.radius[i];
-    k_rot[j] += o.shear_stiffness * p.radius[j] * p.radius[j];
+    double kt = o.tangent_stiffness, ks = o.shear_stiffness;
+    if (hertz) {
+      const NormalResponse f = hertz_floor(i, pfc_effective_radius(p.radius[i], p.radius[j]));
+      kt = std::max(kt, f.tangent_stiffness);
+      ks = std::max(ks, f.shear_stiffness);
+    }
+    add(i, kt, ks);
+    add(j, kt, ks);
   }
   for (const auto& wc : wall_contacts_) {
     if (wc.tangent_stiffness == 0.0) continue;
-    k_tran[wc.particle] += std::max(wc.tangent_stiffness, wc.shear_stiffness);
-    k_rot[wc.particle] += wc.shear_stiffness * p.radius[wc.particle] * p.radius[wc.particle];
-  }
-  // A particle without contacts gets a reference contact with an identical partner. Linear:
-  // K = max(k_n, k_s) in series with itself. Hertz: its stiffness vanishes at zero overlap, so
-  // the particle's Rayleigh step stands in.
-  const bool hertz = std::holds_alternative<HertzMindlin>(law_);
-  const double inf = std::numeric_limits<double>::infinity();
-  std::vector<double> dt(n, inf);
-  touching.assign(n, 0);
-  for (std::size_t i = 0; i < n; ++i) {
-    touching[i] = k_tran[i] > 0.0;
-    // Steps are computed with physical masses: density scaling then raises inertia to reach
-    // its target, and the inertial masses enter the step taken.
-    const double m = 1.0 / p.inv_inertial_mass[i], I = 1.0 / p.inv_inertial_inertia[i];
-    if (k_tran[i] > 0.0) {
-      dt[i] = std::sqrt(m / k_tran[i]);
-      if (k_rot[i] > 0.0) dt[i] = std::min(dt[i], std::sqrt(I / k_rot[i]));
-    } else if (hertz) {
-      const Material& mat = materials_[p.material[i]];
-      const double rho = m / (4.0 / 3.0 * M_PI * std::pow(p.radius[i], 3));
-      dt[i] = M_PI * p.radius[i] * std::sqrt(rho / mat.shear_modulus) /
-              (0.1631 * mat.poisson_ratio + 0.8766);
-    } else {
-      const Material& mat = materials_[p.material[i]];
-      const auto pc = LinearSpring::pair(mat, mat);
-      dt[i] = std::sqrt(m / std::max(pc.kn, pc.ks));
+    double kt = wc.tangent_stiffness, ks = wc.shear_stiffness;
+    if (hertz) {
+      const NormalResponse f = hertz_floor(wc.particle, p.radius[wc.particle]);
+      kt = std::max(kt, f.tangent_stiffness);
+      ks = std::max(ks, f.shear_stiffness);
     }
+    add(wc.particle, kt, ks);
+  }
+  // A particle without contacts gets one reference contact with an identical partner (linear:
+  // the series stiffness; Hertz: at the reference overlap), so that its first impact is safe.
+  std::vector<double> dt(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    double kt = k_tran[i], kr = k_rot[i];
+    if (kt == 0.0) {
+      const Material& m = materials_[p.material[i]];
+      double kn, ks;
+      if (hertz) {
+        const NormalResponse f = hertz_floor(i, p.radius[i]);
+        kn = f.tangent_stiffness;
+        ks = f.shear_stiffness;
+      } else {
+        const auto pc = LinearSpring::pair(m, m);
+        kn = pc.kn;
+        ks = pc.ks;
+      }
+      kt = std::max(kn, ks);
+      kr = ks * p.radius[i] * p.radius[i];
+    }
+    // Inertial masses: with density scaling these include the scale already applied.
+    dt[i] = std::min(std::sqrt(1.0 / (p.inv_inertial_mass[i] * kt)),
+                     std::sqrt(1.0 / (p.inv_inertial_inertia[i] * kr)));
   }
   return dt;
 }
 
 double System::pfc_critical_time_step() const {
-  // Minimum over particles in contact: a particle in free flight imposes no limit. Only when
-  // nothing touches yet do the reference contacts decide.
-  std::vector<char> touching;
-  const std::vector<double> dt = critical_steps(touching);
-  double in_contact = std::numeric_limits<double>::infinity(), any = in_contact;
-  for (std::size_t i = 0; i < dt.size(); ++i) {
-    any = std::min(any, dt[i]);
-    if (touching[i]) in_contact = std::min(in_contact, dt[i]);
-  }
-  if (dt.empty()) return 0.0;
-  return std::isfinite(in_contact) ? in_contact : any;
+  const std::vector<double> dt = particle_critical_steps();
+  return dt.empty() ? 0.0 : *std::min_element(dt.begin(), dt.end());
 }
 
 double System::rayleigh_time_step() const {

@@ -30,6 +30,8 @@ struct KernelSettings {
   int time_step_update_interval = 50;  // steps between critical-step re-evaluations
   double fixed_time_step = 0.0;      // [s]; > 0 overrides the automatic step
   double density_scaling_step = 0.0; // [s]; > 0: inertial masses raised so this step is stable
+  double reference_overlap = 0.005;  // Hertz: overlap/R~ at which the step's stiffness is taken
+                                     // at least (new contacts, particles in flight) [-]
   bool track_energy = false;         // energy accounting (costs a serial pass per step)
 };
 
@@ -59,6 +61,9 @@ class System {
   std::size_t add_particle(const Vec3& x, double r, int material);
   void remove_particle(std::size_t index);
   void particles_changed() { lists_valid_ = false; dt_due_ = true; }
+  // Changes a particle's radius (mass follows its material density); the lists notice the
+  // growth through the skin check and the time step is re-evaluated at the next step.
+  void set_radius(std::size_t index, double r);
 
   ParticleStore& particles() { return particles_; }
   const ParticleStore& particles() const { return particles_; }
@@ -81,7 +86,8 @@ class System {
   double time_step() const { return dt_; }
   void set_time_step(double dt);
   // PFC-style estimate: min over particles of sqrt(m/k_tran), sqrt(I/k_rot) from the tangent
-  // stiffnesses of the current contacts (reference contact when a particle has none).
+  // stiffnesses of the current contacts (a reference contact when a particle has none; Hertz
+  // stiffnesses taken at least at the reference overlap).
   double pfc_critical_time_step() const;
   // Per-particle PFC critical steps (same order as the store).
   std::vector<double> particle_critical_steps() const;
@@ -117,6 +123,20 @@ class System {
   const std::vector<PairContact>& pair_list() const { return pairs_; }
   // Force on j of pair-list entry c from the last compute_forces() (zero when not touching).
   const Vec3& pair_force(std::size_t c) const { return pair_out_[c].force_on_j; }
+  // A particle's contact with a wall, with its history and the output of the last step.
+  struct WallContact {
+    std::uint32_t particle = 0;
+    std::uint32_t wall = 0;  // planes first, then cylinders
+    GlobalId gid = 0;
+    Vec3 shear_force = Vec3::Zero();
+    Vec3 force_on_particle = Vec3::Zero();  // zero when not touching [N]
+    Vec3 arm = Vec3::Zero();                // contact point minus particle centre [m]
+    Vec3 torque = Vec3::Zero();
+    double tangent_stiffness = 0.0, shear_stiffness = 0.0;
+    double strain = 0.0, slip = 0.0, viscous = 0.0;
+  };
+  const std::vector<WallContact>& wall_contacts() const { return wall_contacts_; }
+
   // History lookup by global ids (zero vector when the pair has none).
   Vec3 shear_history(GlobalId a, GlobalId b) const;
 
@@ -135,18 +155,6 @@ class System {
     double shear_stiffness = 0.0;
     double strain = 0.0, slip = 0.0, viscous = 0.0;
   };
-  struct WallContact {
-    std::uint32_t particle = 0;
-    std::uint32_t wall = 0;  // planes first, then cylinders
-    GlobalId gid = 0;
-    Vec3 shear_force = Vec3::Zero();
-    // Output of the last step:
-    Vec3 force_on_particle = Vec3::Zero();
-    Vec3 torque = Vec3::Zero();
-    double tangent_stiffness = 0.0, shear_stiffness = 0.0;
-    double strain = 0.0, slip = 0.0, viscous = 0.0;
-  };
-
   std::vector<Material> materials_;
   ContactLaw law_;
   KernelSettings settings_;

@@ -14,6 +14,8 @@ add_executable(dem_unit_tests
   unit/test_neighbour_search.cpp
   unit/test_particle_store.cpp
   unit/test_system.cpp
+  unit/test_measurements.cpp
+  unit/test_specimen.cpp
 )
 target_link_libraries(dem_unit_tests PRIVATE dem GTest::gtest_main)
 demfe_target_options(dem_unit_tests)

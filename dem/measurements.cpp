@@ -1,0 +1,140 @@
+#include "dem/measurements.h"
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+
+namespace demfe::dem {
+
+double solid_volume(const ParticleStore& p) {
+  double v = 0.0;
+  for (const double r : p.radius) v += 4.0 / 3.0 * M_PI * r * r * r;
+  return v;
+}
+
+double total_surface_area(const ParticleStore& p) {
+  double a = 0.0;
+  for (const double r : p.radius) a += 4.0 * M_PI * r * r;
+  return a;
+}
+
+double CylinderRegion::volume() const { return M_PI * radius * radius * (z_max - z_min); }
+
+VoxelCount voxel_count(const ParticleStore& p, const CylinderRegion& region, double cell) {
+  if (!(cell > 0.0)) throw std::invalid_argument("voxel_count: cell size must be positive");
+  if (!(region.radius > 0.0) || !(region.z_max > region.z_min))
+    throw std::invalid_argument("voxel_count: empty region");
+  VoxelCount out;
+  out.cell = cell;
+  const long nxy = static_cast<long>(std::ceil(2.0 * region.radius / cell));
+  const long nz = static_cast<long>(std::ceil((region.z_max - region.z_min) / cell));
+  const double x0 = -region.radius, z0 = region.z_min;
+  auto centre = [&](long i, double origin) { return origin + (static_cast<double>(i) + 0.5) * cell; };
+  std::vector<std::uint8_t> solid(static_cast<std::size_t>(nxy * nxy * nz), 0);
+  auto index = [&](long i, long j, long k) { return static_cast<std::size_t>((k * nxy + j) * nxy + i); };
+  for (std::size_t q = 0; q < p.size(); ++q) {
+    const Vec3& x = p.position[q];
+    const double r = p.radius[q], r2 = r * r;
+    const long i0 = std::max(0L, static_cast<long>(std::floor((x.x() - r - x0) / cell)));
+    const long i1 = std::min(nxy - 1, static_cast<long>(std::floor((x.x() + r - x0) / cell)));
+    const long j0 = std::max(0L, static_cast<long>(std::floor((x.y() - r - x0) / cell)));
+    const long j1 = std::min(nxy - 1, static_cast<long>(std::floor((x.y() + r - x0) / cell)));
+    const long k0 = std::max(0L, static_cast<long>(std::floor((x.z() - r - z0) / cell)));
+    const long k1 = std::min(nz - 1, static_cast<long>(std::floor((x.z() + r - z0) / cell)));
+    for (long k = k0; k <= k1; ++k) {
+      const double dz = centre(k, z0) - x.z();
+      for (long j = j0; j <= j1; ++j) {
+        const double dy = centre(j, x0) - x.y();
+        for (long i = i0; i <= i1; ++i) {
+          const double dx = centre(i, x0) - x.x();
+          if (dx * dx + dy * dy + dz * dz <= r2) solid[index(i, j, k)] = 1;
+        }
+      }
+    }
+  }
+  const double R2 = region.radius * region.radius;
+  for (long k = 0; k < nz; ++k) {
+    if (centre(k, z0) > region.z_max) continue;
+    for (long j = 0; j < nxy; ++j)
+      for (long i = 0; i < nxy; ++i) {
+        const double cx = centre(i, x0), cy = centre(j, x0);
+        if (cx * cx + cy * cy > R2) continue;
+        ++out.region_cells;
+        out.solid_cells += solid[index(i, j, k)];
+      }
+  }
+  return out;
+}
+
+namespace {
+Mat3 symmetric(const Mat3& m) { return 0.5 * (m + m.transpose()); }
+}  // namespace
+
+Mat3 average_stress(const System& s, double volume) {
+  if (!(volume > 0.0)) throw std::invalid_argument("average_stress: volume must be positive");
+  const ParticleStore& p = s.particles();
+  Mat3 sum = Mat3::Zero();
+  const auto& pairs = s.pair_list();
+  for (std::size_t c = 0; c < pairs.size(); ++c) {
+    const Vec3& f = s.pair_force(c);
+    if (f.squaredNorm() == 0.0) continue;
+    sum += f * (p.position[pairs[c].j] - p.position[pairs[c].i]).transpose();
+  }
+  for (const auto& wc : s.wall_contacts()) {
+    if (wc.force_on_particle.squaredNorm() == 0.0) continue;
+    sum += wc.force_on_particle * (-wc.arm).transpose();
+  }
+  return symmetric(sum / volume);
+}
+
+Mat3 measurement_sphere_stress(const System& s, const Vec3& centre, double radius) {
+  if (!(radius > 0.0)) throw std::invalid_argument("measurement sphere radius must be positive");
+  const ParticleStore& p = s.particles();
+  const double r2 = radius * radius;
+  auto inside = [&](std::uint32_t i) { return (p.position[i] - centre).squaredNorm() <= r2; };
+  Mat3 sum = Mat3::Zero();
+  const auto& pairs = s.pair_list();
+  for (std::size_t c = 0; c < pairs.size(); ++c) {
+    const Vec3& f = s.pair_force(c);  // on j; -f on i
+    if (f.squaredNorm() == 0.0) continue;
+    const std::uint32_t i = pairs[c].i, j = pairs[c].j;
+    const Vec3 d = p.position[j] - p.position[i];
+    const double dist = d.norm();
+    const Vec3 n = d / dist;
+    const double overlap = p.radius[i] + p.radius[j] - dist;
+    const Vec3 xc = p.position[i] + (p.radius[i] - 0.5 * overlap) * n;
+    if (inside(i)) sum += (xc - p.position[i]) * (-f).transpose();
+    if (inside(j)) sum += (xc - p.position[j]) * f.transpose();
+  }
+  for (const auto& wc : s.wall_contacts())
+    if (wc.force_on_particle.squaredNorm() > 0.0 && inside(wc.particle))
+      sum += wc.arm * wc.force_on_particle.transpose();
+  return symmetric(-sum / (4.0 / 3.0 * M_PI * radius * radius * radius));
+}
+
+double coordination_number(const System& s) {
+  const std::size_t n = s.particles().size();
+  return n ? 2.0 * static_cast<double>(s.contact_count()) / static_cast<double>(n) : 0.0;
+}
+
+namespace {
+std::vector<GradingPoint> grading(const ParticleStore& p, bool by_mass) {
+  std::vector<double> d(p.radius.begin(), p.radius.end());
+  for (auto& x : d) x *= 2.0;
+  std::sort(d.begin(), d.end());
+  double total = 0.0;
+  for (const double x : d) total += by_mass ? x * x * x : 1.0;
+  std::vector<GradingPoint> out;
+  double cum = 0.0;
+  for (const double x : d) {
+    cum += by_mass ? x * x * x : 1.0;
+    out.push_back({x, cum / total});
+  }
+  return out;
+}
+}  // namespace
+
+std::vector<GradingPoint> grading_by_mass(const ParticleStore& p) { return grading(p, true); }
+std::vector<GradingPoint> grading_by_number(const ParticleStore& p) { return grading(p, false); }
+
+}  // namespace demfe::dem

@@ -1,0 +1,67 @@
+// Specimen-level measurements (DESIGN §6 "Quantities"), as library functions of the DEM state.
+// Stresses are compression positive.
+#pragma once
+
+#include <Eigen/Core>
+#include <vector>
+
+#include "dem/system.h"
+
+namespace demfe::dem {
+
+using Mat3 = Eigen::Matrix3d;
+
+// Sum of sphere volumes [m^3] (overlaps counted twice).
+double solid_volume(const ParticleStore& p);
+
+// Sum of sphere surface areas 4 pi r^2 [m^2].
+double total_surface_area(const ParticleStore& p);
+
+// Region of a cylinder with axis z: x^2 + y^2 <= R^2 (about the axis through the origin),
+// z_min <= z <= z_max.
+struct CylinderRegion {
+  double radius = 0.0;
+  double z_min = 0.0;
+  double z_max = 0.0;
+  double volume() const;
+};
+
+struct VoxelCount {
+  double cell = 0.0;               // cell edge [m]
+  std::size_t region_cells = 0;    // cells whose centre lies in the region
+  std::size_t solid_cells = 0;     // of those, cells whose centre lies in at least one sphere
+  double solid_volume() const { return solid_cells * cell * cell * cell; }
+  double region_volume() const { return region_cells * cell * cell * cell; }
+  // e = V_voids / V_solid counted on the same cells, so the discretisation error of the
+  // region's boundary cancels to first order.
+  double voids_ratio() const {
+    return solid_cells ? static_cast<double>(region_cells - solid_cells) / solid_cells : 0.0;
+  }
+};
+
+// Voxel count with cubic cells of edge `cell` (the reference study used d_min/12): a cell is
+// solid when its centre lies in any sphere, so overlapping volume is counted once.
+VoxelCount voxel_count(const ParticleStore& p, const CylinderRegion& region, double cell);
+
+// Average stress tensor of everything in volume V: sigma = (1/V) sum_c f_c (x) l_c over
+// grain–grain contacts (f on j, l = x_j - x_i) and grain–wall contacts (f on the particle,
+// l from the contact point to the centre); symmetrised.
+Mat3 average_stress(const System& s, double volume);
+
+// Stress in a measurement sphere (PFC): sigma = -(1/V_S) sum_{p in S} sum_c (x_c - x_p) (x) F_c
+// over the particles whose centres lie in the sphere; symmetrised.
+Mat3 measurement_sphere_stress(const System& s, const Vec3& centre, double radius);
+
+// Mean number of grain–grain contacts per particle, 2 N_c / N_p.
+double coordination_number(const System& s);
+
+// Grading: (diameter [m], fraction passing) at every particle size, sorted by diameter, by
+// mass (fraction of total solid volume) or by number (fraction of the count).
+struct GradingPoint {
+  double diameter;
+  double fraction_passing;
+};
+std::vector<GradingPoint> grading_by_mass(const ParticleStore& p);
+std::vector<GradingPoint> grading_by_number(const ParticleStore& p);
+
+}  // namespace demfe::dem

@@ -1,0 +1,89 @@
+// Specimen measurements against closed forms.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <random>
+
+#include "dem/measurements.h"
+
+using namespace demfe::dem;
+
+TEST(Voxel, AgreesWithVolumesWithoutOverlap) {
+  // 200 non-overlapping spheres of 2 mm on a jittered lattice in a 30 mm x 7 mm cylinder; cells
+  // of d/12 as in the reference study. 0.5 %: the bound for the voxel method.
+  ParticleStore p;
+  std::mt19937_64 rng(2);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  const double r = 1e-3, sp = 2.2e-3;
+  for (int i = -6; i <= 6; ++i)
+    for (int j = -6; j <= 6; ++j)
+      for (int k = 0; k < 3; ++k) {
+        const Vec3 x(i * sp, j * sp, 1.1e-3 + k * sp);
+        if (std::hypot(x.x(), x.y()) + r > 0.015) continue;
+        p.add(x + 0.05e-3 * Vec3(u(rng), u(rng), u(rng)), r * (1.0 + 0.05 * u(rng)), 2650.0, 0);
+      }
+  const CylinderRegion region{0.015, 0.0, 0.007};
+  const VoxelCount v = voxel_count(p, region, 2e-3 / 12.0);
+  const double e_volume = region.volume() / solid_volume(p) - 1.0;
+  EXPECT_NEAR(v.solid_volume() / solid_volume(p), 1.0, 0.005);
+  EXPECT_NEAR(v.voids_ratio() / e_volume, 1.0, 0.005);
+}
+
+TEST(Voxel, CountsOverlapOnce) {
+  // Two spheres of radius R at distance d overlap in a lens of volume
+  //   V_lens = pi (2R - d)^2 (d + 4R) / 12.
+  ParticleStore p;
+  const double R = 1e-3, d = 1.2e-3;
+  p.add(Vec3(-0.5 * d, 0, 2e-3), R, 1.0, 0);
+  p.add(Vec3(0.5 * d, 0, 2e-3), R, 1.0, 0);
+  const double lens = M_PI * std::pow(2 * R - d, 2) * (d + 4 * R) / 12.0;
+  const double union_volume = solid_volume(p) - lens;
+  const VoxelCount v = voxel_count(p, CylinderRegion{0.004, 0.0, 0.004}, R / 60.0);
+  // Cells of R/60: the surface discretisation error is below 0.2 % of the volume.
+  EXPECT_NEAR(v.solid_volume() / union_volume, 1.0, 0.002);
+  EXPECT_GT(std::abs(v.solid_volume() - solid_volume(p)), 0.5 * lens);
+}
+
+TEST(Stress, AverageAndMeasurementSphereOfAUniaxialChain) {
+  // A column of 5 touching spheres between two platens pressed with force F: the average
+  // stress over the column's bounding volume is F * height / V along z and zero across.
+  Material m;
+  KernelSettings s;
+  s.local_damping = 0.0;
+  System sys({m}, LinearSpring{}, s);
+  const double r = 1e-3, U = 1e-6;
+  const double kn = LinearSpring::pair(m, m).kn;
+  // Every contact, grain–grain and grain–platen, has overlap 2U and the same series stiffness.
+  for (int k = 0; k < 5; ++k) sys.add_particle(Vec3(0, 0, r - 2 * U + k * (2 * r - 2 * U)), r, 0);
+  PlaneWall bottom, top;
+  top.point = Vec3(0, 0, 2 * (r - 2 * U) + 4 * (2 * r - 2 * U));
+  top.normal = -Vec3::UnitZ();
+  sys.walls().planes = {bottom, top};
+  sys.compute_forces();
+  const double F = kn * 2.0 * U;
+  ASSERT_NEAR(-sys.walls().planes[0].force.z(), F, 1e-9 * F);
+  const double H = top.point.z(), V = 1e-6;
+  const Mat3 sigma = average_stress(sys, V);
+  EXPECT_NEAR(sigma(2, 2), F * H / V, 1e-9 * F * H / V);
+  EXPECT_NEAR(sigma(0, 0), 0.0, 1e-12);
+  // Measurement sphere around the middle particle only: its two contacts, arms r - U, divided
+  // by the sphere volume.
+  const double rs = 1.5 * r;
+  const Mat3 ms = measurement_sphere_stress(sys, sys.particles().position[2], rs);
+  const double expected = 2.0 * (r - U) * F / (4.0 / 3.0 * M_PI * rs * rs * rs);
+  EXPECT_NEAR(ms(2, 2), expected, 1e-9 * expected);
+  EXPECT_NEAR(coordination_number(sys), 2.0 * 4 / 5, 1e-12);
+}
+
+TEST(Grading, ByMassAndByNumber) {
+  ParticleStore p;
+  p.add(Vec3::Zero(), 0.5e-3, 1.0, 0);  // d = 1 mm
+  p.add(Vec3::Ones(), 1e-3, 1.0, 0);    // d = 2 mm (8x the volume)
+  const auto m = grading_by_mass(p), n = grading_by_number(p);
+  ASSERT_EQ(m.size(), 2u);
+  EXPECT_DOUBLE_EQ(m[0].diameter, 1e-3);
+  EXPECT_NEAR(m[0].fraction_passing, 1.0 / 9.0, 1e-15);
+  EXPECT_NEAR(n[0].fraction_passing, 0.5, 1e-15);
+  EXPECT_DOUBLE_EQ(m[1].fraction_passing, 1.0);
+  EXPECT_NEAR(total_surface_area(p), 4 * M_PI * (0.25e-6 + 1e-6), 1e-18);
+}
