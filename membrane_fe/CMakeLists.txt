@@ -1,5 +1,12 @@
 # The finite-element membrane on deal.II (Triangulation<2,3>); knows nothing of spheres.
-add_library(membrane_fe sleeve.cpp)
+add_library(membrane_fe
+  sleeve.cpp
+  neo_hookean.cpp
+  triangle_kernel.cpp
+  membrane.cpp
+  parameters.cpp
+)
 target_include_directories(membrane_fe PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(membrane_fe PUBLIC Eigen3::Eigen)
 demfe_target_options(membrane_fe)
 demfe_use_dealii(membrane_fe)

@@ -43,6 +43,14 @@ double enclosed_volume(const std::vector<dealii::Point<3>>& nodes,
                        const std::vector<std::array<unsigned int, 3>>& triangles,
                        const std::vector<std::vector<unsigned int>>& caps);
 
+// Rate of enclosed_volume for node velocities `velocities`: dV/dt = (1/6) sum [v1.(x2 x x3) +
+// v2.(x3 x x1) + v3.(x1 x x2)] over the triangles and the cap fans, a cap centre moving with the
+// mean velocity of its loop.
+double enclosed_volume_rate(const std::vector<dealii::Point<3>>& nodes,
+                            const std::vector<dealii::Tensor<1, 3>>& velocities,
+                            const std::vector<std::array<unsigned int, 3>>& triangles,
+                            const std::vector<std::vector<unsigned int>>& caps);
+
 // Nodes and triangles of a Triangulation<2,3> (vertex indices), and its two end rings ordered for
 // enclosed_volume: rings[0] the bottom ring (clockwise seen from +z, its cap faces -z),
 // rings[1] the top ring (counter-clockwise, its cap faces +z).

@@ -22,11 +22,14 @@ demfe_target_options(dem_unit_tests)
 gtest_discover_tests(dem_unit_tests PROPERTIES LABELS unit TIMEOUT ${DEMFE_UNIT_TIMEOUT} ENVIRONMENT OMP_NUM_THREADS=1
                      DISCOVERY_TIMEOUT 60)
 
-add_executable(membrane_unit_tests unit/test_sleeve.cpp)
+add_executable(membrane_unit_tests
+  unit/test_membrane_main.cpp
+  unit/test_membrane_material.cpp
+  unit/test_sleeve.cpp
+)
 target_link_libraries(membrane_unit_tests PRIVATE membrane_fe GTest::gtest)
 demfe_target_options(membrane_unit_tests)
 demfe_use_dealii(membrane_unit_tests)
-target_link_libraries(membrane_unit_tests PRIVATE GTest::gtest_main)
 gtest_discover_tests(membrane_unit_tests PROPERTIES LABELS unit TIMEOUT ${DEMFE_UNIT_TIMEOUT} ENVIRONMENT OMP_NUM_THREADS=1
                      DISCOVERY_TIMEOUT 60)
 

@@ -1,0 +1,231 @@
+#include "membrane_fe/membrane.h"
+
+#include <deal.II/fe/fe_simplex_p.h>
+
+#include <Eigen/Eigenvalues>
+
+#include <cmath>
+#include <limits>
+#include <stdexcept>
+#include <string>
+
+#include "membrane_fe/format_number.h"
+
+namespace demfe::membrane_fe {
+
+namespace {
+
+Eigen::Vector3d to_eigen(const dealii::Tensor<1, 3>& t) { return {t[0], t[1], t[2]}; }
+dealii::Tensor<1, 3> to_tensor(const Eigen::Vector3d& v) {
+  dealii::Tensor<1, 3> t;
+  for (unsigned int i = 0; i < 3; ++i) t[i] = v(i);
+  return t;
+}
+
+}  // namespace
+
+Membrane::Membrane(const dealii::Triangulation<2, 3>& reference, const MembraneParameters& parameters)
+    : parameters_(parameters),
+      material_(NeoHookeanMembrane::from_young_modulus(parameters.young_modulus, parameters.wrinkling)),
+      fe_(dealii::FE_SimplexP<2, 3>(1), 3) {
+  parameters_.validate();
+  triangulation_.copy_triangulation(reference);
+  dof_handler_.reinit(triangulation_);
+  dof_handler_.distribute_dofs(fe_);
+  mesh_ = surface_mesh(triangulation_);
+  if (mesh_.rings.size() != 2)
+    throw std::invalid_argument("membrane mesh must have two end rings, got " + std::to_string(mesh_.rings.size()));
+
+  const unsigned int n = static_cast<unsigned int>(mesh_.nodes.size());
+  node_dofs_.assign(n, {{0, 0, 0}});
+  std::vector<dealii::types::global_dof_index> cell_dofs(fe_.n_dofs_per_cell());
+  for (const auto& cell : dof_handler_.active_cell_iterators()) {
+    cell->get_dof_indices(cell_dofs);
+    for (unsigned int i = 0; i < fe_.n_dofs_per_cell(); ++i) {
+      const auto [component, vertex] = fe_.system_to_component_index(i);
+      node_dofs_[cell->vertex_index(vertex)][component] = cell_dofs[i];
+    }
+  }
+
+  positions_ = mesh_.nodes;
+  velocities_.assign(n, dealii::Tensor<1, 3>());
+  forces_.assign(n, dealii::Tensor<1, 3>());
+  pressure_forces_.assign(n, dealii::Tensor<1, 3>());
+  external_forces_.assign(n, dealii::Tensor<1, 3>());
+  constrained_.assign(n, {{false, false, false}});
+  prescribed_velocities_.assign(n, dealii::Tensor<1, 3>());
+  masses_.assign(n, 0.0);
+  references_.reserve(mesh_.triangles.size());
+  for (unsigned int t = 0; t < mesh_.triangles.size(); ++t) {
+    references_.push_back(make_triangle_reference(mesh_.triangles[t], triangle_positions(t)));
+    // Lumped mass: a third of the triangle's mass rho H A0 on each node.
+    for (const unsigned int a : mesh_.triangles[t])
+      masses_[a] += parameters_.density * parameters_.thickness * references_.back().area / 3.0;
+  }
+}
+
+const std::vector<unsigned int>& Membrane::ring_nodes(unsigned int ring) const {
+  if (ring >= mesh_.rings.size())
+    throw std::invalid_argument("ring must be 0 (bottom) or 1 (top), got " + std::to_string(ring));
+  return mesh_.rings[ring];
+}
+
+void Membrane::check_node(unsigned int node, const char* what) const {
+  if (node >= n_nodes())
+    throw std::invalid_argument(std::string(what) + ": node " + std::to_string(node) + " out of range (" +
+                                std::to_string(n_nodes()) + " nodes)");
+}
+
+void Membrane::set_positions(const std::vector<dealii::Point<3>>& positions) {
+  if (positions.size() != positions_.size())
+    throw std::invalid_argument("set_positions: positions has " + std::to_string(positions.size()) +
+                                " entries for " + std::to_string(n_nodes()) + " nodes");
+  positions_ = positions;
+  have_last_step_ = false;
+}
+
+void Membrane::set_velocities(const std::vector<dealii::Tensor<1, 3>>& velocities) {
+  if (velocities.size() != velocities_.size())
+    throw std::invalid_argument("set_velocities: velocities has " + std::to_string(velocities.size()) +
+                                " entries for " + std::to_string(n_nodes()) + " nodes");
+  velocities_ = velocities;
+}
+
+void Membrane::set_pressure(std::function<double(double)> pressure_of_time) { pressure_ = std::move(pressure_of_time); }
+
+void Membrane::constrain(unsigned int node, unsigned int component, double velocity) {
+  check_node(node, "constrain");
+  if (component > 2) throw std::invalid_argument("constrain: component must be 0, 1 or 2, got " + std::to_string(component));
+  constrained_[node][component] = true;
+  prescribed_velocities_[node][component] = velocity;
+}
+
+void Membrane::clamp_ring(unsigned int ring) {
+  for (const unsigned int n : ring_nodes(ring))
+    for (unsigned int c = 0; c < 3; ++c) constrain(n, c, prescribed_velocities_[n][c]);
+}
+
+void Membrane::set_ring_velocity(unsigned int ring, const dealii::Tensor<1, 3>& velocity) {
+  for (const unsigned int n : ring_nodes(ring))
+    for (unsigned int c = 0; c < 3; ++c)
+      if (constrained_[n][c]) prescribed_velocities_[n][c] = velocity[c];
+}
+
+void Membrane::add_external_force(unsigned int node, const dealii::Tensor<1, 3>& force) {
+  check_node(node, "add_external_force");
+  external_forces_[node] += force;
+}
+
+void Membrane::clear_external_forces() {
+  for (auto& f : external_forces_) f = dealii::Tensor<1, 3>();
+}
+
+TriangleNodes Membrane::triangle_positions(unsigned int t) const {
+  TriangleNodes x;
+  for (int a = 0; a < 3; ++a) x.col(a) = to_eigen(positions_[mesh_.triangles[t][a]]);
+  return x;
+}
+
+TriangleNodes Membrane::reference_triangle_positions(unsigned int t) const {
+  TriangleNodes x;
+  for (int a = 0; a < 3; ++a) x.col(a) = to_eigen(mesh_.nodes[mesh_.triangles[t][a]]);
+  return x;
+}
+
+void Membrane::compute_forces(double time) {
+  const double p = pressure(time);
+  for (auto& f : forces_) f = dealii::Tensor<1, 3>();
+  for (auto& f : pressure_forces_) f = dealii::Tensor<1, 3>();
+  double elastic = 0.0, min_ratio = std::numeric_limits<double>::max();
+  TriangleForces fe;
+  for (unsigned int t = 0; t < references_.size(); ++t) {
+    const TriangleReference& ref = references_[t];
+    const TriangleNodes x = triangle_positions(t);
+    const double area_ratio = 0.5 * (x.col(1) - x.col(0)).cross(x.col(2) - x.col(0)).norm() / ref.area;
+    min_ratio = std::min(min_ratio, area_ratio);
+    if (!(area_ratio > 1e-6))
+      throw std::runtime_error("membrane triangle " + std::to_string(t) + " has collapsed: area ratio " +
+                               format_number(area_ratio) + " at time " + format_number(time));
+    elastic += internal_forces(ref, x, material_, parameters_.thickness, fe);
+    for (int a = 0; a < 3; ++a) forces_[ref.nodes[a]] += to_tensor(fe.col(a));
+    if (p != 0.0) {
+      // Dead load: the pressure on the reference surface, fixed in direction and magnitude.
+      const TriangleForces fp = pressure_forces(
+          parameters_.pressure_load == PressureLoad::follower ? x : reference_triangle_positions(t), p);
+      for (int a = 0; a < 3; ++a) pressure_forces_[ref.nodes[a]] += to_tensor(fp.col(a));
+    }
+  }
+  for (unsigned int n = 0; n < n_nodes(); ++n) forces_[n] += pressure_forces_[n] + external_forces_[n];
+
+  if (have_last_step_)
+    for (unsigned int n = 0; n < n_nodes(); ++n) {
+      energy_.pressure_work += 0.5 * (last_pressure_forces_[n] + pressure_forces_[n]) * last_increment_[n];
+      energy_.external_work += 0.5 * (last_external_forces_[n] + external_forces_[n]) * last_increment_[n];
+    }
+  energy_.time = time;
+  energy_.elastic = elastic;
+  min_area_ratio_ = min_ratio;
+}
+
+void Membrane::advance(double dt) {
+  if (!(dt > 0.0) || !std::isfinite(dt)) throw std::invalid_argument("advance: dt must be positive, got " + format_number(dt));
+  const double a = 0.5 * parameters_.damping * dt;
+  last_increment_.resize(n_nodes());
+  double kinetic = 0.0, damping_power = 0.0;
+  for (unsigned int n = 0; n < n_nodes(); ++n) {
+    const dealii::Tensor<1, 3> v_old = velocities_[n];
+    dealii::Tensor<1, 3>& v = velocities_[n];
+    for (unsigned int c = 0; c < 3; ++c)
+      v[c] = constrained_[n][c] ? prescribed_velocities_[n][c]
+                                : ((1.0 - a) * v_old[c] + dt * forces_[n][c] / masses_[n]) / (1.0 + a);
+    const dealii::Tensor<1, 3> v_on_step = 0.5 * (v_old + v);
+    kinetic += 0.5 * masses_[n] * v_on_step.norm_square();
+    for (unsigned int c = 0; c < 3; ++c)
+      if (!constrained_[n][c]) damping_power -= parameters_.damping * masses_[n] * v_on_step[c] * v_on_step[c];
+    last_increment_[n] = dt * v;
+    positions_[n] += last_increment_[n];
+  }
+  energy_.kinetic = kinetic;
+  energy_.damping_work += damping_power * dt;
+  last_pressure_forces_ = pressure_forces_;
+  last_external_forces_ = external_forces_;
+  have_last_step_ = true;
+  clear_external_forces();
+}
+
+void Membrane::step(double time, double dt) {
+  compute_forces(time);
+  advance(dt);
+}
+
+double Membrane::stable_time_step() const {
+  const NeoHookeanMembrane elastic(material_.shear_modulus(), Wrinkling::none);
+  double omega_squared_max = 0.0;
+  Eigen::SelfAdjointEigenSolver<TriangleStiffness> eig;
+  for (unsigned int t = 0; t < references_.size(); ++t) {
+    const TriangleReference& ref = references_[t];
+    const TriangleStiffness K = internal_stiffness(ref, triangle_positions(t), elastic, parameters_.thickness);
+    eig.compute(K, Eigen::EigenvaluesOnly);
+    const double element_node_mass = parameters_.density * parameters_.thickness * ref.area / 3.0;
+    omega_squared_max = std::max(omega_squared_max, eig.eigenvalues().maxCoeff() / element_node_mass);
+  }
+  return 2.0 / std::sqrt(omega_squared_max);
+}
+
+double Membrane::enclosed_volume() const {
+  return membrane_fe::enclosed_volume(positions_, mesh_.triangles, mesh_.rings);
+}
+
+double Membrane::volume_rate() const {
+  return enclosed_volume_rate(positions_, velocities_, mesh_.triangles, mesh_.rings);
+}
+
+double Membrane::elastic_energy() const {
+  double energy = 0.0;
+  TriangleForces fe;
+  for (unsigned int t = 0; t < references_.size(); ++t)
+    energy += internal_forces(references_[t], triangle_positions(t), material_, parameters_.thickness, fe);
+  return energy;
+}
+
+}  // namespace demfe::membrane_fe

@@ -1,0 +1,147 @@
+// Explicit dynamics of the membrane sleeve (DESIGN §4), driven step by step from outside: the
+// caller adds external nodal forces (contacts), calls compute_forces(t) and advance(dt). Lumped
+// mass, central difference with optional mass-proportional damping, follower (or dead) pressure,
+// prescribed motion of constrained node components (the end rings follow the platens).
+// Nodes are the vertices of the triangulation (vertex indices); the DoFHandler on
+// FESystem<2,3>(FE_SimplexP<2,3>(1), 3) numbers them for the implicit solver and output.
+#pragma once
+
+#include <deal.II/base/point.h>
+#include <deal.II/base/tensor.h>
+#include <deal.II/dofs/dof_handler.h>
+#include <deal.II/fe/fe_system.h>
+#include <deal.II/grid/tria.h>
+
+#include <array>
+#include <functional>
+#include <vector>
+
+#include "membrane_fe/neo_hookean.h"
+#include "membrane_fe/parameters.h"
+#include "membrane_fe/sleeve.h"
+#include "membrane_fe/triangle_kernel.h"
+
+namespace demfe::membrane_fe {
+
+// Energy account at the time of the last force evaluation. For an undamped run with stationary
+// constrained nodes, kinetic + elastic - pressure_work - external_work is conserved to O(dt^2).
+struct MembraneEnergy {
+  double time = 0.0;
+  double kinetic = 0.0;        // (1/2) sum m v^2 with the on-step velocity (v- + v+)/2 [J]
+  double elastic = 0.0;        // sum A0 H W(C) [J]
+  double pressure_work = 0.0;  // trapezoidal sum of the pressure forces times displacement [J]
+  double external_work = 0.0;  // the same for the external nodal forces [J]
+  double damping_work = 0.0;   // work of the damping forces -alpha m v, midpoint rule (<= 0) [J]
+};
+
+class Membrane {
+ public:
+  // Builds the membrane on a copy of `reference` (a closed-ring sleeve as made by make_sleeve,
+  // boundary ids bottom_ring_id and top_ring_id on its rings). Validates `parameters`.
+  Membrane(const dealii::Triangulation<2, 3>& reference, const MembraneParameters& parameters);
+
+  const MembraneParameters& parameters() const { return parameters_; }
+  const NeoHookeanMembrane& material() const { return material_; }
+  const dealii::Triangulation<2, 3>& triangulation() const { return triangulation_; }
+  const dealii::DoFHandler<2, 3>& dof_handler() const { return dof_handler_; }
+  // Global DoF index of component c of node n.
+  dealii::types::global_dof_index dof(unsigned int node, unsigned int component) const {
+    return node_dofs_[node][component];
+  }
+
+  unsigned int n_nodes() const { return static_cast<unsigned int>(positions_.size()); }
+  const std::vector<std::array<unsigned int, 3>>& triangles() const { return mesh_.triangles; }
+  const std::vector<TriangleReference>& triangle_references() const { return references_; }
+  // Ring 0 is the bottom ring, ring 1 the top ring (ordered as enclosed_volume expects).
+  const std::vector<unsigned int>& ring_nodes(unsigned int ring) const;
+
+  const std::vector<dealii::Point<3>>& reference_positions() const { return mesh_.nodes; }
+  const std::vector<dealii::Point<3>>& positions() const { return positions_; }
+  // Velocities at the half step t + dt/2 after advance(dt) (central difference).
+  const std::vector<dealii::Tensor<1, 3>>& velocities() const { return velocities_; }
+  const std::vector<double>& nodal_masses() const { return masses_; }
+  // Total nodal forces of the last compute_forces (internal + pressure + external) [N].
+  const std::vector<dealii::Tensor<1, 3>>& forces() const { return forces_; }
+  const std::vector<dealii::Tensor<1, 3>>& external_forces() const { return external_forces_; }
+
+  // Overwrites the state (initial conditions, or the result of a quasi-static solve).
+  void set_positions(const std::vector<dealii::Point<3>>& positions);
+  void set_velocities(const std::vector<dealii::Tensor<1, 3>>& velocities);
+
+  // Pressure difference across the membrane, outside minus inside [Pa], as a function of time:
+  // positive pushes the membrane into the enclosed volume (cell pressure), negative inflates.
+  void set_pressure(std::function<double(double)> pressure_of_time);
+  double pressure(double time) const { return pressure_ ? pressure_(time) : 0.0; }
+
+  // Prescribed motion: a constrained component moves with its prescribed velocity and ignores
+  // forces. clamp_ring constrains all three components of a ring's nodes (an o-ring on a platen);
+  // set_ring_velocity sets the prescribed velocity of the constrained components of a ring.
+  void constrain(unsigned int node, unsigned int component, double velocity = 0.0);
+  void clamp_ring(unsigned int ring);
+  void set_ring_velocity(unsigned int ring, const dealii::Tensor<1, 3>& velocity);
+  bool is_constrained(unsigned int node, unsigned int component) const { return constrained_[node][component]; }
+
+  // External nodal forces act for the next compute_forces only: advance() clears them.
+  void add_external_force(unsigned int node, const dealii::Tensor<1, 3>& force);
+  void clear_external_forces();
+
+  // Internal, pressure and external nodal forces at the current positions and time t. Throws
+  // std::runtime_error if a triangle has collapsed (area ratio below 1e-6).
+  void compute_forces(double time);
+  // Central difference over dt from the forces of the last compute_forces: with mass-proportional
+  // damping alpha, v+ = ((1 - alpha dt/2) v- + dt f/m) / (1 + alpha dt/2), x += dt v+.
+  void advance(double dt);
+  // compute_forces(time) then advance(dt).
+  void step(double time, double dt);
+
+  // Stable step of the undamped central difference, 2/omega_max, with omega_max bounded by the
+  // largest element eigenvalue of K_e/m_e (Irons-Flanagan bound; K_e the element tangent at the
+  // current positions of the elastic law, m_e the element's share of the lumped mass). The
+  // damping term enters as alpha m (v- + v+)/2, so the modal recurrence (1 + a) z^2 - (2 - w) z +
+  // (1 - a), a = alpha dt/2, w = omega^2 dt^2, is stable for w < 4 whatever alpha: damping does
+  // not shorten the step. Not reduced by a safety factor.
+  double stable_time_step() const;
+
+  // Volume enclosed by the sleeve closed by flat caps on its rings, and its rate with the
+  // current velocities.
+  double enclosed_volume() const;
+  double volume_rate() const;
+
+  const MembraneEnergy& energy() const { return energy_; }
+  double elastic_energy() const;
+  // Smallest ratio of current to reference triangle area in the last compute_forces.
+  double min_area_ratio() const { return min_area_ratio_; }
+
+  // Node positions of triangle t as the columns of a matrix.
+  TriangleNodes triangle_positions(unsigned int t) const;
+  TriangleNodes reference_triangle_positions(unsigned int t) const;
+
+ private:
+  void check_node(unsigned int node, const char* what) const;
+
+  MembraneParameters parameters_;
+  NeoHookeanMembrane material_;
+  dealii::Triangulation<2, 3> triangulation_;
+  dealii::FESystem<2, 3> fe_;
+  dealii::DoFHandler<2, 3> dof_handler_;
+  std::vector<std::array<dealii::types::global_dof_index, 3>> node_dofs_;
+  SurfaceMesh mesh_;
+  std::vector<TriangleReference> references_;
+  std::vector<double> masses_;
+  std::vector<dealii::Point<3>> positions_;
+  std::vector<dealii::Tensor<1, 3>> velocities_;
+  std::vector<dealii::Tensor<1, 3>> forces_;
+  std::vector<dealii::Tensor<1, 3>> pressure_forces_;
+  std::vector<dealii::Tensor<1, 3>> external_forces_;
+  std::vector<std::array<bool, 3>> constrained_;
+  std::vector<dealii::Tensor<1, 3>> prescribed_velocities_;
+  std::function<double(double)> pressure_;
+
+  // Work bookkeeping: the forces at the start of the last step and its displacement increment.
+  std::vector<dealii::Tensor<1, 3>> last_pressure_forces_, last_external_forces_, last_increment_;
+  bool have_last_step_ = false;
+  MembraneEnergy energy_;
+  double min_area_ratio_ = 1.0;
+};
+
+}  // namespace demfe::membrane_fe

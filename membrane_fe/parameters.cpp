@@ -1,0 +1,72 @@
+#include "membrane_fe/parameters.h"
+
+#include "membrane_fe/format_number.h"
+
+#include <cmath>
+#include <stdexcept>
+#include <string>
+
+namespace demfe::membrane_fe {
+
+namespace {
+
+void require_positive(const char* name, double value) {
+  if (!(value > 0.0) || !std::isfinite(value))
+    throw std::invalid_argument(std::string("FE membrane: ") + name + " must be positive, got " +
+                                format_number(value));
+}
+
+}  // namespace
+
+void MembraneParameters::validate() const {
+  require_positive("Young modulus", young_modulus);
+  require_positive("thickness", thickness);
+  require_positive("density", density);
+  require_positive("element size", element_size);
+  if (!(damping >= 0.0) || !std::isfinite(damping))
+    throw std::invalid_argument("FE membrane: damping must be non-negative, got " + format_number(damping));
+}
+
+void MembraneParameters::declare(dealii::ParameterHandler& prm) {
+  using dealii::Patterns::Double;
+  using dealii::Patterns::Selection;
+  prm.enter_subsection("FE membrane");
+  prm.declare_entry("Young modulus", "1.4e6", Double(0.0),
+                    "Young modulus E of the sleeve [Pa]; incompressible neo-Hookean, shear modulus E/3.");
+  prm.declare_entry("thickness", "3e-4", Double(0.0),
+                    "Reference (unstretched) thickness of the sleeve [m].");
+  prm.declare_entry("density", "1000", Double(0.0), "Mass density of the sleeve [kg/m^3].");
+  prm.declare_entry("element size", "2.5e-3", Double(0.0),
+                    "Target edge length of the triangles of the sleeve mesh [m]; an accuracy knob "
+                    "(the polygonal sleeve of radius R errs in hoop force by about (h/2R)^2/2).");
+  prm.declare_entry("damping", "0", Double(0.0),
+                    "Mass-proportional damping coefficient alpha of the explicit dynamics [1/s]: "
+                    "nodal force -alpha m v; alpha = 2 omega damps the mode omega critically.");
+  prm.declare_entry("bending", "none", Selection("none"),
+                    "Bending stiffness of the sleeve: none (pure membrane).");
+  prm.declare_entry("wrinkling", "tension field", Selection("none|tension field"),
+                    "Treatment of in-plane compression: none (elastic law carries it) or tension field "
+                    "(wrinkled and slack regions carry no compressive principal stress).");
+  prm.declare_entry("pressure load", "follower", Selection("follower|dead"),
+                    "Cell pressure on the current surface (follower) or on the reference surface (dead, "
+                    "for verification only).");
+  prm.leave_subsection();
+}
+
+MembraneParameters MembraneParameters::parse(dealii::ParameterHandler& prm) {
+  MembraneParameters p;
+  prm.enter_subsection("FE membrane");
+  p.young_modulus = prm.get_double("Young modulus");
+  p.thickness = prm.get_double("thickness");
+  p.density = prm.get_double("density");
+  p.element_size = prm.get_double("element size");
+  p.damping = prm.get_double("damping");
+  p.bending = Bending::none;
+  p.wrinkling = prm.get("wrinkling") == "tension field" ? Wrinkling::tension_field : Wrinkling::none;
+  p.pressure_load = prm.get("pressure load") == "dead" ? PressureLoad::dead : PressureLoad::follower;
+  prm.leave_subsection();
+  p.validate();
+  return p;
+}
+
+}  // namespace demfe::membrane_fe

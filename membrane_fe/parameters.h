@@ -1,0 +1,38 @@
+// Parameters of the finite-element membrane, ParameterHandler subsection "FE membrane".
+#pragma once
+
+#include <deal.II/base/parameter_handler.h>
+
+#include "membrane_fe/neo_hookean.h"
+
+namespace demfe::membrane_fe {
+
+// Bending stiffness of the sleeve. Only the pure membrane is provided: a latex sleeve of
+// t/R ~ 0.015 has a bending stiffness E t^3/12(1-nu^2) that is negligible against the membrane
+// stiffness except within wrinkles, which tension-field theory resolves without it.
+enum class Bending { none };
+
+// How the pressure load acts: on the current surface (follower, the physical load) or on the
+// reference surface (dead, for verification only).
+enum class PressureLoad { follower, dead };
+
+struct MembraneParameters {
+  double young_modulus = 1.4e6;   // E [Pa]; mu = E/3
+  double thickness = 3.0e-4;      // reference thickness H [m]
+  double density = 1000.0;        // [kg/m^3]
+  double element_size = 2.5e-3;   // target edge length of the sleeve mesh [m]
+  double damping = 0.0;           // mass-proportional damping coefficient alpha [1/s]
+  Bending bending = Bending::none;
+  Wrinkling wrinkling = Wrinkling::tension_field;
+  PressureLoad pressure_load = PressureLoad::follower;
+
+  // Throws std::invalid_argument naming the first bad entry and its value.
+  void validate() const;
+
+  // Declares the subsection "FE membrane" with validators, defaults and units.
+  static void declare(dealii::ParameterHandler& prm);
+  // Reads the subsection "FE membrane" declared by declare(); validates.
+  static MembraneParameters parse(dealii::ParameterHandler& prm);
+};
+
+}  // namespace demfe::membrane_fe
