@@ -4,6 +4,7 @@ add_library(membrane_fe
   neo_hookean.cpp
   triangle_kernel.cpp
   membrane.cpp
+  quasi_static_solver.cpp
   parameters.cpp
 )
 target_include_directories(membrane_fe PUBLIC ${PROJECT_SOURCE_DIR})

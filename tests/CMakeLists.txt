@@ -24,6 +24,7 @@ gtest_discover_tests(dem_unit_tests PROPERTIES LABELS unit TIMEOUT ${DEMFE_UNIT_
 
 add_executable(membrane_unit_tests
   unit/test_membrane_main.cpp
+  unit/test_membrane_inflation.cpp
   unit/test_membrane_material.cpp
   unit/test_sleeve.cpp
 )
