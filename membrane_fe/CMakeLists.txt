@@ -6,6 +6,7 @@ add_library(membrane_fe
   membrane.cpp
   quasi_static_solver.cpp
   parameters.cpp
+  output.cpp
 )
 target_include_directories(membrane_fe PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(membrane_fe PUBLIC Eigen3::Eigen)

@@ -24,8 +24,10 @@ gtest_discover_tests(dem_unit_tests PROPERTIES LABELS unit TIMEOUT ${DEMFE_UNIT_
 
 add_executable(membrane_unit_tests
   unit/test_membrane_main.cpp
+  unit/test_membrane_dynamics.cpp
   unit/test_membrane_inflation.cpp
   unit/test_membrane_material.cpp
+  unit/test_membrane_output.cpp
   unit/test_sleeve.cpp
 )
 target_link_libraries(membrane_unit_tests PRIVATE membrane_fe GTest::gtest)

@@ -11,6 +11,7 @@
 #include <deal.II/grid/tria.h>
 
 #include <cmath>
+#include <cstdio>
 #include <memory>
 
 #include "membrane_fe/membrane.h"
@@ -87,6 +88,8 @@ TEST(Inflation, ImplicitFollowerPressureMatchesTheClosedForm) {
       auto m = make_inflation_sleeve(around, PressureLoad::follower);
       const double reached = implicit_inflation(*m, lambda);
       const double error = pressure_error(reached, lambda);
+      std::printf("[ measured ] implicit, lambda %.2f, n %u: lambda reached %.6f, p/p_exact - 1 = %.3g\n", lambda,
+                  around, reached, error);
       EXPECT_GT(error, 0.0) << "lambda " << lambda << ", n " << around;
       EXPECT_LT(error, 0.005) << "lambda " << lambda << ", n " << around;
       // Node radii ripple about the mean by the discretisation error only.
@@ -102,11 +105,13 @@ TEST(Inflation, ImplicitFollowerPressureMatchesTheClosedForm) {
 
 TEST(Inflation, DeadLoadDiffersMeasurably) {
   // A dead pressure acts on the reference area and direction: p R = lambda S H, so the same
-  // pressure stretches the sleeve less, p = lambda (mu H/R)(1 - lambda^-4): 1.41 instead of 1.5.
+  // pressure stretches the sleeve less, p = lambda (mu H/R)(1 - lambda^-4): 1.28 instead of 1.5.
   auto follower = make_inflation_sleeve(64, PressureLoad::follower);
   auto dead = make_inflation_sleeve(64, PressureLoad::dead);
   const double lambda_follower = implicit_inflation(*follower, 1.5);
   const double lambda_dead = implicit_inflation(*dead, 1.5);
+  std::printf("[ measured ] p = %.4g Pa: follower lambda %.5f, dead lambda %.5f\n", cylinder_pressure(1.5),
+              lambda_follower, lambda_dead);
   EXPECT_GT(lambda_follower - lambda_dead, 0.05);
   const double p = cylinder_pressure(1.5);
   // Within the discretisation error at n = 64 (measured 0.26 %).
@@ -134,6 +139,8 @@ TEST(Inflation, ExplicitWithDampingReachesTheImplicitEquilibrium) {
       t += dt;
     }
     const double reached = hoop_stretch(*m);
+    std::printf("[ measured ] explicit, lambda %.2f, n 64, %.0f steps of %.3g s: lambda %.8f (implicit %.8f)\n",
+                lambda, t / dt, dt, reached, reference);
     EXPECT_NEAR(reached / reference, 1.0, 1e-6) << "lambda " << lambda;
     EXPECT_LT(pressure_error(reached, lambda), 0.005) << "lambda " << lambda;
   }
