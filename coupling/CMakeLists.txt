@@ -8,4 +8,5 @@ add_library(coupling
 target_include_directories(coupling PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(coupling PUBLIC dem dem_io membrane_fe)
 demfe_target_options(coupling)
+target_compile_definitions(coupling PRIVATE DEMFE_PLOT_SCRIPT="${PROJECT_SOURCE_DIR}/scripts/plot_run.py")
 demfe_use_dealii(coupling)

@@ -1,9 +1,14 @@
 #include "coupling/load_program.h"
 
 #include <algorithm>
+#include <cmath>
+#include <limits>
 #include <sstream>
+#include <stdexcept>
 
 namespace demfe::coupling {
+
+double LoadProgram::target_stress() const { return std::numeric_limits<double>::quiet_NaN(); }
 
 PlatenCompression::PlatenCompression(std::size_t top_wall, std::size_t bottom_wall, double speed,
                                      unsigned ramp_steps, unsigned settle_steps,
@@ -63,6 +68,82 @@ double PlatenCompression::progress() const {
 
 std::string PlatenCompression::stage() const {
   return steps_ < settle_steps_ ? "settle" : "compress";
+}
+
+OedometerProgram::OedometerProgram(std::size_t top_wall, std::size_t bottom_wall, double area,
+                                   double height, const OedometerSettings& settings,
+                                   const dem::ServoController& servo)
+    : top_(top_wall), bottom_(bottom_wall), area_(area), h0_(height), settings_(settings), servo_(servo) {
+  const double inc = settings_.stress_increment, top = settings_.maximum_stress;
+  if (!(inc > 0.0) || !(top >= inc))
+    throw std::invalid_argument("oedometer: need 0 < stress increment <= maximum stress");
+  for (int k = 1; k * inc < top * (1.0 - 1e-12); ++k) targets_.push_back(k * inc);
+  targets_.push_back(top);
+  if (settings_.unloading_stress >= 0.0)
+    for (double t = top - inc; t > settings_.unloading_stress + 1e-12 * inc; t -= inc) targets_.push_back(t);
+  if (settings_.unloading_stress >= 0.0 && settings_.unloading_stress < top)
+    targets_.push_back(settings_.unloading_stress);
+}
+
+std::string OedometerProgram::description() const {
+  std::ostringstream s;
+  s << "oedometer: " << targets_.size() << " stages of " << settings_.stress_increment
+    << " Pa to " << settings_.maximum_stress << " Pa";
+  if (settings_.unloading_stress >= 0.0) s << ", unloading to " << settings_.unloading_stress << " Pa";
+  s << "; servo speed <= " << servo_.max_speed << " m/s, tolerance " << settings_.tolerance << ", hold "
+    << settings_.hold_steps << " steps";
+  return s.str();
+}
+
+void OedometerProgram::apply(dem::System& system) {
+  completed_ = false;
+  auto& top = system.walls().planes[top_];
+  if (finished()) {
+    top.velocity.setZero();
+    return;
+  }
+  const auto& bottom = system.walls().planes[bottom_];
+  // Stresses the particles exert on the platens, compression positive.
+  const double sigma_top = top.force.dot(-top.normal) / area_;
+  const double sigma_bottom = bottom.force.dot(-bottom.normal) / area_;
+  const double target = targets_[stage_];
+  servo_.target_stress = target;
+  const double v = servo_.update(sigma_top, area_, top.stiffness, system.time_step());
+  top.velocity = v * top.normal;
+  const double band = settings_.tolerance * std::max(target, settings_.stress_increment);
+  const bool within = std::abs(sigma_top - target) <= band && std::abs(sigma_bottom - target) <= band;
+  hold_ = within ? hold_ + 1 : 0;
+  if (hold_ >= settings_.hold_steps) {
+    completed_ = true;
+    ++stage_;
+    hold_ = 0;
+    steps_in_stage_ = 0;
+    return;
+  }
+  if (++steps_in_stage_ > settings_.max_steps_per_stage) {
+    std::ostringstream s;
+    s << "oedometer stage " << stage_ + 1 << " (target " << target << " Pa) did not reach equilibrium in "
+      << settings_.max_steps_per_stage << " steps (sigma_top " << sigma_top << " Pa, sigma_bottom "
+      << sigma_bottom << " Pa); raise Oedometer/max steps per stage or Oedometer/stress tolerance";
+    throw std::runtime_error(s.str());
+  }
+}
+
+double OedometerProgram::progress() const {
+  return static_cast<double>(stage_) / static_cast<double>(targets_.size());
+}
+
+std::string OedometerProgram::stage() const {
+  if (finished()) return "done";
+  std::ostringstream s;
+  const bool unloading = stage_ > 0 && targets_[stage_] < targets_[stage_ - 1];
+  s << (unloading ? "unload " : "load ") << stage_ + 1 << "/" << targets_.size() << " to "
+    << targets_[stage_] << " Pa";
+  return s.str();
+}
+
+double OedometerProgram::target_stress() const {
+  return finished() ? std::numeric_limits<double>::quiet_NaN() : targets_[stage_];
 }
 
 }  // namespace demfe::coupling

@@ -3,7 +3,9 @@
 #pragma once
 
 #include <string>
+#include <vector>
 
+#include "dem/servo.h"
 #include "dem/system.h"
 
 namespace demfe::coupling {
@@ -19,6 +21,12 @@ class LoadProgram {
   virtual double progress() const = 0;
   // Current stage name, for the log and history.
   virtual std::string stage() const = 0;
+  // Height H_0 the axial strain is measured from [m].
+  virtual double reference_height() const = 0;
+  // Target stress of the current stage [Pa] (NaN when the program has none).
+  virtual double target_stress() const;
+  // True in the step in which a stage reached equilibrium (the scene records the point).
+  virtual bool stage_completed() const { return false; }
 };
 
 // The top platen (plane wall `top_wall`) moves down with a speed that ramps linearly from zero
@@ -36,7 +44,7 @@ class PlatenCompression : public LoadProgram {
   double progress() const override;
   std::string stage() const override;
   double axial_strain(const dem::System& system) const;
-  double initial_height() const { return h0_; }
+  double reference_height() const override { return h0_; }
 
  private:
   std::size_t top_, bottom_;
@@ -46,6 +54,46 @@ class PlatenCompression : public LoadProgram {
   unsigned long steps_ = 0;
   double strain_ = 0.0;
   bool finished_ = false;
+};
+
+// One-dimensional compression (DESIGN §6 "Oedometer"): the top platen (plane wall `top_wall`)
+// is servo-controlled to a sequence of vertical stress targets -- increments up to the maximum,
+// then optionally the same increments down to the unloading stress. A stage is complete when
+// the top and bottom platen stresses have both stayed within tolerance * max(target, increment)
+// of the target for `hold_steps` consecutive steps (equilibrium).
+struct OedometerSettings {
+  double stress_increment = 1e6;  // [Pa]
+  double maximum_stress = 30e6;   // [Pa]
+  double unloading_stress = -1.0; // [Pa], < 0: no unloading
+  double tolerance = 0.01;        // [-]
+  unsigned hold_steps = 200;
+  unsigned long max_steps_per_stage = 2000000;
+};
+
+class OedometerProgram : public LoadProgram {
+ public:
+  OedometerProgram(std::size_t top_wall, std::size_t bottom_wall, double area, double height,
+                   const OedometerSettings& settings, const dem::ServoController& servo);
+  std::string description() const override;
+  void apply(dem::System& system) override;
+  bool finished() const override { return stage_ >= targets_.size(); }
+  double progress() const override;
+  std::string stage() const override;
+  double reference_height() const override { return h0_; }
+  double target_stress() const override;
+  bool stage_completed() const override { return completed_; }
+  const std::vector<double>& targets() const { return targets_; }
+
+ private:
+  std::size_t top_, bottom_;
+  double area_, h0_;
+  OedometerSettings settings_;
+  dem::ServoController servo_;
+  std::vector<double> targets_;
+  std::size_t stage_ = 0;
+  unsigned hold_ = 0;
+  unsigned long steps_in_stage_ = 0;
+  bool completed_ = false;
 };
 
 }  // namespace demfe::coupling

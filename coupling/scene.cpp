@@ -4,6 +4,7 @@
 #include <chrono>
 #include <cmath>
 #include <csignal>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <iomanip>
@@ -17,6 +18,8 @@
 
 #include "coupling/run_output.h"
 #include "dem/io/particle_vtu_writer.h"
+#include "dem/measurements.h"
+#include "dem/specimen.h"
 
 namespace demfe::coupling {
 
@@ -35,37 +38,6 @@ std::string row(const std::string& key, const std::string& value) {
   std::ostringstream s;
   s << "  " << std::left << std::setw(20) << key << value;
   return s.str();
-}
-
-// Reads a packing: CSV, header "x_m,y_m,z_m,r_m", one particle per line.
-std::vector<std::pair<dem::Vec3, double>> read_packing_csv(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) throw SceneError("Specimen/packing file = '" + path + "': cannot open the file");
-  std::string line;
-  std::getline(in, line);
-  if (!line.empty() && line.back() == '\r') line.pop_back();
-  if (line != "x_m,y_m,z_m,r_m")
-    throw SceneError(path + ":1: expected the header 'x_m,y_m,z_m,r_m', found '" + line + "'");
-  std::vector<std::pair<dem::Vec3, double>> out;
-  int lineno = 1;
-  while (std::getline(in, line)) {
-    ++lineno;
-    if (line.empty() || line == "\r") continue;
-    std::replace(line.begin(), line.end(), ',', ' ');
-    std::istringstream s(line);
-    double x, y, z, r;
-    std::string extra;
-    if (!(s >> x >> y >> z >> r) || (s >> extra))
-      throw SceneError(path + ":" + std::to_string(lineno) +
-                       ": expected four numbers x_m,y_m,z_m,r_m");
-    if (!std::isfinite(x) || !std::isfinite(y) || !std::isfinite(z) || !(r > 0.0) ||
-        !std::isfinite(r))
-      throw SceneError(path + ":" + std::to_string(lineno) +
-                       ": coordinates must be finite and the radius positive");
-    out.emplace_back(dem::Vec3(x, y, z), r);
-  }
-  if (out.empty()) throw SceneError(path + ": the packing holds no particle");
-  return out;
 }
 
 }  // namespace
@@ -140,18 +112,128 @@ Scene::Scene(const SceneParameters& parameters, const std::string& scene_directo
 
   system_ = std::make_unique<dem::System>(std::vector<dem::Material>{grain, wall},
                                           dem::make_contact_law(prm_.contact.model), ks);
-  build_specimen(scene_directory);
-  build_container();
+  if (prm_.specimen.generation == "radius expansion") {
+    // The container comes first (the grains expand inside it); the expansion itself runs at
+    // the start of run(), so that `demfe check` stays quick.
+    if (prm_.container.height <= 0.0)
+      throw SceneError("Container/height = " + fmt(prm_.container.height) +
+                       ": radius expansion needs the container height (> 0 m)");
+    build_container();
+    plan_radius_expansion(scene_directory);
+  } else {
+    build_specimen(scene_directory);
+    build_container();
+  }
   system_->update_time_step();
-  program_ = std::make_unique<PlatenCompression>(
-      top_wall_, bottom_wall_, prm_.platen_compression.platen_speed,
-      prm_.platen_compression.ramp_steps, prm_.platen_compression.settle_steps,
-      prm_.platen_compression.target_axial_strain, initial_height_);
+  if (prm_.scene.procedure == "oedometer") {
+    if (!has_cylinder_)
+      throw SceneError("Scene/procedure = 'oedometer' needs Container/lateral boundary = 'rigid cylinder', "
+                       "not '" + prm_.container.lateral_boundary + "'");
+    const auto& o = prm_.oedometer;
+    if (o.stress_increment > o.maximum_stress)
+      throw SceneError("Oedometer/stress increment = " + fmt(o.stress_increment) +
+                       " Pa exceeds Oedometer/maximum stress = " + fmt(o.maximum_stress) + " Pa");
+    if (o.unloading_stress >= o.maximum_stress)
+      throw SceneError("Oedometer/unloading stress = " + fmt(o.unloading_stress) +
+                       " Pa must be below Oedometer/maximum stress = " + fmt(o.maximum_stress) + " Pa");
+    OedometerSettings os;
+    os.stress_increment = o.stress_increment;
+    os.maximum_stress = o.maximum_stress;
+    os.unloading_stress = o.unloading_stress;
+    os.tolerance = o.stress_tolerance;
+    os.hold_steps = o.hold_steps;
+    os.max_steps_per_stage = o.max_steps_per_stage;
+    dem::ServoController servo;
+    servo.max_speed = o.max_speed;
+    servo.max_acceleration = o.max_acceleration;
+    servo.relaxation = o.servo_relaxation;
+    servo.tolerance = o.stress_tolerance;
+    program_ = std::make_unique<OedometerProgram>(top_wall_, bottom_wall_, area_, initial_height_, os, servo);
+  } else {
+    program_ = std::make_unique<PlatenCompression>(
+        top_wall_, bottom_wall_, prm_.platen_compression.platen_speed,
+        prm_.platen_compression.ramp_steps, prm_.platen_compression.settle_steps,
+        prm_.platen_compression.target_axial_strain, initial_height_);
+  }
+}
+
+void Scene::plan_radius_expansion(const std::string& scene_directory) {
+  const auto& sp = prm_.specimen;
+  const double V = area_ * initial_height_;
+  try {
+    if (sp.grading == "monodisperse") {
+      planned_diameters_ = dem::monodisperse_diameters(sp.particle_diameter, V, sp.voids_ratio);
+    } else if (sp.grading == "continuous") {
+      std::mt19937_64 rng(prm_.scene.seed);
+      planned_diameters_ = dem::continuous_grading_diameters(sp.d_min, sp.uniformity, V, sp.voids_ratio, rng);
+    } else {
+      if (sp.sizes_file.empty())
+        throw SceneError("Specimen/sizes file is empty but Specimen/grading = 'file'");
+      std::filesystem::path path(sp.sizes_file);
+      if (path.is_relative()) path = std::filesystem::path(scene_directory) / path;
+      planned_diameters_ = dem::diameters_from_file(path.string());
+    }
+  } catch (const SceneError&) {
+    throw;
+  } catch (const std::exception& e) {
+    throw SceneError(std::string("Specimen: ") + e.what());
+  }
+  const double d_max = *std::max_element(planned_diameters_.begin(), planned_diameters_.end());
+  if (d_max >= prm_.container.diameter || d_max >= initial_height_)
+    throw SceneError("Specimen: the largest particle (" + fmt(d_max) + " m) does not fit in the container (" +
+                     fmt(prm_.container.diameter) + " m x " + fmt(initial_height_) + " m)");
+  solid_volume_ = 0.0;
+  for (const double d : planned_diameters_) solid_volume_ += M_PI / 6.0 * d * d * d;
+}
+
+void Scene::generate_by_radius_expansion(RunLog& log) {
+  auto& sys = *system_;
+  const auto& sp = prm_.specimen;
+  const dem::CylinderRegion region{0.5 * prm_.container.diameter, 0.0, initial_height_};
+  dem::RadiusExpansionSettings rs;
+  rs.initial_fraction = sp.initial_fraction;
+  rs.increments = sp.increments;
+  rs.cycles_per_increment = sp.cycles_per_increment;
+  rs.relaxation_ratio = sp.relaxation_ratio;
+  rs.max_relaxation_steps = sp.max_relaxation_steps;
+  std::mt19937_64 rng(prm_.scene.seed + 1);
+  sys.set_friction(0, sp.generation_friction);
+  const auto t0 = std::chrono::steady_clock::now();
+  dem::RadiusExpansionReport rep;
+  try {
+    rep = dem::expand_radii(sys, planned_diameters_, region, 0, rs, rng);
+  } catch (const std::runtime_error& e) {
+    throw SceneError(std::string("Specimen: ") + e.what());
+  }
+  const double limit = sp.residual_stress_limit;
+  if (std::abs(rep.residual_mean_stress) > limit) {
+    // Too dense: shrink every grain by 0.5 % at a time and relax until the locked-in stress
+    // is gone; the voids ratio reached then is the densest this grading packs to here.
+    double mean = rep.residual_mean_stress;
+    for (int k = 0; k < 100 && std::abs(mean) > limit; ++k) {
+      auto& p = sys.particles();
+      for (std::size_t i = 0; i < p.size(); ++i) sys.set_radius(i, 0.995 * p.radius[i]);
+      dem::relax(sys, sp.relaxation_ratio, sp.max_relaxation_steps);
+      mean = dem::average_stress(sys, region.volume()).trace() / 3.0;
+    }
+    const double densest = region.volume() / dem::solid_volume(sys.particles()) - 1.0;
+    throw SceneError("Specimen/voids ratio = " + fmt(sp.voids_ratio) +
+                     " is denser than this grading packs here without locked-in stress (mean stress " +
+                     fmt(rep.residual_mean_stress) + " Pa after expansion > Specimen/residual stress limit = " +
+                     fmt(limit) + " Pa); the densest achievable voids ratio is about " + fmt(densest, 3));
+  }
+  sys.set_friction(0, prm_.grains.friction);
+  const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  log.line("Radius expansion: " + std::to_string(rep.particles) + " particles, e_0 = " + fmt(rep.voids_ratio, 6) +
+           ", residual mean stress " + fmt(rep.residual_mean_stress) + " Pa, unbalanced ratio " +
+           fmt(rep.unbalanced_ratio) + ", " + std::to_string(rep.steps) + " steps in " + fmt(secs, 3) + " s");
+  generation_report_ = rep;
 }
 
 Scene::~Scene() = default;
 
 void Scene::build_specimen(const std::string& scene_directory) {
+  // Lattice or packing file: particles exist before the container is fitted around them.
   const auto& sp = prm_.specimen;
   const double R = 0.5 * prm_.container.diameter;
   auto& sys = *system_;
@@ -160,7 +242,13 @@ void Scene::build_specimen(const std::string& scene_directory) {
       throw SceneError("Specimen/packing file is empty but Specimen/generation = 'file'");
     std::filesystem::path path(sp.packing_file);
     if (path.is_relative()) path = std::filesystem::path(scene_directory) / path;
-    for (const auto& [x, r] : read_packing_csv(path.string())) {
+    std::vector<dem::PackedSphere> packing;
+    try {
+      packing = dem::read_packing(path.string());
+    } catch (const std::runtime_error& e) {
+      throw SceneError(std::string("Specimen/packing file: ") + e.what());
+    }
+    for (const auto& [x, r] : packing) {
       if (std::hypot(x.x(), x.y()) + r > R * (1.0 + 1e-9) && prm_.container.lateral_boundary != "none")
         throw SceneError("packing file '" + path.string() + "': a particle at (" + fmt(x.x()) +
                          ", " + fmt(x.y()) + ", " + fmt(x.z()) + ") m with radius " + fmt(r) +
@@ -285,9 +373,16 @@ std::vector<std::string> Scene::numerical_checks() const {
   const auto& sys = *system_;
   const auto& p = sys.particles();
   std::vector<std::string> t = {"Numerical checks"};
-  t.push_back(row("particles", std::to_string(p.size()) + ", radius " + fmt(p.min_radius()) +
-                                   " .. " + fmt(p.max_radius()) + " m (size ratio " +
-                                   fmt(p.max_radius() / p.min_radius()) + ")"));
+  if (p.empty() && !planned_diameters_.empty()) {
+    const auto [lo, hi] = std::minmax_element(planned_diameters_.begin(), planned_diameters_.end());
+    t.push_back(row("particles", std::to_string(planned_diameters_.size()) +
+                                     " to generate by radius expansion, diameter " + fmt(*lo) + " .. " +
+                                     fmt(*hi) + " m (size ratio " + fmt(*hi / *lo) + ")"));
+  } else {
+    t.push_back(row("particles", std::to_string(p.size()) + ", radius " + fmt(p.min_radius()) +
+                                     " .. " + fmt(p.max_radius()) + " m (size ratio " +
+                                     fmt(p.max_radius() / p.min_radius()) + ")"));
+  }
   t.push_back(row("specimen", "H_0 = " + fmt(initial_height_) + " m, e_0 = " +
                                   fmt(area_ * initial_height_ / solid_volume_ - 1.0)));
   const double pfc = sys.pfc_critical_time_step();
@@ -314,8 +409,9 @@ std::vector<std::string> Scene::numerical_checks() const {
 
 struct Scene::Measurements {
   double sigma_v = 0.0, sigma_top = 0.0, sigma_bottom = 0.0, sigma_h = 0.0, K0 = 0.0;
-  double e = 0.0, eps_a = 0.0, height = 0.0;
+  double e = 0.0, e_voxel = 0.0, eps_a = 0.0, height = 0.0;
   double inertial_number = 0.0, kinetic_to_work = 0.0;
+  double sphere_zz = 0.0, sphere_rr = 0.0;  // measurement sphere at the specimen centre [Pa]
 };
 
 Scene::Measurements Scene::measure() const {
@@ -323,8 +419,8 @@ Scene::Measurements Scene::measure() const {
   const auto& w = sys.walls();
   Measurements m;
   m.height = w.planes[top_wall_].point.z() - w.planes[bottom_wall_].point.z();
-  m.sigma_top = w.planes[top_wall_].force.z() / area_;
-  m.sigma_bottom = -w.planes[bottom_wall_].force.z() / area_;
+  m.sigma_top = w.planes[top_wall_].force.dot(-w.planes[top_wall_].normal) / area_;
+  m.sigma_bottom = w.planes[bottom_wall_].force.dot(-w.planes[bottom_wall_].normal) / area_;
   // sigma_v = (sigma_top + sigma_bottom)/2 (DESIGN §6).
   m.sigma_v = 0.5 * (m.sigma_top + m.sigma_bottom);
   if (has_cylinder_) {
@@ -333,20 +429,54 @@ Scene::Measurements Scene::measure() const {
   }
   m.K0 = m.sigma_v > 0.0 ? m.sigma_h / m.sigma_v : 0.0;
   m.e = area_ * m.height / solid_volume_ - 1.0;
-  const double h0 = program_->initial_height();
+  const double h0 = program_->reference_height();
   m.eps_a = (h0 - m.height) / h0;
+  const auto& p = sys.particles();
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  m.e_voxel = nan;
+  if (prm_.output.voxel_cell_fraction > 0.0 && !p.empty()) {
+    const dem::CylinderRegion region{0.5 * prm_.container.diameter, w.planes[bottom_wall_].point.z(),
+                                     w.planes[top_wall_].point.z()};
+    if (has_cylinder_) {
+      const double cell = prm_.output.voxel_cell_fraction * 2.0 * p.min_radius();
+      m.e_voxel = dem::voxel_count(p, region, cell).voids_ratio();
+    }
+  }
+  // Measurement sphere at the specimen centre, radius 0.4 x the smaller of diameter and height:
+  // an independent check of the platen and wall stresses.
+  m.sphere_zz = m.sphere_rr = nan;
+  if (has_cylinder_ && !p.empty()) {
+    const double rs = 0.4 * std::min(prm_.container.diameter, m.height);
+    const dem::Vec3 c(0.0, 0.0, 0.5 * (w.planes[top_wall_].point.z() + w.planes[bottom_wall_].point.z()));
+    const double e = std::isfinite(m.e_voxel) ? m.e_voxel : m.e;
+    const dem::Mat3 st = dem::measurement_sphere_stress(sys, c, rs, e / (1.0 + e));
+    m.sphere_zz = st(2, 2);
+    m.sphere_rr = 0.5 * (st(0, 0) + st(1, 1));
+  }
   // Inertial number I = eps_rate d sqrt(rho/p) (DESIGN §3): below about 1e-3 the loading is
   // quasi-static. p: mean stress (sigma_v + 2 sigma_h)/3 with a lateral wall, else sigma_v.
   const double rate = std::abs(w.planes[top_wall_].velocity.z() - w.planes[bottom_wall_].velocity.z()) / m.height;
-  const double p = has_cylinder_ ? (m.sigma_v + 2.0 * m.sigma_h) / 3.0 : m.sigma_v;
+  const double p_mean = has_cylinder_ ? (m.sigma_v + 2.0 * m.sigma_h) / 3.0 : m.sigma_v;
   double mean_d = 0.0;
-  for (const double r : sys.particles().radius) mean_d += 2.0 * r;
-  mean_d /= static_cast<double>(std::max<std::size_t>(1, sys.particles().size()));
-  const double nan = std::numeric_limits<double>::quiet_NaN();
-  m.inertial_number = p > 0.0 ? rate * mean_d * std::sqrt(prm_.grains.density / p) : nan;
+  for (const double r : p.radius) mean_d += 2.0 * r;
+  mean_d /= static_cast<double>(std::max<std::size_t>(1, p.size()));
+  m.inertial_number = p_mean > 0.0 ? rate * mean_d * std::sqrt(prm_.grains.density / p_mean) : nan;
   const double work = sys.energy().wall_work;
   m.kinetic_to_work = work > 0.0 ? sys.kinetic_energy() / work : nan;
   return m;
+}
+
+void Scene::make_plots(const std::string& dir, RunLog& log) const {
+  // PNG plots by scripts/plot_run.py with Debian's python3 and matplotlib (DESIGN §7).
+  const std::string python = "/usr/bin/python3";
+  if (!std::filesystem::exists(python) || !std::filesystem::exists(DEMFE_PLOT_SCRIPT)) {
+    log.line("plots skipped: " + python + " or " + std::string(DEMFE_PLOT_SCRIPT) + " not found");
+    return;
+  }
+  const std::string cmd = python + " '" + std::string(DEMFE_PLOT_SCRIPT) + "' '" + dir + "' > '" + dir +
+                          "/plots.log' 2>&1";
+  const int rc = std::system(cmd.c_str());
+  log.line(rc == 0 ? "plots written (see *.png)" : "plots failed, see plots.log");
 }
 
 RunStatus Scene::run(const RunOptions& options) {
@@ -363,15 +493,30 @@ RunStatus Scene::run(const RunOptions& options) {
   RunLog log((dir / "log.txt").string());
   log.line("demfe run of " + options.scene_file + " into " + dir.string());
   for (const auto& l : effects_table()) log.line(l);
-  for (const auto& l : numerical_checks()) log.line(l);
-
   auto& sys = *system_;
+  if (sys.particles().empty() && !planned_diameters_.empty()) {
+    try {
+      generate_by_radius_expansion(log);
+    } catch (const SceneError& e) {
+      log.line(std::string("error: ") + e.what());
+      throw;
+    }
+    sys.update_time_step();
+  }
+  for (const auto& l : numerical_checks()) log.line(l);
+  if (prm_.output.export_packing) dem::write_packing((dir / "packing_initial.csv").string(), sys.particles());
+  const bool oedometer = prm_.scene.procedure == "oedometer";
+  const bool voxel = has_cylinder_ && prm_.output.voxel_cell_fraction > 0.0;
   const bool energy = prm_.output.energy_accounting;
   std::vector<std::string> columns = {"step", "time_s", "wall_s", "dt_s", "particles", "contacts",
                                       "kinetic_J", "unbalanced_ratio", "sigma_v_Pa", "sigma_top_Pa",
                                       "sigma_bottom_Pa"};
   if (has_cylinder_) columns.insert(columns.end(), {"sigma_h_Pa", "K0"});
-  columns.insert(columns.end(), {"e", "eps_a", "inertial_number", "kinetic_to_work"});
+  columns.insert(columns.end(), {"e"});
+  if (voxel) columns.push_back("e_voxel");
+  columns.insert(columns.end(), {"eps_a", "inertial_number", "kinetic_to_work"});
+  if (has_cylinder_) columns.insert(columns.end(), {"sphere_sigma_zz_Pa", "sphere_sigma_rr_Pa"});
+  if (oedometer) columns.push_back("sigma_target_Pa");
   if (energy)
     columns.insert(columns.end(), {"strain_J", "slip_J", "damping_J", "viscous_J", "wall_work_J",
                                    "body_work_J", "energy_balance_J"});
@@ -385,7 +530,11 @@ RunStatus Scene::run(const RunOptions& options) {
                              static_cast<double>(sys.contact_count()), sys.kinetic_energy(),
                              sys.unbalanced_force_ratio(), m.sigma_v, m.sigma_top, m.sigma_bottom};
     if (has_cylinder_) v.insert(v.end(), {m.sigma_h, m.K0});
-    v.insert(v.end(), {m.e, m.eps_a, m.inertial_number, m.kinetic_to_work});
+    v.push_back(m.e);
+    if (voxel) v.push_back(m.e_voxel);
+    v.insert(v.end(), {m.eps_a, m.inertial_number, m.kinetic_to_work});
+    if (has_cylinder_) v.insert(v.end(), {m.sphere_zz, m.sphere_rr});
+    if (oedometer) v.push_back(program_->target_stress());
     if (energy) {
       const auto& en = sys.energy();
       v.insert(v.end(), {en.strain, en.slip_dissipated, en.damping_dissipated,
@@ -397,6 +546,21 @@ RunStatus Scene::run(const RunOptions& options) {
                        ": the run became unstable (try a smaller Numerics/time step safety)");
     history.add_row(v);
   };
+  // Equilibrium points of the oedometer stages.
+  HistoryWriter stages((dir / "stages.csv").string(),
+                       {"stage", "step", "time_s", "sigma_target_Pa", "sigma_v_Pa", "sigma_top_Pa",
+                        "sigma_bottom_Pa", "sigma_h_Pa", "K0", "e", "e_voxel", "eps_a",
+                        "sphere_sigma_zz_Pa", "sphere_sigma_rr_Pa", "particles"});
+  auto record_stage = [&](double target) {
+    const Measurements m = measure();
+    stages.add_row({static_cast<double>(stages.rows() + 1), static_cast<double>(sys.step_count()),
+                    sys.time(), target, m.sigma_v, m.sigma_top, m.sigma_bottom, m.sigma_h, m.K0, m.e,
+                    m.e_voxel, m.eps_a, m.sphere_zz, m.sphere_rr, static_cast<double>(sys.particles().size())});
+    stages.flush();
+    log.line("stage " + std::to_string(stages.rows()) + " at " + fmt(target) + " Pa reached: sigma_v = " +
+             fmt(m.sigma_v) + " Pa, K0 = " + fmt(m.K0) + ", e = " + fmt(m.e, 5) + ", e_voxel = " +
+             fmt(m.e_voxel, 5) + ", sphere sigma_zz = " + fmt(m.sphere_zz) + " Pa");
+  };
   auto write_particles = [&] {
     dem::io::write_particles_vtu(particles_series.next_path(), sys.particles());
     particles_series.commit(sys.time());
@@ -407,13 +571,16 @@ RunStatus Scene::run(const RunOptions& options) {
   loop.attach("neighbour_search", [&] { sys.update_neighbours(); });
   loop.attach("contact_forces", [&] { sys.compute_forces(); });
   loop.attach("integration", [&] { sys.integrate(); });
+  double stage_target = program_->target_stress();
   loop.attach("boundary_motion", [&] {
+    stage_target = program_->target_stress();
     program_->apply(sys);
     sys.move_walls();
   });
   double last_progress = 0.0, last_flush = 0.0;
   loop.attach("output", [&] {
     const auto step = sys.step_count();
+    if (program_->stage_completed()) record_stage(stage_target);
     if (step % prm_.output.history_interval == 0) record();
     if (prm_.output.particle_interval > 0 && step % prm_.output.particle_interval == 0)
       write_particles();
@@ -459,6 +626,8 @@ RunStatus Scene::run(const RunOptions& options) {
       record();
     write_particles();
     history.flush();
+    if (prm_.output.export_packing) dem::write_packing((dir / "packing_final.csv").string(), sys.particles());
+    if (prm_.output.plots) make_plots(dir.string(), log);
     loop.add_time("output", std::chrono::duration<double>(clock::now() - t0).count());
   } catch (const std::exception& e) {
     failure = e.what();

@@ -13,6 +13,8 @@
 #include <vector>
 
 #include "coupling/load_program.h"
+#include "coupling/run_output.h"
+#include "dem/specimen.h"
 #include "coupling/scene_parameters.h"
 #include "dem/step_loop.h"
 #include "dem/system.h"
@@ -62,12 +64,17 @@ class Scene {
  private:
   void build_container();
   void build_specimen(const std::string& scene_directory);
+  void plan_radius_expansion(const std::string& scene_directory);
+  void generate_by_radius_expansion(RunLog& log);
+  void make_plots(const std::string& dir, RunLog& log) const;
   struct Measurements;
   Measurements measure() const;
 
   SceneParameters prm_;
   std::unique_ptr<dem::System> system_;
-  std::unique_ptr<PlatenCompression> program_;
+  std::unique_ptr<LoadProgram> program_;
+  std::vector<double> planned_diameters_;  // radius expansion: sizes to create in run()
+  dem::RadiusExpansionReport generation_report_;
   std::size_t bottom_wall_ = 0, top_wall_ = 1;
   bool has_cylinder_ = false;
   double area_ = 0.0;           // platen area pi R^2 [m^2]

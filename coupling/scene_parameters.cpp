@@ -13,9 +13,11 @@ void SceneSection::declare(ParameterHandler& prm) {
   prm.declare_entry("name", "", Anything(),
                     "Run name, used for the default output directory runs/<name>. "
                     "Empty: the scene file's name without extension.");
-  prm.declare_entry("procedure", "platen compression", Selection("platen compression"),
+  prm.declare_entry("procedure", "platen compression", Selection("platen compression|oedometer"),
                     "Load program. 'platen compression': the top platen moves down at a "
-                    "prescribed speed until a target axial strain.");
+                    "prescribed speed until a target axial strain. 'oedometer': one-dimensional "
+                    "compression in stress increments by a servo-controlled top platen, each held "
+                    "to equilibrium, then optional unloading (subsection Oedometer).");
   prm.declare_entry("seed", "1", Integer(0), "Seed of every random choice of the scene [-].");
   prm.declare_entry("threads", "0", Integer(0, 1024),
                     "Number of threads of the force and integration loops [-]; 0 = all cores.");
@@ -33,10 +35,43 @@ void SceneSection::parse(ParameterHandler& prm) {
 
 void SpecimenSection::declare(ParameterHandler& prm) {
   prm.enter_subsection("Specimen");
-  prm.declare_entry("generation", "lattice", Selection("lattice|file"),
+  prm.declare_entry("generation", "lattice", Selection("lattice|radius expansion|file"),
                     "How the particles are created. 'lattice': layers of a square lattice "
                     "filling the container, sizes drawn uniformly around the mean diameter and "
-                    "positions jittered; 'file': positions and radii read from 'packing file'.");
+                    "positions jittered; 'radius expansion': sizes from 'grading' for the target "
+                    "'voids ratio', created at random positions at 'initial fraction' of their "
+                    "size and expanded in the container (height required); 'file': positions and "
+                    "radii read from 'packing file'.");
+  prm.declare_entry("grading", "monodisperse", Selection("monodisperse|continuous|file"),
+                    "Sizes for radius expansion: 'monodisperse' (diameter = particle diameter), "
+                    "'continuous' (by mass a straight line in log d through d10 and d60 = C_u d10, "
+                    "from d_min to d_min C_u^2), or 'file' (diameters from 'sizes file').");
+  prm.declare_entry("voids ratio", "0.9", Double(0.01, 10.0),
+                    "Target voids ratio e_0 of radius expansion [-]; the particle count follows "
+                    "from it and the container volume.");
+  prm.declare_entry("minimum diameter", "0.002", Double(1e-9), "d_min of the continuous grading [m].");
+  prm.declare_entry("uniformity coefficient", "2.0", Double(1.0, 100.0),
+                    "C_u = d60/d10 of the continuous grading [-].");
+  prm.declare_entry("sizes file", "", Anything(),
+                    "Diameters for grading = file: text with header 'd_m', one diameter per line "
+                    "[m], used as given.");
+  prm.declare_entry("initial fraction", "0.2", Double(0.01, 1.0),
+                    "Radius expansion: particles are created at this fraction of their size [-].");
+  prm.declare_entry("expansion increments", "100", Integer(1),
+                    "Radius expansion: increments from the initial to the final size [-].");
+  prm.declare_entry("cycles per increment", "50", Integer(0),
+                    "Radius expansion: steps cycled after each increment [-].");
+  prm.declare_entry("generation friction", "0.0", Double(0.0, 10.0),
+                    "Grain friction during radius expansion [-] (low friction packs densely); the "
+                    "grains' own friction applies afterwards.");
+  prm.declare_entry("relaxation ratio", "1e-3", Double(0.0, 1.0),
+                    "Radius expansion ends by cycling until the unbalanced-force ratio is below "
+                    "this [-] (or 'max relaxation steps').");
+  prm.declare_entry("max relaxation steps", "20000", Integer(0),
+                    "Upper bound of the final relaxation [-].");
+  prm.declare_entry("residual stress limit", "1e4", Double(0.0),
+                    "Largest mean stress allowed to remain after radius expansion [Pa]; above it "
+                    "the target is too dense and the densest achievable voids ratio is reported.");
   prm.declare_entry("particle diameter", "0.002", Double(1e-9),
                     "Mean particle diameter d_0 [m].");
   prm.declare_entry("diameter spread", "0.0", Double(0.0, 0.9),
@@ -59,6 +94,18 @@ void SpecimenSection::declare(ParameterHandler& prm) {
 void SpecimenSection::parse(ParameterHandler& prm) {
   prm.enter_subsection("Specimen");
   generation = prm.get("generation");
+  grading = prm.get("grading");
+  voids_ratio = prm.get_double("voids ratio");
+  d_min = prm.get_double("minimum diameter");
+  uniformity = prm.get_double("uniformity coefficient");
+  sizes_file = prm.get("sizes file");
+  initial_fraction = prm.get_double("initial fraction");
+  increments = static_cast<unsigned int>(prm.get_integer("expansion increments"));
+  cycles_per_increment = static_cast<unsigned int>(prm.get_integer("cycles per increment"));
+  generation_friction = prm.get_double("generation friction");
+  relaxation_ratio = prm.get_double("relaxation ratio");
+  max_relaxation_steps = static_cast<unsigned int>(prm.get_integer("max relaxation steps"));
+  residual_stress_limit = prm.get_double("residual stress limit");
   particle_diameter = prm.get_double("particle diameter");
   diameter_spread = prm.get_double("diameter spread");
   particle_count = static_cast<unsigned int>(prm.get_integer("particle count"));
@@ -212,6 +259,46 @@ void EffectsSection::parse(ParameterHandler& prm) {
   prm.leave_subsection();
 }
 
+void OedometerSection::declare(ParameterHandler& prm) {
+  prm.enter_subsection("Oedometer");
+  prm.declare_entry("stress increment", "1e6", Double(1.0),
+                    "Vertical stress increment of each loading stage [Pa].");
+  prm.declare_entry("maximum stress", "30e6", Double(1.0), "Last loading stage [Pa].");
+  prm.declare_entry("unloading stress", "-1", Double(-1.0),
+                    "After the maximum, unload in the same increments down to this stress [Pa]; "
+                    "negative = no unloading.");
+  prm.declare_entry("stress tolerance", "0.01", Double(1e-6, 0.5),
+                    "A stage is reached when the top and bottom platen stresses are both within "
+                    "this fraction of the target [-]. Accuracy knob.");
+  prm.declare_entry("max platen speed", "0.1", Double(1e-9, 100.0),
+                    "Speed cap of the servo-controlled top platen [m/s].");
+  prm.declare_entry("max platen acceleration", "100", Double(1e-6),
+                    "Largest change of the platen speed per second [m/s^2].");
+  prm.declare_entry("servo relaxation", "0.5", Double(1e-3, 1.0),
+                    "Fraction of the stress error the servo removes per step for the current "
+                    "contact stiffness [-].");
+  prm.declare_entry("hold steps", "200", Integer(1),
+                    "Consecutive steps within tolerance that complete a stage [-].");
+  prm.declare_entry("max steps per stage", "2000000", Integer(1),
+                    "A stage that does not reach equilibrium within this many steps stops the run "
+                    "with an error [-].");
+  prm.leave_subsection();
+}
+
+void OedometerSection::parse(ParameterHandler& prm) {
+  prm.enter_subsection("Oedometer");
+  stress_increment = prm.get_double("stress increment");
+  maximum_stress = prm.get_double("maximum stress");
+  unloading_stress = prm.get_double("unloading stress");
+  stress_tolerance = prm.get_double("stress tolerance");
+  max_speed = prm.get_double("max platen speed");
+  max_acceleration = prm.get_double("max platen acceleration");
+  servo_relaxation = prm.get_double("servo relaxation");
+  hold_steps = static_cast<unsigned int>(prm.get_integer("hold steps"));
+  max_steps_per_stage = static_cast<unsigned int>(prm.get_integer("max steps per stage"));
+  prm.leave_subsection();
+}
+
 void PlatenCompressionSection::declare(ParameterHandler& prm) {
   prm.enter_subsection("Platen compression");
   prm.declare_entry("platen speed", "0.05", Double(1e-9, 100.0),
@@ -244,6 +331,15 @@ void OutputSection::declare(ParameterHandler& prm) {
                     "Wall-clock seconds between progress lines [s]; 0 = none.");
   prm.declare_entry("history flush interval", "10", Double(0.0),
                     "Wall-clock seconds between atomic rewrites of history.csv [s].");
+  prm.declare_entry("voxel cell fraction", "0.0833333333333", Double(0.0, 1.0),
+                    "Voxel cell of the voxel voids ratio e_voxel as a fraction of the smallest "
+                    "diameter [-] (the reference study used 1/12); 0 = no voxel count.");
+  prm.declare_entry("export packing", "true", Bool(),
+                    "Write the packing (x_m,y_m,z_m,r_m) at the start and at the end: "
+                    "packing_initial.csv, packing_final.csv (loadable with generation = file).");
+  prm.declare_entry("plots", "true", Bool(),
+                    "Write PNG plots of the standard curves at the end (Debian's python3 with "
+                    "matplotlib; skipped with a note if it is missing).");
   prm.declare_entry("energy accounting", "false", Bool(),
                     "Track kinetic, strain, dissipated energy and boundary work (adds a serial "
                     "pass over contacts per step) and write them to history.csv.");
@@ -257,6 +353,9 @@ void OutputSection::parse(ParameterHandler& prm) {
   progress_interval = prm.get_double("progress interval");
   history_flush_interval = prm.get_double("history flush interval");
   energy_accounting = prm.get_bool("energy accounting");
+  voxel_cell_fraction = prm.get_double("voxel cell fraction");
+  export_packing = prm.get_bool("export packing");
+  plots = prm.get_bool("plots");
   prm.leave_subsection();
 }
 
@@ -269,6 +368,7 @@ void SceneParameters::declare(ParameterHandler& prm) {
   NumericsSection::declare(prm);
   EffectsSection::declare(prm);
   PlatenCompressionSection::declare(prm);
+  OedometerSection::declare(prm);
   OutputSection::declare(prm);
 }
 
@@ -281,6 +381,7 @@ void SceneParameters::parse(ParameterHandler& prm) {
   numerics.parse(prm);
   effects.parse(prm);
   platen_compression.parse(prm);
+  oedometer.parse(prm);
   output.parse(prm);
 }
 

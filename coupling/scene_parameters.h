@@ -23,7 +23,19 @@ struct SceneSection {
 };
 
 struct SpecimenSection {
-  std::string generation;  // lattice | file
+  std::string generation;  // lattice | radius expansion | file
+  std::string grading;     // monodisperse | continuous | file
+  double voids_ratio = 0.0;        // target e_0 [-]
+  double d_min = 0.0;              // [m]
+  double uniformity = 0.0;         // C_u [-]
+  std::string sizes_file;
+  double initial_fraction = 0.0;
+  unsigned int increments = 0;
+  unsigned int cycles_per_increment = 0;
+  double generation_friction = 0.0;
+  double relaxation_ratio = 0.0;
+  unsigned int max_relaxation_steps = 0;
+  double residual_stress_limit = 0.0;  // [Pa]
   double particle_diameter = 0.0;  // [m]
   double diameter_spread = 0.0;    // [-]
   unsigned int particle_count = 0;
@@ -85,6 +97,20 @@ struct EffectsSection {
   void parse(ParameterHandler& prm);
 };
 
+struct OedometerSection {
+  double stress_increment = 0.0;  // [Pa]
+  double maximum_stress = 0.0;    // [Pa]
+  double unloading_stress = 0.0;  // [Pa], < 0 = no unloading
+  double stress_tolerance = 0.0;  // [-]
+  double max_speed = 0.0;         // [m/s]
+  double max_acceleration = 0.0;  // [m/s^2]
+  double servo_relaxation = 0.0;  // [-]
+  unsigned int hold_steps = 0;
+  unsigned int max_steps_per_stage = 0;
+  static void declare(ParameterHandler& prm);
+  void parse(ParameterHandler& prm);
+};
+
 struct PlatenCompressionSection {
   double platen_speed = 0.0;       // [m/s]
   unsigned int ramp_steps = 0;     // steps over which the speed ramps up linearly
@@ -99,6 +125,9 @@ struct OutputSection {
   unsigned int particle_interval = 0;   // [steps], 0 = first and last only
   double progress_interval = 0.0;       // [s] of wall time
   double history_flush_interval = 0.0;  // [s] of wall time
+  double voxel_cell_fraction = 0.0;     // voxel cell / d_min [-], 0 = no voxel voids ratio
+  bool export_packing = false;
+  bool plots = false;
   bool energy_accounting = false;
   static void declare(ParameterHandler& prm);
   void parse(ParameterHandler& prm);
@@ -113,6 +142,7 @@ struct SceneParameters {
   NumericsSection numerics;
   EffectsSection effects;
   PlatenCompressionSection platen_compression;
+  OedometerSection oedometer;
   OutputSection output;
 
   static void declare(ParameterHandler& prm);

@@ -1,6 +1,8 @@
 // Contact laws (DESIGN §3 "Contact laws"), used for sphere–sphere and sphere–wall alike.
 //
-// A law is a small value type with an `evaluate` member; the force loop is a template on the law
+// A law is a small value type: `pair` combines two materials, `prepare` turns that and the
+// effective radius into per-contact Coefficients (cached in the contact list at each rebuild),
+// `respond` gives force and stiffnesses at an overlap. The force loop is a template on the law
 // type, so the law is chosen once per loop (std::visit on ContactLaw) and there is no virtual call
 // per contact. To add a law: write a struct with the members of LinearSpring, add it to the
 // ContactLaw variant and to contact_law_names().
@@ -17,6 +19,12 @@
 #include "dem/types.h"
 
 namespace demfe::dem {
+
+// Overlap-independent coefficients of one contact (law-specific meaning, see each law).
+struct Coefficients {
+  double normal = 0.0;
+  double shear = 0.0;
+};
 
 // Normal response of a contact at overlap U > 0.
 struct NormalResponse {
@@ -41,12 +49,14 @@ struct LinearSpring {
   static PairConstants wall_pair(const Material& ball, const Material& wall) {
     return pair(ball, wall);
   }
-  static NormalResponse evaluate(const PairConstants& c, double /*r_eff*/, double overlap) {
+  // Everything of a contact that does not change with the overlap, prepared once per pair.
+  static Coefficients prepare(const PairConstants& c, double /*r_eff*/) { return {c.kn, c.ks}; }
+  static NormalResponse respond(const Coefficients& c, double overlap) {
     NormalResponse r;
-    r.force = c.kn * overlap;
-    r.tangent_stiffness = c.kn;
-    r.shear_stiffness = c.ks;
-    r.strain_energy = 0.5 * c.kn * overlap * overlap;
+    r.force = c.normal * overlap;
+    r.tangent_stiffness = c.normal;
+    r.shear_stiffness = c.shear;
+    r.strain_energy = 0.5 * c.normal * overlap * overlap;
     return r;
   }
 };
@@ -68,16 +78,21 @@ struct HertzMindlin {
   static PairConstants wall_pair(const Material& ball, const Material& /*wall*/) {
     return {ball.shear_modulus, ball.poisson_ratio};
   }
-  static NormalResponse evaluate(const PairConstants& c, double r_eff, double overlap) {
-    const double G = c.shear_modulus;
-    const double nu = c.poisson_ratio;
-    const double coef = 2.0 * G * std::sqrt(2.0 * r_eff) / (3.0 * (1.0 - nu));
+  // With c = 2<G> sqrt(2 R~)/(3(1 - <nu>)):  F_n = c U^(3/2), k_n = 1.5 c U^(1/2), and since
+  // |F_n|^(1/3) = c^(1/3) U^(1/2),  k_s = c_s U^(1/2) with
+  // c_s = 2 (<G>^2 3 (1 - <nu>) R~)^(1/3) c^(1/3) / (2 - <nu>): one square root per contact.
+  static Coefficients prepare(const PairConstants& pc, double r_eff) {
+    const double G = pc.shear_modulus, nu = pc.poisson_ratio;
+    const double c = 2.0 * G * std::sqrt(2.0 * r_eff) / (3.0 * (1.0 - nu));
+    const double cs = 2.0 * std::cbrt(G * G * 3.0 * (1.0 - nu) * r_eff) * std::cbrt(c) / (2.0 - nu);
+    return {c, cs};
+  }
+  static NormalResponse respond(const Coefficients& c, double overlap) {
     const double sqrt_u = std::sqrt(overlap);
     NormalResponse r;
-    r.force = coef * sqrt_u * overlap;
-    r.tangent_stiffness = 1.5 * coef * sqrt_u;
-    r.shear_stiffness =
-        2.0 * std::cbrt(G * G * 3.0 * (1.0 - nu) * r_eff) / (2.0 - nu) * std::cbrt(r.force);
+    r.force = c.normal * sqrt_u * overlap;
+    r.tangent_stiffness = 1.5 * c.normal * sqrt_u;
+    r.shear_stiffness = c.shear * sqrt_u;
     r.strain_energy = 0.4 * r.force * overlap;  // integral of c U^(3/2) dU = (2/5) F U
     return r;
   }
@@ -103,7 +118,6 @@ struct ContactKinematics {
   Vec3 normal;             // unit normal pointing from body A to body B
   double overlap;          // U > 0 [m]
   Vec3 relative_velocity;  // velocity of B minus velocity of A at the contact point [m/s]
-  double r_eff;            // R~ [m]
   double mass_eff;         // m_A m_B/(m_A + m_B) (or m_B against a wall) [kg]
   double friction;         // Coulomb coefficient of the pair
 };
@@ -124,11 +138,10 @@ struct ContactResult {
 //   3. cap at the Coulomb limit  |F_s| <= mu F_n  (sliding).
 // Optional viscous dashpots (critical ratio beta): F_d = -2 beta sqrt(m k) V in normal and shear.
 template <class Law>
-inline ContactResult resolve_contact(const typename Law::PairConstants& constants,
-                                     const ContactKinematics& k, double dt, double viscous_ratio,
-                                     Vec3& shear_force) {
+inline ContactResult resolve_contact(const Coefficients& coefficients, const ContactKinematics& k,
+                                     double dt, double viscous_ratio, Vec3& shear_force) {
   ContactResult out;
-  const NormalResponse nr = Law::evaluate(constants, k.r_eff, k.overlap);
+  const NormalResponse nr = Law::respond(coefficients, k.overlap);
   const Vec3& n = k.normal;
 
   // 1. Rotate the history into the new plane (remove the normal part, restore the magnitude).

@@ -58,11 +58,10 @@ VoxelCount voxel_count(const ParticleStore& p, const CylinderRegion& region, dou
     for (long j = 0; j < nxy; ++j)
       for (long i = 0; i < nxy; ++i) {
         const double cx = centre(i, x0), cy = centre(j, x0);
-        if (cx * cx + cy * cy > R2) continue;
-        ++out.region_cells;
-        out.solid_cells += solid[index(i, j, k)];
+        if (cx * cx + cy * cy <= R2) out.solid_cells += solid[index(i, j, k)];
       }
   }
+  out.region_volume = region.volume();
   return out;
 }
 
@@ -87,8 +86,9 @@ Mat3 average_stress(const System& s, double volume) {
   return symmetric(sum / volume);
 }
 
-Mat3 measurement_sphere_stress(const System& s, const Vec3& centre, double radius) {
+Mat3 measurement_sphere_stress(const System& s, const Vec3& centre, double radius, double porosity) {
   if (!(radius > 0.0)) throw std::invalid_argument("measurement sphere radius must be positive");
+  if (!(porosity >= 0.0 && porosity < 1.0)) throw std::invalid_argument("porosity must be in [0, 1)");
   const ParticleStore& p = s.particles();
   const double r2 = radius * radius;
   auto inside = [&](std::uint32_t i) { return (p.position[i] - centre).squaredNorm() <= r2; };
@@ -106,10 +106,14 @@ Mat3 measurement_sphere_stress(const System& s, const Vec3& centre, double radiu
     if (inside(i)) sum += (xc - p.position[i]) * (-f).transpose();
     if (inside(j)) sum += (xc - p.position[j]) * f.transpose();
   }
+  double solid = 0.0;
+  for (std::uint32_t i = 0; i < p.size(); ++i)
+    if (inside(i)) solid += 4.0 / 3.0 * M_PI * std::pow(p.radius[i], 3);
   for (const auto& wc : s.wall_contacts())
     if (wc.force_on_particle.squaredNorm() > 0.0 && inside(wc.particle))
       sum += wc.arm * wc.force_on_particle.transpose();
-  return symmetric(-sum / (4.0 / 3.0 * M_PI * radius * radius * radius));
+  if (solid == 0.0) return Mat3::Zero();
+  return symmetric(-(1.0 - porosity) / solid * sum);
 }
 
 double coordination_number(const System& s) {

@@ -28,15 +28,13 @@ struct CylinderRegion {
 
 struct VoxelCount {
   double cell = 0.0;               // cell edge [m]
-  std::size_t region_cells = 0;    // cells whose centre lies in the region
-  std::size_t solid_cells = 0;     // of those, cells whose centre lies in at least one sphere
+  double region_volume = 0.0;      // exact volume of the region [m^3]
+  std::size_t solid_cells = 0;     // cells of the region whose centre lies in a sphere
   double solid_volume() const { return solid_cells * cell * cell * cell; }
-  double region_volume() const { return region_cells * cell * cell * cell; }
-  // e = V_voids / V_solid counted on the same cells, so the discretisation error of the
-  // region's boundary cancels to first order.
-  double voids_ratio() const {
-    return solid_cells ? static_cast<double>(region_cells - solid_cells) / solid_cells : 0.0;
-  }
+  // e = V_region / V_solid - 1 with the exact region volume: counting the region in cells too
+  // would add a whole layer of cells (a jump of cell/H in e) each time a platen crosses a cell
+  // centre, while the sphere surfaces' discretisation errors average out.
+  double voids_ratio() const { return solid_cells ? region_volume / solid_volume() - 1.0 : 0.0; }
 };
 
 // Voxel count with cubic cells of edge `cell` (the reference study used d_min/12): a cell is
@@ -48,9 +46,11 @@ VoxelCount voxel_count(const ParticleStore& p, const CylinderRegion& region, dou
 // l from the contact point to the centre); symmetrised.
 Mat3 average_stress(const System& s, double volume);
 
-// Stress in a measurement sphere (PFC): sigma = -(1/V_S) sum_{p in S} sum_c (x_c - x_p) (x) F_c
-// over the particles whose centres lie in the sphere; symmetrised.
-Mat3 measurement_sphere_stress(const System& s, const Vec3& centre, double radius);
+// Stress in a measurement sphere (PFC3D): sigma = -((1 - n)/sum_p V_p) sum_p sum_c (x_c - x_p) (x) F_c
+// over the particles p whose centres lie in the sphere, n the porosity there (e.g. the
+// specimen's, e/(1+e)); symmetrised. The porosity weighting makes the estimate independent of
+// how many centres a small sphere happens to contain.
+Mat3 measurement_sphere_stress(const System& s, const Vec3& centre, double radius, double porosity);
 
 // Mean number of grain–grain contacts per particle, 2 N_c / N_p.
 double coordination_number(const System& s);

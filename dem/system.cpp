@@ -35,8 +35,15 @@ void System::remove_particle(std::size_t index) {
   particles_changed();
 }
 
+void System::set_friction(int material, double mu) {
+  if (material < 0 || static_cast<std::size_t>(material) >= materials_.size() || !(mu >= 0.0))
+    throw std::invalid_argument("System::set_friction: bad material or friction");
+  materials_[static_cast<std::size_t>(material)].friction = mu;
+}
+
 void System::set_radius(std::size_t index, double r) {
   particles_.set_radius(index, r, materials_[particles_.material[index]].density);
+  lists_valid_ = false;
   dt_due_ = true;
 }
 
@@ -143,6 +150,7 @@ void System::rebuild_lists() {
       if (cy.radius - rho < reach) add(static_cast<std::uint32_t>(planes.size() + w));
     }
   }
+  std::visit([this](const auto& law) { prepare_coefficients(law); }, law_);
   wall_reference_planes_ = planes;
   wall_reference_cylinders_ = cyls;
   reference_position_ = particles_.position;
@@ -152,6 +160,22 @@ void System::rebuild_lists() {
 
 // ---------------------------------------------------------------- forces
 
+template <class Law>
+void System::prepare_coefficients(const Law&) {
+  const ParticleStore& p = particles_;
+  for (auto& pc : pairs_) {
+    const auto mc = Law::pair(materials_[p.material[pc.i]], materials_[p.material[pc.j]]);
+    pc.coefficients = Law::prepare(mc, pfc_effective_radius(p.radius[pc.i], p.radius[pc.j]));
+  }
+  const std::size_t nplanes = walls_.planes.size();
+  for (auto& wc : wall_contacts_) {
+    const int wm = wc.wall < nplanes ? walls_.planes[wc.wall].material
+                                     : walls_.cylinders[wc.wall - nplanes].material;
+    const auto mc = Law::wall_pair(materials_[p.material[wc.particle]], materials_[static_cast<std::size_t>(wm)]);
+    wc.coefficients = Law::prepare(mc, p.radius[wc.particle]);
+  }
+}
+
 void System::compute_forces() {
   if (!lists_valid_) rebuild_lists();
   std::visit([this](const auto& law) { compute_forces_impl(law); }, law_);
@@ -159,12 +183,6 @@ void System::compute_forces() {
 
 template <class Law>
 void System::compute_forces_impl(const Law&) {
-  using PC = typename Law::PairConstants;
-  const std::size_t nm = materials_.size();
-  std::vector<PC> table(nm * nm);
-  for (std::size_t a = 0; a < nm; ++a)
-    for (std::size_t b = 0; b < nm; ++b) table[a * nm + b] = Law::pair(materials_[a], materials_[b]);
-
   ParticleStore& p = particles_;
   const double dt = dt_;
   const double beta = settings_.viscous_damping;
@@ -195,15 +213,12 @@ void System::compute_forces_impl(const Law&) {
     const Vec3 arm_i = xc - p.position[i], arm_j = xc - p.position[j];
     k.relative_velocity = (p.velocity[j] + p.angular_velocity[j].cross(arm_j)) -
                           (p.velocity[i] + p.angular_velocity[i].cross(arm_i));
-    k.r_eff = pfc_effective_radius(ri, rj);
     const double mi = 1.0 / p.inv_inertial_mass[i], mj = 1.0 / p.inv_inertial_mass[j];
     k.mass_eff = mi * mj / (mi + mj);
     const Material& ma = materials_[p.material[i]];
     const Material& mb = materials_[p.material[j]];
     k.friction = std::min(ma.friction, mb.friction);
-    const ContactResult r = resolve_contact<Law>(
-        table[static_cast<std::size_t>(p.material[i]) * nm + p.material[j]], k, dt, beta,
-        pc.shear_force);
+    const ContactResult r = resolve_contact<Law>(pc.coefficients, k, dt, beta, pc.shear_force);
     out.force_on_j = r.force_on_b;
     out.torque_i = arm_i.cross(-r.force_on_b);
     out.torque_j = arm_j.cross(r.force_on_b);
@@ -247,7 +262,6 @@ void System::compute_forces_impl(const Law&) {
     const double r = p.radius[i];
     Vec3 normal, xc, vwall;
     double overlap;
-    int wall_material;
     if (wc.wall < nplanes) {
       const PlaneWall& w = walls_.planes[wc.wall];
       const double dist = w.distance(x);
@@ -255,7 +269,6 @@ void System::compute_forces_impl(const Law&) {
       normal = w.normal;
       xc = x - dist * w.normal;
       vwall = w.velocity;
-      wall_material = w.material;
     } else {
       const CylinderWall& w = walls_.cylinders[wc.wall - nplanes];
       Vec3 radial(x.x() - w.center.x(), x.y() - w.center.y(), 0.0);
@@ -269,7 +282,6 @@ void System::compute_forces_impl(const Law&) {
       normal = -radial;
       xc = Vec3(w.center.x(), w.center.y(), x.z()) + w.radius * radial;
       vwall = w.radial_velocity * radial;
-      wall_material = w.material;
     }
     if (!(overlap > 0.0)) {
       wc.shear_force.setZero();
@@ -285,13 +297,12 @@ void System::compute_forces_impl(const Law&) {
     k.overlap = overlap;
     const Vec3 arm = xc - x;
     k.relative_velocity = p.velocity[i] + p.angular_velocity[i].cross(arm) - vwall;
-    k.r_eff = r;
     k.mass_eff = 1.0 / p.inv_inertial_mass[i];
-    const Material& mb = materials_[p.material[i]];
-    const Material& mw = materials_[static_cast<std::size_t>(wall_material)];
-    k.friction = std::min(mb.friction, mw.friction);
-    const ContactResult res =
-        resolve_contact<Law>(Law::wall_pair(mb, mw), k, dt, beta, wc.shear_force);
+    const int wall_material = wc.wall < nplanes ? walls_.planes[wc.wall].material
+                                                : walls_.cylinders[wc.wall - nplanes].material;
+    k.friction = std::min(materials_[p.material[i]].friction,
+                          materials_[static_cast<std::size_t>(wall_material)].friction);
+    const ContactResult res = resolve_contact<Law>(wc.coefficients, k, dt, beta, wc.shear_force);
     wc.force_on_particle = res.force_on_b;
     wc.arm = arm;
     wc.torque = arm.cross(res.force_on_b);
@@ -488,8 +499,8 @@ std::vector<double> System::critical_steps(std::vector<char>& touching) const {
   // reference overlap U_ref = reference_overlap * R~ (k_n = 1.5 c sqrt(U), c of the PFC law).
   auto hertz_floor = [&](std::size_t i, double r_eff) {
     const Material& m = materials_[p.material[i]];
-    const auto pc = HertzMindlin::pair(m, m);
-    return HertzMindlin::evaluate(pc, r_eff, u_ref * r_eff);
+    const auto c = HertzMindlin::prepare(HertzMindlin::pair(m, m), r_eff);
+    return HertzMindlin::respond(c, u_ref * r_eff);
   };
   std::vector<double> k_tran(n, 0.0), k_rot(n, 0.0);
   touching.assign(n, 0);

@@ -61,8 +61,8 @@ class System {
   std::size_t add_particle(const Vec3& x, double r, int material);
   void remove_particle(std::size_t index);
   void particles_changed() { lists_valid_ = false; dt_due_ = true; }
-  // Changes a particle's radius (mass follows its material density); the lists notice the
-  // growth through the skin check and the time step is re-evaluated at the next step.
+  // Changes a particle's radius (mass follows its material density); the lists (which cache
+  // radius-dependent law coefficients) and the time step are renewed at the next step.
   void set_radius(std::size_t index, double r);
 
   ParticleStore& particles() { return particles_; }
@@ -70,6 +70,8 @@ class System {
   WallSet& walls() { return walls_; }
   const WallSet& walls() const { return walls_; }
   const std::vector<Material>& materials() const { return materials_; }
+  // Changes the friction coefficient of a material (e.g. low friction while generating).
+  void set_friction(int material, double mu);
   const ContactLaw& law() const { return law_; }
   const KernelSettings& settings() const { return settings_; }
   KernelSettings& settings() { return settings_; }
@@ -119,6 +121,7 @@ class System {
     std::uint32_t i = 0, j = 0;
     GlobalId gid_i = 0, gid_j = 0;
     Vec3 shear_force = Vec3::Zero();  // history: shear force on j [N]
+    Coefficients coefficients;        // of the contact law, prepared at the rebuild
   };
   const std::vector<PairContact>& pair_list() const { return pairs_; }
   // Force on j of pair-list entry c from the last compute_forces() (zero when not touching).
@@ -129,6 +132,7 @@ class System {
     std::uint32_t wall = 0;  // planes first, then cylinders
     GlobalId gid = 0;
     Vec3 shear_force = Vec3::Zero();
+    Coefficients coefficients;              // of the contact law, prepared at the rebuild
     Vec3 force_on_particle = Vec3::Zero();  // zero when not touching [N]
     Vec3 arm = Vec3::Zero();                // contact point minus particle centre [m]
     Vec3 torque = Vec3::Zero();
@@ -143,6 +147,8 @@ class System {
  private:
   template <class Law>
   void compute_forces_impl(const Law&);
+  template <class Law>
+  void prepare_coefficients(const Law&);
   void rebuild_lists();
   // Per-particle critical steps; touching[i] says whether particle i has a contact.
   std::vector<double> critical_steps(std::vector<char>& touching) const;

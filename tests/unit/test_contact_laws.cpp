@@ -104,12 +104,11 @@ TEST(LinearSpring, OscillationPeriodMatches) {
 }
 
 TEST(ContactLaw, CoulombSlipStartsExactlyAtTheLimit) {
-  LinearSpring::PairConstants pc{1e6, 2e6};
+  const Coefficients pc = LinearSpring::prepare({1e6, 2e6}, 1e-3);
   ContactKinematics k;
   k.normal = Vec3::UnitZ();
   k.overlap = 1e-5;  // F_n = 10 N
   k.relative_velocity = Vec3(0.01, 0, 0);
-  k.r_eff = 1e-3;
   k.mass_eff = 1e-3;
   k.friction = 0.4;  // limit 4 N
   Vec3 fs = Vec3::Zero();
@@ -135,12 +134,11 @@ TEST(ContactLaw, CoulombSlipStartsExactlyAtTheLimit) {
 }
 
 TEST(ContactLaw, RigidRotationKeepsShearMagnitude) {
-  HertzMindlin::PairConstants pc{28e9, 0.25};
+  const Coefficients pc = HertzMindlin::prepare({28e9, 0.25}, 1e-3);
   ContactKinematics k;
   k.normal = Vec3::UnitZ();
   k.overlap = 1e-6;
   k.relative_velocity = Vec3::Zero();
-  k.r_eff = 1e-3;
   k.mass_eff = 1e-5;
   k.friction = 10.0;
   Vec3 fs(0.3, -0.2, 0.0);
@@ -181,4 +179,15 @@ TEST(ContactLaw, RollingSphereLosesNoEnergy) {
   EXPECT_NEAR(sys.kinetic_energy() / ek0, 1.0, 1e-9);
   EXPECT_EQ(sys.energy().slip_dissipated, 0.0);
   EXPECT_NEAR(sys.particles().position[0].x(), v * sys.time(), 1e-3 * v * sys.time());
+}
+
+TEST(HertzMindlin, PreparedCoefficientsReproduceThePfcFormulas) {
+  // k_s = 2 (G^2 3 (1-nu) R~)^(1/3) / (2-nu) |F_n|^(1/3), F_n = 2G sqrt(2R~)/(3(1-nu)) U^(3/2),
+  // tangent k_n = 1.5 F_n / U, evaluated directly against the one-square-root form.
+  const double G = 28e9, nu = 0.25, R = 7e-4, U = 3e-6;
+  const NormalResponse r = HertzMindlin::respond(HertzMindlin::prepare({G, nu}, R), U);
+  const double F = 2.0 * G * std::sqrt(2.0 * R) / (3.0 * (1.0 - nu)) * std::pow(U, 1.5);
+  EXPECT_NEAR(r.force / F, 1.0, 1e-14);
+  EXPECT_NEAR(r.tangent_stiffness / (1.5 * F / U), 1.0, 1e-14);
+  EXPECT_NEAR(r.shear_stiffness / (2.0 * std::cbrt(G * G * 3.0 * (1.0 - nu) * R) / (2.0 - nu) * std::cbrt(F)), 1.0, 1e-14);
 }

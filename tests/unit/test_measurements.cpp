@@ -66,11 +66,11 @@ TEST(Stress, AverageAndMeasurementSphereOfAUniaxialChain) {
   const Mat3 sigma = average_stress(sys, V);
   EXPECT_NEAR(sigma(2, 2), F * H / V, 1e-9 * F * H / V);
   EXPECT_NEAR(sigma(0, 0), 0.0, 1e-12);
-  // Measurement sphere around the middle particle only: its two contacts, arms r - U, divided
-  // by the sphere volume.
-  const double rs = 1.5 * r;
-  const Mat3 ms = measurement_sphere_stress(sys, sys.particles().position[2], rs);
-  const double expected = 2.0 * (r - U) * F / (4.0 / 3.0 * M_PI * rs * rs * rs);
+  // Measurement sphere around the middle particle only: its two contacts, arms r - U, weighted
+  // by (1 - n)/V_p with the given porosity n.
+  const double rs = 1.5 * r, n = 0.4;
+  const Mat3 ms = measurement_sphere_stress(sys, sys.particles().position[2], rs, n);
+  const double expected = (1.0 - n) * 2.0 * (r - U) * F / (4.0 / 3.0 * M_PI * r * r * r);
   EXPECT_NEAR(ms(2, 2), expected, 1e-9 * expected);
   EXPECT_NEAR(coordination_number(sys), 2.0 * 4 / 5, 1e-12);
 }
