@@ -28,6 +28,7 @@ add_executable(membrane_unit_tests
   unit/test_membrane_inflation.cpp
   unit/test_membrane_material.cpp
   unit/test_membrane_output.cpp
+  unit/test_membrane_shortening.cpp
   unit/test_sleeve.cpp
 )
 target_link_libraries(membrane_unit_tests PRIVATE membrane_fe GTest::gtest)
