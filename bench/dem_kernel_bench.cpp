@@ -1,75 +1,188 @@
-// Kernel throughput: particle-steps per second for a dense packing of Hertz–Mindlin spheres
-// compressed between platens in a cylinder (issue "DEM kernel" benchmark scene, reduced size
-// options). Reports; asserts nothing. Run: build/bench/dem_kernel_bench
+// DEM kernel benchmarks (issue "DEM kernel"). They report, they assert nothing.
+//   BM_DenseHertzCylinder/threads   full steps of a dense packing of 20000 Hertz–Mindlin spheres
+//                                   (d = 2 mm, G = 28 GPa, nu = 0.25, mu = 0.5, rho = 2650) made
+//                                   by radius expansion in a cylinder and compressed by the top
+//                                   platen; step 0.25 of the Rayleigh step; neighbour rebuilds,
+//                                   damping and walls included.
+//   BM_NeighbourSearch/ratio/levels broad phase of a frozen 20000-sphere packing with a
+//                                   fractal-like grading (N(>d) ~ d^-2.5) of size ratio 1..1000;
+//                                   levels = 64 the hierarchical grid, 1 a single uniform grid.
+//   BM_ContactForces/ratio          force evaluation on the same frozen packings.
+// Run: build/bench/dem_kernel_bench [--benchmark_filter=...]. The dense packing is generated once
+// and cached as dense_hertz_20000.csv in the working directory.
 #include <benchmark/benchmark.h>
 
+#include <filesystem>
+#include <map>
 #include <random>
 
 #ifdef _OPENMP
 #include <omp.h>
 #endif
 
+#include "dem/neighbour_search.h"
+#include "dem/specimen.h"
 #include "dem/system.h"
 
 using namespace demfe::dem;
 
 namespace {
 
-// N spheres of diameter 2 mm on a jittered cubic lattice (touching), G = 28 GPa, nu = 0.25,
-// mu = 0.5, rho = 2650, in a cylinder with a top platen moving down.
-System make_packing(int n) {
+Material quartz() {
   Material g;
   g.shear_modulus = 28e9;
   g.poisson_ratio = 0.25;
   g.friction = 0.5;
-  Material w = g;
-  w.friction = 0.0;
-  KernelSettings s;
-  s.local_damping = 0.7;
-  System sys({g, w}, HertzMindlin{}, s);
-  const double d = 2e-3, sp = 0.999 * d;
-  const int side = static_cast<int>(std::ceil(std::sqrt(n / 20.0)));
-  std::mt19937_64 rng(1);
-  std::uniform_real_distribution<double> u(-1.0, 1.0);
-  int made = 0;
-  for (int k = 0; made < n; ++k)
-    for (int i = 0; i < side && made < n; ++i)
-      for (int j = 0; j < side && made < n; ++j, ++made)
-        sys.add_particle(Vec3((i - side / 2) * sp, (j - side / 2) * sp, (k + 0.5) * sp) +
-                             1e-6 * Vec3(u(rng), u(rng), u(rng)),
-                         0.5 * d, 0);
-  double top = 0.0;
-  for (const auto& x : sys.particles().position) top = std::max(top, x.z() + 0.5 * d);
-  PlaneWall b;
-  b.material = 1;
-  PlaneWall t = b;
-  t.point = Vec3(0, 0, top);
-  t.normal = -Vec3::UnitZ();
-  t.velocity = Vec3(0, 0, -0.01);
-  sys.walls().planes = {b, t};
-  CylinderWall c;
-  c.radius = 0.5 * side * sp * 1.5;
-  c.material = 1;
-  sys.walls().cylinders = {c};
-  // Step fixed at 0.25 of the Rayleigh step, as in the issue's comparison with other codes.
-  sys.settings().fixed_time_step = 0.25 * sys.rayleigh_time_step();
-  sys.update_time_step();
-  return sys;
+  g.density = 2650.0;
+  return g;
 }
 
-void BM_HertzPacking(benchmark::State& state) {
+// Cylinder D = H holding 20000 spheres of 2 mm at e = 0.62 (dense for a monodisperse packing
+// with wall effects).
+constexpr int kParticles = 20000;
+constexpr double kDiameter = 2e-3;
+
+CylinderRegion dense_region() {
+  const double vs = kParticles * M_PI / 6.0 * kDiameter * kDiameter * kDiameter;
+  const double v = vs * 1.62;
+  const double d = std::cbrt(4.0 * v / M_PI);
+  return {0.5 * d, 0.0, d};
+}
+
+void add_container(System& sys, const CylinderRegion& region) {
+  PlaneWall bottom, top;
+  bottom.material = top.material = 1;
+  top.point = Vec3(0, 0, region.z_max);
+  top.normal = -Vec3::UnitZ();
+  sys.walls().planes = {bottom, top};
+  CylinderWall c;
+  c.radius = region.radius;
+  c.material = 1;
+  sys.walls().cylinders = {c};
+}
+
+std::vector<PackedSphere> dense_packing() {
+  const std::string cache = "dense_hertz_20000.csv";
+  if (std::filesystem::exists(cache)) return read_packing(cache);
+  Material g = quartz();
+  g.friction = 0.0;
+  Material w = g;
+  System sys({g, w}, HertzMindlin{}, KernelSettings{});
+  const CylinderRegion region = dense_region();
+  add_container(sys, region);
+  std::mt19937_64 rng(1);
+  RadiusExpansionSettings rs;
+  rs.max_relaxation_steps = 5000;
+  expand_radii(sys, monodisperse_diameters(kDiameter, region.volume(), 0.62), region, 0, rs, rng);
+  write_packing(cache, sys.particles());
+  return read_packing(cache);
+}
+
+void BM_DenseHertzCylinder(benchmark::State& state) {
 #ifdef _OPENMP
-  omp_set_num_threads(static_cast<int>(state.range(1)));
+  omp_set_num_threads(static_cast<int>(state.range(0)));
 #endif
-  System sys = make_packing(static_cast<int>(state.range(0)));
-  for (int k = 0; k < 50; ++k) sys.step();  // warm-up: contacts and lists formed
+  const auto packing = dense_packing();
+  Material g = quartz(), w = quartz();
+  w.friction = 0.0;
+  System sys({g, w}, HertzMindlin{}, KernelSettings{});
+  const CylinderRegion region = dense_region();
+  add_container(sys, region);
+  for (const auto& s : packing) sys.add_particle(s.position, s.radius, 0);
+  double top = 0.0;
+  for (const auto& s : packing) top = std::max(top, s.position.z() + s.radius);
+  sys.walls().planes[1].point.z() = top;
+  sys.walls().planes[1].velocity = Vec3(0, 0, -0.05);
+  sys.settings().fixed_time_step = 0.25 * sys.rayleigh_time_step();
+  sys.update_time_step();
+  for (int k = 0; k < 200; ++k) sys.step();  // platen engaged, contacts loaded
   for (auto _ : state) sys.step();
   state.counters["particle_steps_per_s"] = benchmark::Counter(
       static_cast<double>(state.iterations()) * sys.particles().size(), benchmark::Counter::kIsRate);
-  state.counters["contacts"] = static_cast<double>(sys.contact_count());
+  state.counters["contacts_per_particle"] =
+      2.0 * static_cast<double>(sys.contact_count()) / static_cast<double>(sys.particles().size());
+  state.counters["rebuilds"] = static_cast<double>(sys.neighbour_rebuilds());
+}
+
+// Frozen packing with N(>d) ~ d^-2.5 between d_max/ratio and d_max = 2 mm: random sequential
+// insertion of non-overlapping spheres, largest first, in a box sized for solid fraction 0.35,
+// then all radii inflated by 2 % to create contacts.
+ParticleStore fractal_packing(double ratio) {
+  static std::map<double, ParticleStore> cache;
+  const auto it = cache.find(ratio);
+  if (it != cache.end()) return it->second;
+  std::mt19937_64 rng(5);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  const double d_max = 2e-3, d_min = d_max / ratio, D = 2.5;
+  std::vector<double> d(kParticles);
+  for (auto& x : d) {
+    // Inverse CDF of the truncated power law N(>d) ~ d^-D.
+    const double a = std::pow(d_max, -D), b = std::pow(d_min, -D);
+    x = ratio == 1.0 ? d_max : std::pow(a + u(rng) * (b - a), -1.0 / D);
+  }
+  std::sort(d.begin(), d.end(), std::greater<>());
+  double vs = 0.0;
+  for (const double x : d) vs += M_PI / 6.0 * x * x * x;
+  const double L = std::cbrt(vs / 0.35);
+  ParticleStore p;
+  HierarchicalGrid grid;
+  std::vector<std::pair<std::uint32_t, std::uint32_t>> pairs;
+  // Insert in batches, rejecting candidates that overlap anything placed before.
+  for (const double x : d) {
+    for (int attempt = 0; attempt < 200; ++attempt) {
+      const Vec3 c(u(rng) * L, u(rng) * L, u(rng) * L);
+      bool free = true;
+      for (std::size_t q = 0; q < p.size() && free; ++q) {
+        const double cut = 0.5 * x + p.radius[q];
+        if ((p.position[q] - c).squaredNorm() < cut * cut) free = false;
+      }
+      if (free) {
+        p.add(c, 0.5 * x, 2650.0, 0);
+        break;
+      }
+    }
+  }
+  for (std::size_t i = 0; i < p.size(); ++i) p.set_radius(i, 1.02 * p.radius[i], 2650.0);
+  cache.emplace(ratio, p);
+  return p;
+}
+
+void BM_NeighbourSearch(benchmark::State& state) {
+#ifdef _OPENMP
+  omp_set_num_threads(1);
+#endif
+  const double ratio = static_cast<double>(state.range(0));
+  const ParticleStore p = fractal_packing(ratio);
+  HierarchicalGrid grid(static_cast<int>(state.range(1)));
+  std::vector<std::pair<std::uint32_t, std::uint32_t>> pairs;
+  for (auto _ : state) grid.find_pairs(p, 0.1 * p.min_radius(), pairs);
+  state.counters["particles_per_s"] = benchmark::Counter(
+      static_cast<double>(state.iterations()) * p.size(), benchmark::Counter::kIsRate);
+  state.counters["pairs_per_particle"] = static_cast<double>(pairs.size()) / p.size();
+  state.counters["levels"] = static_cast<double>(grid.level_count());
+}
+
+void BM_ContactForces(benchmark::State& state) {
+#ifdef _OPENMP
+  omp_set_num_threads(1);
+#endif
+  const ParticleStore p = fractal_packing(static_cast<double>(state.range(0)));
+  System sys({quartz()}, HertzMindlin{}, KernelSettings{});
+  for (std::size_t i = 0; i < p.size(); ++i) sys.add_particle(p.position[i], p.radius[i], 0);
+  sys.set_time_step(1e-9);
+  sys.update_neighbours();
+  for (auto _ : state) sys.compute_forces();
+  state.counters["particles_per_s"] = benchmark::Counter(
+      static_cast<double>(state.iterations()) * p.size(), benchmark::Counter::kIsRate);
+  state.counters["contacts_per_particle"] = 2.0 * static_cast<double>(sys.contact_count()) / p.size();
 }
 
 }  // namespace
 
-BENCHMARK(BM_HertzPacking)->Args({20000, 1})->Args({20000, 2})->Unit(benchmark::kMillisecond)->MinTime(3.0);
+BENCHMARK(BM_DenseHertzCylinder)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->MinTime(3.0)->UseRealTime();
+BENCHMARK(BM_NeighbourSearch)
+    ->ArgsProduct({{1, 10, 100, 1000}, {64, 1}})
+    ->Unit(benchmark::kMillisecond)
+    ->MinTime(1.0);
+BENCHMARK(BM_ContactForces)->Arg(1)->Arg(10)->Arg(100)->Arg(1000)->Unit(benchmark::kMillisecond)->MinTime(1.0);
 BENCHMARK_MAIN();

@@ -442,16 +442,23 @@ Scene::Measurements Scene::measure() const {
       m.e_voxel = dem::voxel_count(p, region, cell).voids_ratio();
     }
   }
-  // Measurement sphere at the specimen centre, radius 0.4 x the smaller of diameter and height:
-  // an independent check of the platen and wall stresses.
+  // Measurement spheres (PFC3D): seven spheres of radius 0.4 x min(D, H) at mid-height, one on
+  // the axis and six on a ring at half the radius; their mean is an independent check of the
+  // platen and wall stresses.
   m.sphere_zz = m.sphere_rr = nan;
   if (has_cylinder_ && !p.empty()) {
     const double rs = 0.4 * std::min(prm_.container.diameter, m.height);
-    const dem::Vec3 c(0.0, 0.0, 0.5 * (w.planes[top_wall_].point.z() + w.planes[bottom_wall_].point.z()));
+    const double zc = 0.5 * (w.planes[top_wall_].point.z() + w.planes[bottom_wall_].point.z());
+    const double ring = 0.25 * prm_.container.diameter;
     const double e = std::isfinite(m.e_voxel) ? m.e_voxel : m.e;
-    const dem::Mat3 st = dem::measurement_sphere_stress(sys, c, rs, e / (1.0 + e));
-    m.sphere_zz = st(2, 2);
-    m.sphere_rr = 0.5 * (st(0, 0) + st(1, 1));
+    m.sphere_zz = m.sphere_rr = 0.0;
+    for (int k = 0; k < 7; ++k) {
+      const double phi = M_PI / 3.0 * k;
+      const dem::Vec3 c = k == 0 ? dem::Vec3(0.0, 0.0, zc) : dem::Vec3(ring * std::cos(phi), ring * std::sin(phi), zc);
+      const dem::Mat3 st = dem::measurement_sphere_stress(sys, c, rs, e / (1.0 + e));
+      m.sphere_zz += st(2, 2) / 7.0;
+      m.sphere_rr += 0.5 * (st(0, 0) + st(1, 1)) / 7.0;
+    }
   }
   // Inertial number I = eps_rate d sqrt(rho/p) (DESIGN §3): below about 1e-3 the loading is
   // quasi-static. p: mean stress (sigma_v + 2 sigma_h)/3 with a lateral wall, else sigma_v.

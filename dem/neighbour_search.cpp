@@ -34,9 +34,14 @@ void HierarchicalGrid::find_pairs(const ParticleStore& p, double skin,
   }
   const double r_min = p.min_radius();
   const double r_max = p.max_radius();
-  const double h0 = 2.0 * r_min + skin;
   int nlev = 1;
+  double h0 = 2.0 * r_min + skin;
   while (h0 * std::ldexp(1.0, nlev - 1) < 2.0 * r_max + skin) ++nlev;
+  if (nlev > max_levels_) {
+    // Fewer levels than the size range asks for: the finest one starts coarser.
+    h0 = (2.0 * r_max + skin) / std::ldexp(1.0, max_levels_ - 1);
+    nlev = max_levels_;
+  }
   // Keep every level addressable in 21 bits per axis: coarsen the finest cell if the domain is
   // huge compared with the smallest particle (cost grows, correctness does not change).
   const double extent = (hi - lo).maxCoeff() + 2.0 * (2.0 * r_max + skin);

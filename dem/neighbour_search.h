@@ -19,6 +19,10 @@ namespace demfe::dem {
 
 class HierarchicalGrid {
  public:
+  // max_levels = 1 makes a single uniform grid sized for the largest particle (the reference
+  // the benchmark compares against).
+  explicit HierarchicalGrid(int max_levels = 64) : max_levels_(max_levels < 1 ? 1 : max_levels) {}
+
   // All pairs (i, j), i < j (local indices), with |x_i - x_j| < r_i + r_j + skin, sorted.
   void find_pairs(const ParticleStore& p, double skin,
                   std::vector<std::pair<std::uint32_t, std::uint32_t>>& pairs);
@@ -33,6 +37,7 @@ class HierarchicalGrid {
     std::vector<std::uint32_t> begin;    // offsets into `members` (size keys.size()+1)
     std::vector<std::uint32_t> members;  // particle indices grouped by cell
   };
+  int max_levels_;
   std::vector<Level> levels_;
   std::vector<int> level_of_;
   Vec3 origin_ = Vec3::Zero();

@@ -15,3 +15,11 @@ execute_process(COMMAND ${COMPARE} ${RUN_DIR}/history.csv ${EXPECTED} "${TOLERAN
 if(NOT rc EQUAL 0)
   message(FATAL_ERROR "history differs from ${EXPECTED}:\n${err}")
 endif()
+# Optional second comparison: the oedometer's equilibrium points.
+if(EXPECTED_STAGES)
+  execute_process(COMMAND ${COMPARE} ${RUN_DIR}/stages.csv ${EXPECTED_STAGES} "${STAGE_TOLERANCES}"
+                  RESULT_VARIABLE rc ERROR_VARIABLE err)
+  if(NOT rc EQUAL 0)
+    message(FATAL_ERROR "stages differ from ${EXPECTED_STAGES}:\n${err}")
+  endif()
+endif()

@@ -20,3 +20,15 @@ foreach(scene ${_scenes})
   add_test(NAME scene_check.${n} COMMAND demfe check ${scene})
   set_tests_properties(scene_check.${n} PROPERTIES LABELS app TIMEOUT 60)
 endforeach()
+
+# The oedometer: history rows and the equilibrium point of every stage (stages.csv).
+add_test(NAME app.oedometer_short
+  COMMAND ${CMAKE_COMMAND}
+    -DDEMFE=$<TARGET_FILE:demfe> -DCOMPARE=$<TARGET_FILE:compare_csv>
+    -DSCENE=${_app}/oedometer_short.prm -DEXPECTED=${_app}/oedometer_short.expected.csv
+    "-DTOLERANCES=step=0,0;particles=0,0;sigma_v_Pa=1e-6,1;e=1e-9,0;eps_a=1e-6,1e-12"
+    -DEXPECTED_STAGES=${_app}/oedometer_short.stages.expected.csv
+    "-DSTAGE_TOLERANCES=step=0,0;sigma_target_Pa=0,0;sigma_v_Pa=1e-6,1;sigma_h_Pa=1e-6,1;K0=1e-6,1e-9;e=1e-9,0;e_voxel=1e-9,0;sphere_sigma_zz_Pa=1e-6,1"
+    -DRUN_DIR=${CMAKE_CURRENT_BINARY_DIR}/app_runs/oedometer_short
+    -P ${CMAKE_CURRENT_SOURCE_DIR}/app/run_and_compare.cmake)
+set_tests_properties(app.oedometer_short PROPERTIES LABELS app TIMEOUT ${DEMFE_APP_TIMEOUT})

@@ -9,6 +9,7 @@
 #endif
 
 #include "dem/servo.h"
+#include "dem/specimen.h"
 #include "dem/system.h"
 
 using namespace demfe::dem;
@@ -230,4 +231,39 @@ TEST(System, DensityScalingReachesTheTargetStepAndConservesEnergy) {
   const double work = sys.energy().wall_work - w0;
   ASSERT_GT(work, 0.0);
   EXPECT_NEAR(sys.energy().balance() - e0, 0.0, 0.01 * work);
+}
+
+TEST(System, SimpleCubicHertzPackingFollowsTheClosedFormStressStrainCurve) {
+  // Columns of N equal Hertz spheres between two frictionless platens, columns apart (simple
+  // cubic in plan, no lateral contacts). Each of the N + 1 contacts of a column carries the same
+  // force F = c d^(3/2), c = 2G sqrt(2R~)/(3(1-nu)), with R~ = R for ball-ball (equal radii) and
+  // ball-wall alike. Strain eps = (N + 1) d / (2 R N), stress per column sigma = F / (2R)^2.
+  const double R = 1e-3, G = 28e9, nu = 0.25;
+  const int N = 5, columns = 2;
+  Material g;
+  g.shear_modulus = G;
+  g.poisson_ratio = nu;
+  g.friction = 0.0;
+  KernelSettings s;
+  s.local_damping = 0.7;
+  System sys({g}, HertzMindlin{}, s);
+  const double pitch = 2.2 * R;  // no lateral contacts
+  for (int i = 0; i < columns; ++i)
+    for (int j = 0; j < columns; ++j)
+      for (int k = 0; k < N; ++k) sys.add_particle(Vec3(i * pitch, j * pitch, R + 2 * R * k), R, 0);
+  PlaneWall bottom, top;
+  const double H0 = 2 * R * N;
+  top.point = Vec3(0, 0, H0);
+  top.normal = -Vec3::UnitZ();
+  sys.walls().planes = {bottom, top};
+  const double c = 2.0 * G * std::sqrt(2.0 * R) / (3.0 * (1.0 - nu));
+  for (const double eps : {2e-4, 5e-4, 1e-3}) {
+    sys.walls().planes[1].point.z() = H0 * (1.0 - eps);  // displacement control
+    relax(sys, 1e-9, 200000);
+    const double d = eps * 2 * R * N / (N + 1);
+    const double sigma = c * std::pow(d, 1.5) / (4 * R * R);
+    const double measured = sys.walls().planes[1].force.z() / (columns * columns * 4 * R * R);
+    // 1 %: the bound; the relaxation leaves an unbalanced-force ratio below 1e-9.
+    EXPECT_NEAR(measured / sigma, 1.0, 0.01) << "eps = " << eps;
+  }
 }
