@@ -145,20 +145,25 @@ inline ContactResult resolve_contact(const Coefficients& coefficients, const Con
   const Vec3& n = k.normal;
 
   // 1. Rotate the history into the new plane (remove the normal part, restore the magnitude).
-  const double old_mag = shear_force.norm();
-  if (old_mag > 0.0) {
+  //    Squared norms keep this at one square root.
+  const double old_sq = shear_force.squaredNorm();
+  if (old_sq > 0.0) {
     shear_force -= shear_force.dot(n) * n;
-    const double new_mag = shear_force.norm();
-    shear_force = new_mag > 0.0 ? Vec3(shear_force * (old_mag / new_mag)) : Vec3::Zero();
+    const double new_sq = shear_force.squaredNorm();
+    if (new_sq > 0.0)
+      shear_force *= std::sqrt(old_sq / new_sq);
+    else
+      shear_force.setZero();
   }
   // 2. Incremental shear.
   const double vn = k.relative_velocity.dot(n);
   const Vec3 vs = k.relative_velocity - vn * n;
   shear_force -= nr.shear_stiffness * dt * vs;
-  // 3. Coulomb limit.
+  // 3. Coulomb limit (compared squared; the square root only when sliding).
   const double limit = k.friction * nr.force;
-  const double mag = shear_force.norm();
-  if (mag > limit) {
+  const double mag_sq = shear_force.squaredNorm();
+  if (mag_sq > limit * limit) {
+    const double mag = std::sqrt(mag_sq);
     if (nr.shear_stiffness > 0.0) out.slip_dissipation = limit * (mag - limit) / nr.shear_stiffness;
     shear_force *= limit / mag;
   }
