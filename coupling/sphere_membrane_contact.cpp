@@ -1,0 +1,380 @@
+#include "coupling/sphere_membrane_contact.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <sstream>
+#include <string>
+#include <tuple>
+
+#include "dem/contact_law.h"
+
+namespace demfe::coupling {
+
+ClosestPoint closest_point_on_triangle(const Vec3& x, const Vec3& a, const Vec3& b, const Vec3& c) {
+  // Ericson §5.1.5: test the Voronoi regions of the vertices, then of the edges, else the face.
+  // d1..d6 are projections of x onto the edges from each vertex; va, vb, vc are (scaled)
+  // barycentric coordinates, whose sign tells on which side of an edge's region x lies.
+  using R = ClosestPoint::Region;
+  const Vec3 ab = b - a, ac = c - a;
+  const Vec3 ap = x - a;
+  const double d1 = ab.dot(ap), d2 = ac.dot(ap);
+  if (d1 <= 0.0 && d2 <= 0.0) return {a, {1.0, 0.0, 0.0}, R::vertex, {0, -1}};
+
+  const Vec3 bp = x - b;
+  const double d3 = ab.dot(bp), d4 = ac.dot(bp);
+  if (d3 >= 0.0 && d4 <= d3) return {b, {0.0, 1.0, 0.0}, R::vertex, {1, -1}};
+
+  const double vc = d1 * d4 - d3 * d2;
+  if (vc <= 0.0 && d1 >= 0.0 && d3 <= 0.0) {
+    const double v = d1 / (d1 - d3);
+    return {a + v * ab, {1.0 - v, v, 0.0}, R::edge, {0, 1}};
+  }
+
+  const Vec3 cp = x - c;
+  const double d5 = ab.dot(cp), d6 = ac.dot(cp);
+  if (d6 >= 0.0 && d5 <= d6) return {c, {0.0, 0.0, 1.0}, R::vertex, {2, -1}};
+
+  const double vb = d5 * d2 - d1 * d6;
+  if (vb <= 0.0 && d2 >= 0.0 && d6 <= 0.0) {
+    const double w = d2 / (d2 - d6);
+    return {a + w * ac, {1.0 - w, 0.0, w}, R::edge, {0, 2}};
+  }
+
+  const double va = d3 * d6 - d5 * d4;
+  if (va <= 0.0 && (d4 - d3) >= 0.0 && (d5 - d6) >= 0.0) {
+    const double w = (d4 - d3) / ((d4 - d3) + (d5 - d6));
+    return {b + w * (c - b), {0.0, 1.0 - w, w}, R::edge, {1, 2}};
+  }
+
+  const double denom = 1.0 / (va + vb + vc);
+  const double v = vb * denom, w = vc * denom;
+  return {a + v * ab + w * ac, {1.0 - v - w, v, w}, R::face, {-1, -1}};
+}
+
+namespace {
+
+void require(bool ok, const std::string& what) {
+  if (!ok) throw std::invalid_argument("SphereMembraneSettings." + what);
+}
+
+// Feature of the mesh that a closest point lies on, in global terms: face = triangle id,
+// edge = sorted node pair, vertex = node (second entry unused).
+struct Feature {
+  ClosestPoint::Region region;
+  unsigned a, b;
+};
+
+struct Candidate {
+  unsigned triangle;
+  ClosestPoint cp;
+  double distance;  // |x - cp| [m]
+  Feature feature;
+};
+
+Feature feature_of(unsigned t, const std::array<unsigned, 3>& tri, const ClosestPoint& cp) {
+  switch (cp.region) {
+    case ClosestPoint::Region::face:
+      return {cp.region, t, 0u};
+    case ClosestPoint::Region::edge: {
+      const unsigned i = tri[static_cast<std::size_t>(cp.local[0])];
+      const unsigned j = tri[static_cast<std::size_t>(cp.local[1])];
+      return {cp.region, std::min(i, j), std::max(i, j)};
+    }
+    case ClosestPoint::Region::vertex:
+      break;
+  }
+  return {cp.region, tri[static_cast<std::size_t>(cp.local[0])], 0u};
+}
+
+bool contains(const std::array<unsigned, 3>& tri, unsigned node) {
+  return tri[0] == node || tri[1] == node || tri[2] == node;
+}
+
+// Does triangle `tri` contain the edge or vertex f?
+bool contains(const std::array<unsigned, 3>& tri, const Feature& f) {
+  if (f.region == ClosestPoint::Region::edge) return contains(tri, f.a) && contains(tri, f.b);
+  return contains(tri, f.a);
+}
+
+// Strict total order of the contacts of one sphere: nearer first; at equal distance a face before
+// an edge before a vertex (the enum order), then by key and candidate index, so that of two
+// contacts that could each shadow the other exactly one survives.
+bool precedes(const std::vector<Candidate>& c, std::size_t i, std::size_t j) {
+  const auto key = [&](std::size_t k) {
+    return std::make_tuple(c[k].distance, static_cast<int>(c[k].feature.region), c[k].feature.a,
+                           c[k].feature.b, k);
+  };
+  return key(i) < key(j);
+}
+
+// Teschner et al. (2003), "Optimized spatial hashing for collision detection of deformable
+// objects": XOR of the cell coordinates times large primes.
+std::uint64_t cell_hash(std::int64_t i, std::int64_t j, std::int64_t k) {
+  return (static_cast<std::uint64_t>(i) * 73856093u) ^ (static_cast<std::uint64_t>(j) * 19349663u) ^
+         (static_cast<std::uint64_t>(k) * 83492791u);
+}
+
+// Calls visit(hash) for every grid cell that the box [lo, hi] overlaps.
+template <class Visit>
+void for_each_cell(const Vec3& lo, const Vec3& hi, const Vec3& origin, double cell, Visit&& visit) {
+  const Eigen::Array3d a = ((lo - origin) / cell).array().floor();
+  const Eigen::Array3d b = ((hi - origin) / cell).array().floor();
+  const auto i0 = static_cast<std::int64_t>(a[0]), i1 = static_cast<std::int64_t>(b[0]);
+  const auto j0 = static_cast<std::int64_t>(a[1]), j1 = static_cast<std::int64_t>(b[1]);
+  const auto k0 = static_cast<std::int64_t>(a[2]), k1 = static_cast<std::int64_t>(b[2]);
+  for (std::int64_t i = i0; i <= i1; ++i)
+    for (std::int64_t j = j0; j <= j1; ++j)
+      for (std::int64_t k = k0; k <= k1; ++k) visit(cell_hash(i, j, k));
+}
+
+}  // namespace
+
+SphereMembraneContact::SphereMembraneContact(const SphereMembraneSettings& s) : settings_(s) {
+  require(s.normal_stiffness > 0.0 && std::isfinite(s.normal_stiffness),
+          "normal_stiffness must be positive and finite [N/m]");
+  require(s.shear_stiffness >= 0.0 && std::isfinite(s.shear_stiffness),
+          "shear_stiffness must be >= 0 and finite [N/m] (0: equal to normal_stiffness)");
+  require(s.friction >= 0.0 && std::isfinite(s.friction), "friction must be >= 0 and finite");
+  require(s.viscous_ratio >= 0.0 && std::isfinite(s.viscous_ratio),
+          "viscous_ratio must be >= 0 and finite");
+  if (settings_.shear_stiffness == 0.0) settings_.shear_stiffness = settings_.normal_stiffness;
+}
+
+void SphereMembraneContact::build_grid(const MembraneSurface& surface, double inflation) {
+  const auto& x = *surface.positions;
+  const auto& tris = *surface.triangles;
+  TriangleGrid& g = grid_;
+  const std::size_t nt = tris.size();
+  g.box_min.resize(nt);
+  g.box_max.resize(nt);
+  g.visited.assign(nt, 0);
+  double extent_sum = 0.0;
+  g.origin = Vec3::Constant(std::numeric_limits<double>::infinity());
+  for (std::size_t t = 0; t < nt; ++t) {
+    const Vec3& a = x[tris[t][0]];
+    const Vec3& b = x[tris[t][1]];
+    const Vec3& c = x[tris[t][2]];
+    const Vec3 lo = a.cwiseMin(b).cwiseMin(c), hi = a.cwiseMax(b).cwiseMax(c);
+    extent_sum += (hi - lo).maxCoeff();
+    g.box_min[t] = lo.array() - inflation;
+    g.box_max[t] = hi.array() + inflation;
+    g.origin = g.origin.cwiseMin(g.box_min[t]);
+  }
+  // Cell edge = mean inflated box size: a triangle box then covers about 2^3 cells and, as the
+  // cell is at least 2 r_max, a sphere box covers at most 2^3 cells, so building and querying are
+  // both linear in the number of triangles and particles.
+  g.cell = std::max(extent_sum / static_cast<double>(nt) + 2.0 * inflation, 2.0 * inflation);
+  if (!(g.cell > 0.0)) g.cell = 1.0;  // all nodes coincide and no particle has a radius
+
+  const auto cells_of = [&](std::size_t t, auto&& visit) {
+    for_each_cell(g.box_min[t], g.box_max[t], g.origin, g.cell, visit);
+  };
+  std::size_t entries = 0;
+  for (std::size_t t = 0; t < nt; ++t) cells_of(t, [&](std::uint64_t) { ++entries; });
+  // At most half the buckets filled keeps hash collisions (extra candidates) rare.
+  std::uint64_t buckets = 1;
+  while (buckets < 2 * entries) buckets <<= 1;
+  g.mask = buckets - 1;
+  g.start.assign(buckets + 1, 0);
+  for (std::size_t t = 0; t < nt; ++t)
+    cells_of(t, [&](std::uint64_t h) { ++g.start[(h & g.mask) + 1]; });
+  for (std::uint64_t b = 0; b < buckets; ++b) g.start[b + 1] += g.start[b];
+  g.triangles.resize(entries);
+  // Fill with start[b] as the cursor of bucket b; afterwards start[b] holds the old start[b + 1],
+  // and one shift restores the offsets.
+  for (std::size_t t = 0; t < nt; ++t)
+    cells_of(
+        t, [&](std::uint64_t h) { g.triangles[g.start[h & g.mask]++] = static_cast<unsigned>(t); });
+  for (std::uint64_t b = buckets; b > 0; --b) g.start[b] = g.start[b - 1];
+  g.start[0] = 0;
+}
+
+void SphereMembraneContact::compute(dem::ParticleStore& p, const MembraneSurface& surface,
+                                    double dt, std::vector<Vec3>& nodal_forces) {
+  if (!surface.positions || !surface.velocities || !surface.masses || !surface.triangles)
+    throw std::invalid_argument(
+        "SphereMembraneContact::compute: the surface needs positions, "
+        "velocities, masses and triangles");
+  const auto& xn = *surface.positions;
+  const auto& vn = *surface.velocities;
+  const auto& mn = *surface.masses;
+  const auto& tris = *surface.triangles;
+  const std::size_t nodes = xn.size();
+  if (vn.size() != nodes || mn.size() != nodes)
+    throw std::invalid_argument(
+        "SphereMembraneContact::compute: positions, velocities and masses "
+        "of the surface differ in size");
+  for (const auto& t : tris)
+    if (t[0] >= nodes || t[1] >= nodes || t[2] >= nodes)
+      throw std::invalid_argument(
+          "SphereMembraneContact::compute: a triangle names a node beyond "
+          "the surface's node count");
+  if (!(dt > 0.0) || !std::isfinite(dt))
+    throw std::invalid_argument("SphereMembraneContact::compute: dt must be positive and finite");
+
+  ++step_;
+  nodal_forces.assign(nodes, Vec3::Zero());
+  nodal_normal_forces_.assign(nodes, 0.0);
+  contact_count_ = 0;
+  normal_force_sum_ = strain_energy_ = slip_dissipation_ = 0.0;
+
+  if (!p.empty() && !tris.empty()) {
+    const double r_max = p.max_radius();
+    build_grid(surface, r_max);
+    TriangleGrid& g = grid_;
+    const dem::Coefficients friction_coefficients{settings_.normal_stiffness,
+                                                  settings_.shear_stiffness};
+    const dem::Coefficients normal_only{settings_.normal_stiffness, 0.0};
+
+    std::vector<Candidate> candidates;
+    std::vector<std::size_t> contacts;
+    for (std::size_t i = 0; i < p.size(); ++i) {
+      const Vec3& x = p.position[i];
+      const double r = p.radius[i];
+
+      // Broad phase: triangles whose box inflated by r_max overlaps the sphere box, i.e. every
+      // triangle within r + r_max of the centre (that reach is what the penetration check sees);
+      // then the closest point on each of them.
+      candidates.clear();
+      const Vec3 lo = x.array() - r, hi = x.array() + r;
+      for_each_cell(lo, hi, g.origin, g.cell, [&](std::uint64_t h) {
+        const std::uint64_t b = h & g.mask;
+        for (std::size_t e = g.start[b]; e < g.start[b + 1]; ++e) {
+          const unsigned t = g.triangles[e];
+          if (g.visited[t] == i + 1) continue;
+          g.visited[t] = i + 1;
+          if ((lo.array() > g.box_max[t].array()).any() ||
+              (hi.array() < g.box_min[t].array()).any())
+            continue;
+          const auto& tri = tris[t];
+          const ClosestPoint cp = closest_point_on_triangle(x, xn[tri[0]], xn[tri[1]], xn[tri[2]]);
+          candidates.push_back({t, cp, (x - cp.point).norm(), feature_of(t, tri, cp)});
+        }
+      });
+      if (candidates.empty()) continue;
+
+      // Penetration: the centre is outside if it lies on the outer side of its closest triangle.
+      // Where the closest point is a shared edge or vertex, all triangles around it are equally
+      // close and the side is judged against their angle-weighted pseudo-normal (Baerentzen &
+      // Aanaes 2005: weight = the triangle's angle at the vertex; pi for an edge, i.e. equal
+      // weights), which gives the correct sign at any interior edge or vertex of the mesh.
+      std::size_t nearest = 0;
+      for (std::size_t k = 1; k < candidates.size(); ++k)
+        if (candidates[k].distance < candidates[nearest].distance) nearest = k;
+      const double d_min = candidates[nearest].distance;
+      const double tie = 1e-12 * (d_min + r);  // round-off of |x - cp| for the same point
+      Vec3 pseudo_normal = Vec3::Zero();
+      for (const Candidate& c : candidates) {
+        if (c.distance > d_min + tie) continue;
+        const auto& tri = tris[c.triangle];
+        const Vec3 n = (xn[tri[1]] - xn[tri[0]]).cross(xn[tri[2]] - xn[tri[0]]).normalized();
+        double w = M_PI;
+        if (c.cp.region == ClosestPoint::Region::vertex) {
+          const auto l = static_cast<std::size_t>(c.cp.local[0]);
+          const Vec3 e1 = xn[tri[(l + 1) % 3]] - xn[tri[l]], e2 = xn[tri[(l + 2) % 3]] - xn[tri[l]];
+          w = std::atan2(e1.cross(e2).norm(), e1.dot(e2));
+        }
+        pseudo_normal += w * n;
+      }
+      if ((x - candidates[nearest].cp.point).dot(pseudo_normal) > 0.0) {
+        std::ostringstream msg;
+        msg.precision(9);
+        msg << "sphere-membrane contact: particle " << p.global_id[i] << " at (" << x.x() << ", "
+            << x.y() << ", " << x.z() << ") m has its centre outside the membrane, " << d_min
+            << " m beyond triangle " << candidates[nearest].triangle;
+        throw MembranePenetration(msg.str());
+      }
+
+      // De-duplication, over the contacts in the strict order `precedes`:
+      //  1. an edge or vertex contact is dropped if a triangle containing that feature has a
+      //     preceding contact. A triangle containing the feature is never farther than it, so
+      //     this keeps one contact per feature key, drops an edge or vertex whenever a face around
+      //     it is in contact, and drops the far edges of a flat fan whose own triangles see a
+      //     nearer point;
+      //  2. any contact is dropped if a preceding one has the same closest point (within
+      //     `same_point`). Rule 1 decides by distance, which cannot separate points that are
+      //     closer than sqrt(round-off) d ~ 1e-8 d (|x - y|^2 >= d_T^2 + |y - cp_T|^2 for y on
+      //     T), such as two triangles that both classify a point on their shared edge as "face".
+      // Together a sphere on a flat patch of the mesh has exactly one contact wherever it is.
+      const double same_point = 1e-6 * r;
+      contacts.clear();
+      for (std::size_t k = 0; k < candidates.size(); ++k) {
+        const Candidate& c = candidates[k];
+        if (!(c.distance < r)) continue;
+        bool keep = true;
+        for (std::size_t o = 0; o < candidates.size() && keep; ++o) {
+          if (o == k || !(candidates[o].distance < r) || !precedes(candidates, o, k)) continue;
+          const bool shadows = c.feature.region != ClosestPoint::Region::face &&
+                               contains(tris[candidates[o].triangle], c.feature);
+          keep = !shadows && (candidates[o].cp.point - c.cp.point).norm() > same_point;
+        }
+        if (keep) contacts.push_back(k);
+      }
+      if (contacts.empty()) continue;
+
+      // With several contacts (the sphere in a concave fold of the membrane) the friction
+      // history belongs to the deepest one and the others are frictionless: one shear history
+      // per (sphere, membrane) pair, as the history key prescribes.
+      std::size_t deepest = contacts[0];
+      for (const std::size_t k : contacts)
+        if (precedes(candidates, k, deepest)) deepest = k;
+      History& history = history_[p.global_id[i]];
+      history.step = step_;
+
+      for (const std::size_t k : contacts) {
+        const Candidate& c = candidates[k];
+        const auto& tri = tris[c.triangle];
+        const auto& lambda = c.cp.weights;
+        // Normal from the membrane (body A) to the sphere (body B); for a centre on the surface
+        // itself, the inward normal of the triangle.
+        const Vec3 normal =
+            c.distance > 0.0
+                ? Vec3((x - c.cp.point) / c.distance)
+                : Vec3(-(xn[tri[1]] - xn[tri[0]]).cross(xn[tri[2]] - xn[tri[0]]).normalized());
+        // Velocity of the membrane's material point under the contact, sum lambda_i v_i. A force
+        // F there, shared as lambda_i F, accelerates that point by sum lambda_i (lambda_i F/m_i),
+        // so the membrane's effective mass at the point is m_w = 1/sum(lambda_i^2/m_i).
+        Vec3 v_wall = Vec3::Zero();
+        double inv_wall_mass = 0.0;
+        for (std::size_t n = 0; n < 3; ++n) {
+          v_wall += lambda[n] * vn[tri[n]];
+          inv_wall_mass += lambda[n] * lambda[n] / mn[tri[n]];
+        }
+        const Vec3 arm = c.cp.point - x;
+        dem::ContactKinematics kin;
+        kin.normal = normal;
+        kin.overlap = r - c.distance;
+        kin.relative_velocity = p.velocity[i] + p.angular_velocity[i].cross(arm) - v_wall;
+        kin.mass_eff = 1.0 / (p.inv_inertial_mass[i] + inv_wall_mass);
+        const bool frictional = k == deepest;
+        kin.friction = frictional ? settings_.friction : 0.0;
+        Vec3 no_history = Vec3::Zero();
+        const dem::ContactResult res = dem::resolve_contact<dem::LinearSpring>(
+            frictional ? friction_coefficients : normal_only, kin, dt, settings_.viscous_ratio,
+            frictional ? history.shear_force : no_history);
+
+        const Vec3& f = res.force_on_b;
+        p.force[i] += f;
+        p.torque[i] += arm.cross(f);
+        // Force-consistent reactions f_i = -lambda_i F: they sum to -F, and since
+        // sum lambda_i x_i = x_c their moment about the contact point vanishes.
+        const double fn = std::abs(f.dot(normal));
+        for (std::size_t n = 0; n < 3; ++n) {
+          nodal_forces[tri[n]] -= lambda[n] * f;
+          nodal_normal_forces_[tri[n]] += lambda[n] * fn;
+        }
+        ++contact_count_;
+        normal_force_sum_ += fn;
+        strain_energy_ += res.strain_energy;
+        slip_dissipation_ += res.slip_dissipation;
+      }
+    }
+  }
+
+  // Particles not in contact this step lose their history.
+  for (auto it = history_.begin(); it != history_.end();)
+    it = it->second.step == step_ ? std::next(it) : history_.erase(it);
+}
+
+}  // namespace demfe::coupling

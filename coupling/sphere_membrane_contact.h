@@ -1,0 +1,101 @@
+// Contact of DEM spheres with the triangulated interface mesh of the FE membrane (DESIGN §5).
+//
+// Eigen only (no deal.II): the coupling hands in the current nodal positions, velocities and
+// lumped masses of the interface mesh and receives the nodal contact reactions, so the contact
+// can be tested and used without the FE side.
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <stdexcept>
+#include <unordered_map>
+#include <vector>
+
+#include "dem/particle_store.h"
+
+namespace demfe::coupling {
+
+using dem::Vec3;
+
+// Closest point of x on triangle (a, b, c) (Ericson, Real-Time Collision Detection §5.1.5).
+struct ClosestPoint {
+  Vec3 point;
+  std::array<double, 3> weights;  // barycentric weights of a, b, c (sum 1, each >= 0)
+  enum class Region { face, edge, vertex } region;
+  std::array<int, 2> local;  // vertex-local indices of the feature: edge (i,j), vertex (i,-1), face (-1,-1)
+};
+ClosestPoint closest_point_on_triangle(const Vec3& x, const Vec3& a, const Vec3& b, const Vec3& c);
+
+// Current state of the interface mesh (the membrane), all arrays indexed by node.
+struct MembraneSurface {
+  const std::vector<Vec3>* positions = nullptr;   // [m]
+  const std::vector<Vec3>* velocities = nullptr;  // [m/s]
+  const std::vector<double>* masses = nullptr;    // lumped nodal masses [kg]
+  const std::vector<std::array<unsigned, 3>>* triangles = nullptr;  // oriented: (x2-x1)x(x3-x1) points OUT of the specimen
+};
+
+struct SphereMembraneSettings {
+  double normal_stiffness = 0.0;  // penalty stiffness k [N/m], F_n = k U (required > 0)
+  double shear_stiffness = 0.0;   // [N/m]; 0 means equal to normal_stiffness
+  double friction = 0.0;          // Coulomb coefficient [-]
+  double viscous_ratio = 0.0;     // critical damping ratio with m_eff = 1/(1/m_s + 1/m_w) [-]
+};
+
+// A sphere whose centre lies outside the membrane (on the outer side of its closest triangle).
+class MembranePenetration : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+class SphereMembraneContact {
+ public:
+  explicit SphereMembraneContact(const SphereMembraneSettings& s);  // throws std::invalid_argument naming a bad setting
+
+  // One step of length dt: finds contacts of every particle with the surface, adds contact forces
+  // and torques to p.force / p.torque, and writes the nodal reactions f_i = -lambda_i F into
+  // nodal_forces (resized to the node count and zeroed first). Friction history is keyed by the
+  // particle's global id ("sphere, membrane"), carried across triangles and rotated into the new
+  // contact plane; erased when the particle leaves contact. Throws MembranePenetration naming the
+  // particle's global id and position when a sphere centre lies outside the membrane (detected for
+  // centres up to r + r_max beyond the surface, r_max the largest particle radius).
+  void compute(dem::ParticleStore& p, const MembraneSurface& surface, double dt, std::vector<Vec3>& nodal_forces);
+
+  std::size_t contact_count() const { return contact_count_; }         // contacts of the last compute
+  double normal_force_sum() const { return normal_force_sum_; }        // sum of |F_n| of the last compute [N]
+  double strain_energy() const { return strain_energy_; }              // sum 1/2 k U^2 + 1/2 |F_s|^2/k_s [J]
+  double slip_dissipation() const { return slip_dissipation_; }        // of the last compute [J]
+  // Per-node sum of contact normal force magnitudes lambda_i |F_n| of the last compute [N]
+  // (for the contact-pressure output: divide by the node's tributary area).
+  const std::vector<double>& nodal_normal_forces() const { return nodal_normal_forces_; }
+
+ private:
+  // Hashed uniform grid over the triangle boxes inflated by the largest particle radius, stored
+  // as compressed buckets (bucket b holds triangles[start[b] .. start[b+1])).
+  struct TriangleGrid {
+    double cell = 0.0;                 // cell edge [m]
+    Vec3 origin = Vec3::Zero();        // lower corner of all inflated boxes [m]
+    std::uint64_t mask = 0;            // bucket count - 1 (a power of two)
+    std::vector<Vec3> box_min, box_max;  // inflated triangle boxes [m]
+    std::vector<std::size_t> start;
+    std::vector<unsigned> triangles;
+    std::vector<std::size_t> visited;  // per triangle: 1 + index of the last particle that saw it
+  };
+  void build_grid(const MembraneSurface& surface, double inflation);
+
+  struct History {
+    Vec3 shear_force = Vec3::Zero();  // on the sphere [N]
+    std::uint64_t step = 0;           // last compute that used it
+  };
+
+  SphereMembraneSettings settings_;
+  TriangleGrid grid_;
+  std::unordered_map<dem::GlobalId, History> history_;
+  std::uint64_t step_ = 0;
+  std::size_t contact_count_ = 0;
+  double normal_force_sum_ = 0.0;
+  double strain_energy_ = 0.0;
+  double slip_dissipation_ = 0.0;
+  std::vector<double> nodal_normal_forces_;
+};
+
+}  // namespace demfe::coupling
