@@ -188,7 +188,11 @@ int run_cli(const std::vector<std::string>& args, std::ostream& out, std::ostrea
     }
     for (const auto& o : cmd.overrides) apply_override(prm, o);
     coupling::SceneParameters parameters;
-    parameters.parse(prm);
+    try {
+      parameters.parse(prm);
+    } catch (const std::invalid_argument& e) {
+      throw InputError{cmd.scene + ": " + e.what()};
+    }
     const std::filesystem::path scene_path(cmd.scene);
     coupling::Scene scene(parameters, scene_path.parent_path().string());
 

@@ -4,6 +4,8 @@ add_library(coupling
   scene.cpp
   load_program.cpp
   run_output.cpp
+  fe_membrane_boundary.cpp
+  sphere_membrane_contact.cpp
 )
 target_include_directories(coupling PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(coupling PUBLIC dem dem_io membrane_fe)

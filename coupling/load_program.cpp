@@ -1,5 +1,7 @@
 #include "coupling/load_program.h"
 
+#include "coupling/fe_membrane_boundary.h"
+
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -144,6 +146,84 @@ std::string OedometerProgram::stage() const {
 
 double OedometerProgram::target_stress() const {
   return finished() ? std::numeric_limits<double>::quiet_NaN() : targets_[stage_];
+}
+
+TriaxialProgram::TriaxialProgram(std::size_t top_wall, std::size_t bottom_wall, double area, double height,
+                                 const TriaxialSettings& settings, const dem::ServoController& servo,
+                                 FeMembraneBoundary& membrane)
+    : top_(top_wall), bottom_(bottom_wall), area_(area), h_ref_(height), settings_(settings),
+      servo_(servo), membrane_(membrane) {
+  membrane_.set_cell_pressure([this](double) { return pressure_; });
+}
+
+std::string TriaxialProgram::description() const {
+  std::ostringstream s;
+  s << "triaxial: consolidation to sigma3 = " << settings_.cell_pressure << " Pa (pressure ramp "
+    << settings_.pressure_ramp_steps << " steps, tolerance " << settings_.tolerance << ")";
+  if (settings_.consolidation_only)
+    s << ", no shear";
+  else
+    s << ", shear at " << settings_.shear_speed << " m/s (ramp " << settings_.shear_ramp_steps
+      << " steps) to axial strain " << settings_.target_strain;
+  return s.str();
+}
+
+void TriaxialProgram::apply(dem::System& system) {
+  completed_ = false;
+  auto& top = system.walls().planes[top_];
+  const auto& bottom = system.walls().planes[bottom_];
+  const double height = top.point.z() - bottom.point.z();
+  if (!consolidated_) {
+    ++steps_;
+    const double ramp = settings_.pressure_ramp_steps == 0
+                            ? 1.0
+                            : std::min(1.0, static_cast<double>(steps_) / settings_.pressure_ramp_steps);
+    pressure_ = ramp * settings_.cell_pressure;
+    const double sigma_top = top.force.dot(-top.normal) / area_;
+    const double sigma_bottom = bottom.force.dot(-bottom.normal) / area_;
+    servo_.target_stress = pressure_;
+    const double v = servo_.update(sigma_top, area_, top.stiffness, system.time_step());
+    top.velocity = v * top.normal;
+    const double band = settings_.tolerance * settings_.cell_pressure;
+    const double s3 = membrane_.measured_radial_stress(height);
+    const bool within = ramp == 1.0 && std::abs(sigma_top - pressure_) <= band &&
+                        std::abs(sigma_bottom - pressure_) <= band && std::abs(s3 - pressure_) <= band;
+    hold_ = within ? hold_ + 1 : 0;
+    if (hold_ >= settings_.hold_steps) {
+      consolidated_ = true;
+      completed_ = true;
+      h_ref_ = height;
+      v_ref_ = membrane_.volume();
+      top.velocity.setZero();
+      if (settings_.consolidation_only) finished_ = true;
+    } else if (steps_ > settings_.max_consolidation_steps) {
+      std::ostringstream m;
+      m << "triaxial consolidation did not reach sigma3 = " << settings_.cell_pressure << " Pa within "
+        << settings_.max_consolidation_steps << " steps (sigma_top " << sigma_top << " Pa, sigma_bottom "
+        << sigma_bottom << " Pa, membrane " << s3 << " Pa); raise Triaxial/max consolidation steps or "
+        << "Triaxial/tolerance";
+      throw std::runtime_error(m.str());
+    }
+  } else if (!finished_) {
+    ++shear_steps_;
+    strain_ = (h_ref_ - height) / h_ref_;
+    if (strain_ >= settings_.target_strain) {
+      finished_ = true;
+      top.velocity.setZero();
+    } else {
+      const double ramp = settings_.shear_ramp_steps == 0
+                              ? 1.0
+                              : std::min(1.0, static_cast<double>(shear_steps_) / settings_.shear_ramp_steps);
+      top.velocity = dem::Vec3(0.0, 0.0, -ramp * settings_.shear_speed);
+    }
+  }
+  membrane_.follow_platens(bottom.velocity.z(), top.velocity.z());
+}
+
+double TriaxialProgram::progress() const {
+  if (settings_.consolidation_only) return consolidated_ ? 1.0 : 0.0;
+  if (!consolidated_) return 0.0;
+  return std::clamp(strain_ / settings_.target_strain, 0.0, 1.0);
 }
 
 }  // namespace demfe::coupling

@@ -96,4 +96,56 @@ class OedometerProgram : public LoadProgram {
   bool completed_ = false;
 };
 
+// Triaxial test (DESIGN §6): isotropic consolidation to the cell pressure sigma3 -- the
+// membrane pressure ramps up over `pressure_ramp_steps` while the top platen is servo-controlled
+// to sigma3 (the cell pressure on the top cap) -- until platen stresses and the radial stress
+// measured on the membrane are all within tolerance * sigma3 for `hold_steps` steps; then shear
+// by the top platen moving down, speed ramped up over `shear_ramp_steps`, bottom platen fixed,
+// until the axial strain (from the consolidated height) reaches the target. The membrane's end
+// rings follow the platens.
+struct TriaxialSettings {
+  double cell_pressure = 1e6;  // sigma3 [Pa]
+  unsigned pressure_ramp_steps = 20000;
+  double tolerance = 0.02;     // [-]
+  unsigned hold_steps = 500;
+  unsigned long max_consolidation_steps = 3000000;
+  double shear_speed = 0.05;   // [m/s]
+  unsigned shear_ramp_steps = 100000;
+  double target_strain = 0.2;  // [-]
+  bool consolidation_only = false;
+};
+
+class FeMembraneBoundary;
+
+class TriaxialProgram : public LoadProgram {
+ public:
+  TriaxialProgram(std::size_t top_wall, std::size_t bottom_wall, double area, double height,
+                  const TriaxialSettings& settings, const dem::ServoController& servo,
+                  FeMembraneBoundary& membrane);
+  std::string description() const override;
+  void apply(dem::System& system) override;
+  bool finished() const override { return finished_; }
+  double progress() const override;
+  std::string stage() const override { return consolidated_ ? "shear" : "consolidation"; }
+  double reference_height() const override { return h_ref_; }
+  double target_stress() const override { return settings_.cell_pressure; }
+  bool stage_completed() const override { return completed_; }
+  // Applied cell pressure at the current step [Pa].
+  double applied_pressure() const { return pressure_; }
+  bool consolidated() const { return consolidated_; }
+  // Membrane volume at the end of consolidation (reference of eps_v) [m^3].
+  double reference_volume() const { return v_ref_; }
+
+ private:
+  std::size_t top_, bottom_;
+  double area_, h_ref_, v_ref_ = 0.0;
+  TriaxialSettings settings_;
+  dem::ServoController servo_;
+  FeMembraneBoundary& membrane_;
+  unsigned long steps_ = 0, shear_steps_ = 0;
+  unsigned hold_ = 0;
+  double pressure_ = 0.0, strain_ = 0.0;
+  bool consolidated_ = false, finished_ = false, completed_ = false;
+};
+
 }  // namespace demfe::coupling

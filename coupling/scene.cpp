@@ -70,10 +70,17 @@ Scene::Scene(const SceneParameters& parameters, const std::string& scene_directo
   if (prm_.effects.breakage != "none") throw unavailable("Breakage/model", prm_.effects.breakage);
   if (prm_.effects.creep != "none") throw unavailable("Creep/model", prm_.effects.creep);
   const std::string& lateral = prm_.container.lateral_boundary;
-  if (lateral == "bonded-ball membrane" || lateral == "fe membrane")
+  if (lateral == "bonded-ball membrane")
     throw SceneError("Container/lateral boundary = '" + lateral +
-                     "': this boundary is not available yet in this build; use 'rigid cylinder' "
-                     "or 'none'");
+                     "': this boundary is not available yet in this build; use 'fe membrane', "
+                     "'rigid cylinder' or 'none'");
+  if ((lateral == "fe membrane") != (prm_.scene.procedure == "triaxial"))
+    throw SceneError("Container/lateral boundary = '" + lateral + "' with Scene/procedure = '" +
+                     prm_.scene.procedure + "': the triaxial procedure runs with the FE membrane, "
+                     "and the FE membrane only in the triaxial procedure");
+  if (lateral == "fe membrane" && prm_.specimen.generation == "lattice")
+    throw SceneError("Specimen/generation = 'lattice' with the FE membrane: use 'radius expansion' "
+                     "(made in a rigid cylinder, which is then replaced by the membrane) or 'file'");
 
   if (prm_.scene.threads > 0) {
 #ifdef _OPENMP
@@ -125,7 +132,51 @@ Scene::Scene(const SceneParameters& parameters, const std::string& scene_directo
     build_container();
   }
   system_->update_time_step();
-  if (prm_.scene.procedure == "oedometer") {
+  if (prm_.scene.procedure == "triaxial") {
+    const auto& t = prm_.triaxial;
+    double r_mean = 0.0;
+    if (!planned_diameters_.empty()) {
+      for (const double d : planned_diameters_) r_mean += 0.5 * d;
+      r_mean /= static_cast<double>(planned_diameters_.size());
+    } else {
+      for (const double r : system_->particles().radius) r_mean += r;
+      r_mean /= static_cast<double>(system_->particles().size());
+    }
+    // Penalty stiffness: a grain carrying sigma3 over its tributary area (2r)^2 overlaps the
+    // membrane by design_overlap * r:  k = sigma3 (2r)^2 / (design_overlap r).
+    membrane_contact_stiffness_ = prm_.membrane_contact.normal_stiffness > 0.0
+                                      ? prm_.membrane_contact.normal_stiffness
+                                      : t.cell_pressure * 4.0 * r_mean * r_mean /
+                                            (prm_.membrane_contact.design_overlap * r_mean);
+    SphereMembraneSettings cs;
+    cs.normal_stiffness = membrane_contact_stiffness_;
+    cs.friction = prm_.membrane_contact.friction;
+    cs.viscous_ratio = prm_.membrane_contact.viscous_ratio;
+    try {
+      membrane_ = std::make_unique<FeMembraneBoundary>(prm_.fe_membrane, cs, 0.5 * prm_.container.diameter,
+                                                       0.0, initial_height_);
+    } catch (const std::invalid_argument& e) {
+      throw SceneError(std::string("FE membrane: ") + e.what());
+    }
+    TriaxialSettings ts;
+    ts.cell_pressure = t.cell_pressure;
+    ts.pressure_ramp_steps = t.pressure_ramp_steps;
+    ts.tolerance = t.tolerance;
+    ts.hold_steps = t.hold_steps;
+    ts.max_consolidation_steps = t.max_consolidation_steps;
+    ts.shear_speed = t.shear_speed;
+    ts.shear_ramp_steps = t.shear_ramp_steps;
+    ts.target_strain = t.target_axial_strain;
+    ts.consolidation_only = t.consolidation_only;
+    dem::ServoController servo;
+    servo.max_speed = prm_.oedometer.max_speed;
+    servo.max_acceleration = prm_.oedometer.max_acceleration;
+    servo.relaxation = prm_.oedometer.servo_relaxation;
+    servo.tolerance = t.tolerance;
+    auto program = std::make_unique<TriaxialProgram>(top_wall_, bottom_wall_, area_, initial_height_, ts, servo, *membrane_);
+    triaxial_ = program.get();
+    program_ = std::move(program);
+  } else if (prm_.scene.procedure == "oedometer") {
     if (!has_cylinder_)
       throw SceneError("Scene/procedure = 'oedometer' needs Container/lateral boundary = 'rigid cylinder', "
                        "not '" + prm_.container.lateral_boundary + "'");
@@ -317,7 +368,9 @@ void Scene::build_container() {
   sys.walls().planes = {bottom, top_wall};
   bottom_wall_ = 0;
   top_wall_ = 1;
-  if (prm_.container.lateral_boundary == "rigid cylinder") {
+  if (prm_.container.lateral_boundary == "rigid cylinder" || prm_.container.lateral_boundary == "fe membrane") {
+    // With the FE membrane the rigid cylinder holds the specimen while it is made and is
+    // replaced by the membrane at the start of the run.
     dem::CylinderWall c;
     c.name = "cylinder";
     c.radius = R;
@@ -361,6 +414,17 @@ std::vector<std::string> Scene::effects_table() const {
   t.push_back(row("lateral boundary", prm_.container.lateral_boundary +
                                           (has_cylinder_ ? " (D = " + fmt(prm_.container.diameter) + " m)"
                                                          : std::string())));
+  if (membrane_) {
+    const auto& fm = prm_.fe_membrane;
+    t.push_back(row("FE membrane", "E = " + fmt(fm.young_modulus) + " Pa, t = " + fmt(fm.thickness) +
+                                       " m, element " + fmt(fm.element_size) + " m, damping " + fmt(fm.damping) +
+                                       " 1/s, wrinkling " +
+                                       (fm.wrinkling == membrane_fe::Wrinkling::tension_field ? "tension field" : "none") +
+                                       ", " + std::to_string(membrane_->triangle_count()) + " triangles"));
+    t.push_back(row("membrane contact", "k_n = " + fmt(membrane_contact_stiffness_) + " N/m" +
+                                            (prm_.membrane_contact.normal_stiffness > 0.0 ? "" : " (automatic)") +
+                                            ", friction " + fmt(prm_.membrane_contact.friction)));
+  }
   t.push_back(row("bonds", prm_.effects.bonds));
   t.push_back(row("breakage", prm_.effects.breakage));
   t.push_back(row("creep", prm_.effects.creep));
@@ -412,6 +476,9 @@ struct Scene::Measurements {
   double e = 0.0, e_voxel = 0.0, eps_a = 0.0, height = 0.0;
   double inertial_number = 0.0, kinetic_to_work = 0.0;
   double sphere_zz = 0.0, sphere_rr = 0.0;  // measurement sphere at the specimen centre [Pa]
+  // Triaxial (FE membrane):
+  double volume = 0.0, sigma1 = 0.0, sigma1_platen = 0.0, sigma3 = 0.0, sigma3_membrane = 0.0;
+  double q = 0.0, p = 0.0, eta = 0.0, eps_v = 0.0, eps_r = 0.0, eps_q = 0.0;
 };
 
 Scene::Measurements Scene::measure() const {
@@ -431,6 +498,28 @@ Scene::Measurements Scene::measure() const {
   m.e = area_ * m.height / solid_volume_ - 1.0;
   const double h0 = program_->reference_height();
   m.eps_a = (h0 - m.height) / h0;
+  if (membrane_) {
+    // DESIGN §6: sigma1 from the platen force over the current mean area V/l (and over the
+    // platen area), sigma3 applied and measured on the membrane contacts, q = sigma1 - sigma3,
+    // p' = (sigma1 + 2 sigma3)/3, eps_v = -dV/V_0, d_mem = sqrt(4V/(pi l)), eps_r = -dd/d_0,
+    // eps_q = 2/3 (eps_a - eps_r); compression positive; references at the end of consolidation.
+    m.volume = membrane_->volume();
+    const double force = 0.5 * (m.sigma_top + m.sigma_bottom) * area_;
+    m.sigma1 = force / (m.volume / m.height);
+    m.sigma1_platen = force / area_;
+    m.sigma3 = triaxial_->applied_pressure();
+    m.sigma3_membrane = membrane_->measured_radial_stress(m.height);
+    m.q = m.sigma1 - m.sigma3;
+    m.p = (m.sigma1 + 2.0 * m.sigma3) / 3.0;
+    m.eta = m.p > 0.0 ? m.q / m.p : 0.0;
+    const double v_ref = triaxial_->consolidated() ? triaxial_->reference_volume() : area_ * initial_height_;
+    m.eps_v = (v_ref - m.volume) / v_ref;
+    const double d_ref = std::sqrt(4.0 * v_ref / (M_PI * h0));
+    const double d_mem = std::sqrt(4.0 * m.volume / (M_PI * m.height));
+    m.eps_r = (d_ref - d_mem) / d_ref;
+    m.eps_q = 2.0 / 3.0 * (m.eps_a - m.eps_r);
+    m.e = m.volume / solid_volume_ - 1.0;
+  }
   const auto& p = sys.particles();
   const double nan = std::numeric_limits<double>::quiet_NaN();
   m.e_voxel = nan;
@@ -446,7 +535,7 @@ Scene::Measurements Scene::measure() const {
   // the axis and six on a ring at half the radius; their mean is an independent check of the
   // platen and wall stresses.
   m.sphere_zz = m.sphere_rr = nan;
-  if (has_cylinder_ && !p.empty()) {
+  if ((has_cylinder_ || membrane_) && !p.empty()) {
     const double rs = 0.4 * std::min(prm_.container.diameter, m.height);
     const double zc = 0.5 * (w.planes[top_wall_].point.z() + w.planes[bottom_wall_].point.z());
     const double ring = 0.25 * prm_.container.diameter;
@@ -510,7 +599,27 @@ RunStatus Scene::run(const RunOptions& options) {
     }
     sys.update_time_step();
   }
+  if (membrane_) {
+    // The specimen was made in the rigid cylinder; the FE membrane takes its place.
+    sys.walls().cylinders.clear();
+    has_cylinder_ = false;
+    sys.particles_changed();
+    log.line("rigid cylinder replaced by the FE membrane: " + std::to_string(membrane_->node_count()) +
+             " nodes, " + std::to_string(membrane_->triangle_count()) + " triangles, contact stiffness " +
+             fmt(membrane_contact_stiffness_) + " N/m");
+  }
+  auto limit_time_step = [&] {
+    if (!membrane_) return;
+    // The step must also resolve the membrane and the penalty contact (DESIGN §4, §5).
+    sys.settings().max_time_step = prm_.numerics.time_step_safety *
+                                   std::min(membrane_->stable_time_step(), membrane_->contact_time_step());
+  };
+  limit_time_step();
+  sys.update_time_step();
   for (const auto& l : numerical_checks()) log.line(l);
+  if (membrane_)
+    log.line(row("membrane steps", "stable " + fmt(membrane_->stable_time_step()) + " s, contact " +
+                                       fmt(membrane_->contact_time_step()) + " s (dt = " + fmt(sys.time_step()) + " s)"));
   if (prm_.output.export_packing) dem::write_packing((dir / "packing_initial.csv").string(), sys.particles());
   const bool oedometer = prm_.scene.procedure == "oedometer";
   const bool voxel = has_cylinder_ && prm_.output.voxel_cell_fraction > 0.0;
@@ -524,12 +633,18 @@ RunStatus Scene::run(const RunOptions& options) {
   columns.insert(columns.end(), {"eps_a", "inertial_number", "kinetic_to_work"});
   if (has_cylinder_) columns.insert(columns.end(), {"sphere_sigma_zz_Pa", "sphere_sigma_rr_Pa"});
   if (oedometer) columns.push_back("sigma_target_Pa");
+  if (membrane_)
+    columns.insert(columns.end(), {"sigma1_Pa", "sigma1_platen_Pa", "sigma3_Pa", "sigma3_membrane_Pa", "q_Pa",
+                                   "p_Pa", "eta", "eps_v", "eps_r", "eps_q", "dilatancy", "volume_m3",
+                                   "membrane_contacts", "membrane_min_area_ratio"});
   if (energy)
     columns.insert(columns.end(), {"strain_J", "slip_J", "damping_J", "viscous_J", "wall_work_J",
                                    "body_work_J", "energy_balance_J"});
   HistoryWriter history((dir / "history.csv").string(), columns);
   VtuSeries particles_series(dir.string(), "particles");
 
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  double last_eps_q = 0.0, last_eps_v = 0.0;
   auto record = [&] {
     const Measurements m = measure();
     std::vector<double> v = {static_cast<double>(sys.step_count()), sys.time(), elapsed(),
@@ -542,6 +657,16 @@ RunStatus Scene::run(const RunOptions& options) {
     v.insert(v.end(), {m.eps_a, m.inertial_number, m.kinetic_to_work});
     if (has_cylinder_) v.insert(v.end(), {m.sphere_zz, m.sphere_rr});
     if (oedometer) v.push_back(program_->target_stress());
+    if (membrane_) {
+      // Dilatancy D = -d eps_v / d eps_q between successive rows.
+      const double deq = m.eps_q - last_eps_q;
+      const double dilatancy = std::abs(deq) > 1e-12 ? -(m.eps_v - last_eps_v) / deq : nan;
+      last_eps_q = m.eps_q;
+      last_eps_v = m.eps_v;
+      v.insert(v.end(), {m.sigma1, m.sigma1_platen, m.sigma3, m.sigma3_membrane, m.q, m.p, m.eta, m.eps_v,
+                         m.eps_r, m.eps_q, dilatancy, m.volume, static_cast<double>(membrane_->contact_count()),
+                         membrane_->min_area_ratio()});
+    }
     if (energy) {
       const auto& en = sys.energy();
       v.insert(v.end(), {en.strain, en.slip_dissipated, en.damping_dissipated,
@@ -571,13 +696,32 @@ RunStatus Scene::run(const RunOptions& options) {
   auto write_particles = [&] {
     dem::io::write_particles_vtu(particles_series.next_path(), sys.particles());
     particles_series.commit(sys.time());
+    if (membrane_) membrane_->write_output(dir.string(), sys.time());
   };
 
   dem::StepLoop loop(step_phase_names());
-  loop.attach("time_step", [&] { sys.update_time_step_if_due(); });
+  std::uint64_t membrane_step_check = 0;
+  loop.attach("time_step", [&] {
+    // The membrane's own limit changes slowly with its deformation and costs an element
+    // eigenvalue bound per triangle: re-evaluated 20 times less often than the DEM step.
+    if (membrane_ && ++membrane_step_check % (20 * prm_.numerics.time_step_update_interval) == 0) limit_time_step();
+    sys.update_time_step_if_due();
+  });
   loop.attach("neighbour_search", [&] { sys.update_neighbours(); });
   loop.attach("contact_forces", [&] { sys.compute_forces(); });
+  if (membrane_) {
+    loop.attach("membrane_contact", [&] {
+      try {
+        membrane_->contact(sys.particles(), sys.time_step());
+      } catch (const MembranePenetration& e) {
+        throw RunFailure(std::string(e.what()) + " at step " + std::to_string(sys.step_count()) +
+                         " (try a stiffer Membrane contact/normal stiffness or a smaller FE membrane/element size)");
+      }
+    });
+    loop.attach("membrane_forces", [&] { membrane_->forces(sys.time()); });
+  }
   loop.attach("integration", [&] { sys.integrate(); });
+  if (membrane_) loop.attach("membrane_integration", [&] { membrane_->advance(sys.time_step()); });
   double stage_target = program_->target_stress();
   loop.attach("boundary_motion", [&] {
     stage_target = program_->target_stress();

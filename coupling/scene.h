@@ -12,6 +12,7 @@
 #include <string>
 #include <vector>
 
+#include "coupling/fe_membrane_boundary.h"
 #include "coupling/load_program.h"
 #include "coupling/run_output.h"
 #include "dem/specimen.h"
@@ -72,6 +73,9 @@ class Scene {
 
   SceneParameters prm_;
   std::unique_ptr<dem::System> system_;
+  std::unique_ptr<FeMembraneBoundary> membrane_;  // FE membrane lateral boundary, if named
+  TriaxialProgram* triaxial_ = nullptr;            // program_ when the procedure is triaxial
+  double membrane_contact_stiffness_ = 0.0;        // [N/m]
   std::unique_ptr<LoadProgram> program_;
   std::vector<double> planned_diameters_;  // radius expansion: sizes to create in run()
   dem::RadiusExpansionReport generation_report_;

@@ -13,11 +13,13 @@ void SceneSection::declare(ParameterHandler& prm) {
   prm.declare_entry("name", "", Anything(),
                     "Run name, used for the default output directory runs/<name>. "
                     "Empty: the scene file's name without extension.");
-  prm.declare_entry("procedure", "platen compression", Selection("platen compression|oedometer"),
+  prm.declare_entry("procedure", "platen compression", Selection("platen compression|oedometer|triaxial"),
                     "Load program. 'platen compression': the top platen moves down at a "
                     "prescribed speed until a target axial strain. 'oedometer': one-dimensional "
                     "compression in stress increments by a servo-controlled top platen, each held "
-                    "to equilibrium, then optional unloading (subsection Oedometer).");
+                    "to equilibrium, then optional unloading (subsection Oedometer). 'triaxial': "
+                    "isotropic consolidation to the cell pressure, then shear by the top platen "
+                    "(subsection Triaxial; needs Container/lateral boundary = fe membrane).");
   prm.declare_entry("seed", "1", Integer(0), "Seed of every random choice of the scene [-].");
   prm.declare_entry("threads", "0", Integer(0, 1024),
                     "Number of threads of the force and integration loops [-]; 0 = all cores.");
@@ -299,6 +301,69 @@ void OedometerSection::parse(ParameterHandler& prm) {
   prm.leave_subsection();
 }
 
+void TriaxialSection::declare(ParameterHandler& prm) {
+  prm.enter_subsection("Triaxial");
+  prm.declare_entry("cell pressure", "1e6", Double(1.0),
+                    "Confining pressure sigma3 on the membrane and on the top cap [Pa].");
+  prm.declare_entry("pressure ramp steps", "20000", Integer(0),
+                    "Steps over which the cell pressure rises from 0 to sigma3 [-].");
+  prm.declare_entry("tolerance", "0.02", Double(1e-6, 0.5),
+                    "Consolidation ends when platen stresses and the radial stress measured on "
+                    "the membrane are within this fraction of sigma3 [-].");
+  prm.declare_entry("hold steps", "500", Integer(1),
+                    "Consecutive steps within tolerance that end consolidation [-].");
+  prm.declare_entry("max consolidation steps", "3000000", Integer(1),
+                    "Consolidation that takes longer stops the run with an error [-].");
+  prm.declare_entry("shear speed", "0.05", Double(1e-9, 100.0),
+                    "Speed of the top platen during shear [m/s].");
+  prm.declare_entry("shear ramp steps", "100000", Integer(0),
+                    "Steps over which the shear speed rises from 0 [-].");
+  prm.declare_entry("target axial strain", "0.2", Double(1e-6, 0.9),
+                    "Axial strain, from the consolidated height, at which shear ends [-].");
+  prm.declare_entry("consolidation only", "false", Bool(),
+                    "Stop after consolidation (hydrostatic test) [-].");
+  prm.leave_subsection();
+}
+
+void TriaxialSection::parse(ParameterHandler& prm) {
+  prm.enter_subsection("Triaxial");
+  cell_pressure = prm.get_double("cell pressure");
+  pressure_ramp_steps = static_cast<unsigned int>(prm.get_integer("pressure ramp steps"));
+  tolerance = prm.get_double("tolerance");
+  hold_steps = static_cast<unsigned int>(prm.get_integer("hold steps"));
+  max_consolidation_steps = static_cast<unsigned int>(prm.get_integer("max consolidation steps"));
+  shear_speed = prm.get_double("shear speed");
+  shear_ramp_steps = static_cast<unsigned int>(prm.get_integer("shear ramp steps"));
+  target_axial_strain = prm.get_double("target axial strain");
+  consolidation_only = prm.get_bool("consolidation only");
+  prm.leave_subsection();
+}
+
+void MembraneContactSection::declare(ParameterHandler& prm) {
+  prm.enter_subsection("Membrane contact");
+  prm.declare_entry("normal stiffness", "0", Double(0.0),
+                    "Penalty stiffness of grain–membrane contacts [N/m]; 0 = automatic: "
+                    "sigma3 (2 r)^2 / (design overlap * r) with r the mean grain radius, i.e. a "
+                    "grain carrying the cell pressure on its tributary area overlaps the membrane "
+                    "by 'design overlap' of its radius. Accuracy knob.");
+  prm.declare_entry("design overlap", "0.01", Double(1e-5, 0.5),
+                    "Overlap / mean radius at the cell pressure for the automatic stiffness [-].");
+  prm.declare_entry("friction", "0.0", Double(0.0, 10.0),
+                    "Coulomb friction between grains and membrane [-].");
+  prm.declare_entry("viscous ratio", "0.0", Double(0.0, 1.0),
+                    "Critical damping ratio of grain–membrane contacts [-].");
+  prm.leave_subsection();
+}
+
+void MembraneContactSection::parse(ParameterHandler& prm) {
+  prm.enter_subsection("Membrane contact");
+  normal_stiffness = prm.get_double("normal stiffness");
+  design_overlap = prm.get_double("design overlap");
+  friction = prm.get_double("friction");
+  viscous_ratio = prm.get_double("viscous ratio");
+  prm.leave_subsection();
+}
+
 void PlatenCompressionSection::declare(ParameterHandler& prm) {
   prm.enter_subsection("Platen compression");
   prm.declare_entry("platen speed", "0.05", Double(1e-9, 100.0),
@@ -369,6 +434,9 @@ void SceneParameters::declare(ParameterHandler& prm) {
   EffectsSection::declare(prm);
   PlatenCompressionSection::declare(prm);
   OedometerSection::declare(prm);
+  TriaxialSection::declare(prm);
+  MembraneContactSection::declare(prm);
+  membrane_fe::MembraneParameters::declare(prm);
   OutputSection::declare(prm);
 }
 
@@ -382,6 +450,9 @@ void SceneParameters::parse(ParameterHandler& prm) {
   effects.parse(prm);
   platen_compression.parse(prm);
   oedometer.parse(prm);
+  triaxial.parse(prm);
+  membrane_contact.parse(prm);
+  fe_membrane = membrane_fe::MembraneParameters::parse(prm);
   output.parse(prm);
 }
 

@@ -9,6 +9,8 @@
 
 #include <string>
 
+#include "membrane_fe/parameters.h"
+
 namespace demfe::coupling {
 
 using dealii::ParameterHandler;
@@ -111,6 +113,29 @@ struct OedometerSection {
   void parse(ParameterHandler& prm);
 };
 
+struct TriaxialSection {
+  double cell_pressure = 0.0;         // [Pa]
+  unsigned int pressure_ramp_steps = 0;
+  double tolerance = 0.0;             // [-]
+  unsigned int hold_steps = 0;
+  unsigned int max_consolidation_steps = 0;
+  double shear_speed = 0.0;           // [m/s]
+  unsigned int shear_ramp_steps = 0;
+  double target_axial_strain = 0.0;   // [-]
+  bool consolidation_only = false;
+  static void declare(ParameterHandler& prm);
+  void parse(ParameterHandler& prm);
+};
+
+struct MembraneContactSection {
+  double normal_stiffness = 0.0;  // [N/m], 0 = automatic
+  double design_overlap = 0.0;    // [-], of the mean radius, for the automatic stiffness
+  double friction = 0.0;          // [-]
+  double viscous_ratio = 0.0;     // [-]
+  static void declare(ParameterHandler& prm);
+  void parse(ParameterHandler& prm);
+};
+
 struct PlatenCompressionSection {
   double platen_speed = 0.0;       // [m/s]
   unsigned int ramp_steps = 0;     // steps over which the speed ramps up linearly
@@ -143,6 +168,9 @@ struct SceneParameters {
   EffectsSection effects;
   PlatenCompressionSection platen_compression;
   OedometerSection oedometer;
+  TriaxialSection triaxial;
+  MembraneContactSection membrane_contact;
+  membrane_fe::MembraneParameters fe_membrane;
   OutputSection output;
 
   static void declare(ParameterHandler& prm);

@@ -19,37 +19,37 @@ ClosestPoint closest_point_on_triangle(const Vec3& x, const Vec3& a, const Vec3&
   const Vec3 ab = b - a, ac = c - a;
   const Vec3 ap = x - a;
   const double d1 = ab.dot(ap), d2 = ac.dot(ap);
-  if (d1 <= 0.0 && d2 <= 0.0) return {a, {1.0, 0.0, 0.0}, R::vertex, {0, -1}};
+  if (d1 <= 0.0 && d2 <= 0.0) return {a, {{1.0, 0.0, 0.0}}, R::vertex, {{0, -1}}};
 
   const Vec3 bp = x - b;
   const double d3 = ab.dot(bp), d4 = ac.dot(bp);
-  if (d3 >= 0.0 && d4 <= d3) return {b, {0.0, 1.0, 0.0}, R::vertex, {1, -1}};
+  if (d3 >= 0.0 && d4 <= d3) return {b, {{0.0, 1.0, 0.0}}, R::vertex, {{1, -1}}};
 
   const double vc = d1 * d4 - d3 * d2;
   if (vc <= 0.0 && d1 >= 0.0 && d3 <= 0.0) {
     const double v = d1 / (d1 - d3);
-    return {a + v * ab, {1.0 - v, v, 0.0}, R::edge, {0, 1}};
+    return {a + v * ab, {{1.0 - v, v, 0.0}}, R::edge, {{0, 1}}};
   }
 
   const Vec3 cp = x - c;
   const double d5 = ab.dot(cp), d6 = ac.dot(cp);
-  if (d6 >= 0.0 && d5 <= d6) return {c, {0.0, 0.0, 1.0}, R::vertex, {2, -1}};
+  if (d6 >= 0.0 && d5 <= d6) return {c, {{0.0, 0.0, 1.0}}, R::vertex, {{2, -1}}};
 
   const double vb = d5 * d2 - d1 * d6;
   if (vb <= 0.0 && d2 >= 0.0 && d6 <= 0.0) {
     const double w = d2 / (d2 - d6);
-    return {a + w * ac, {1.0 - w, 0.0, w}, R::edge, {0, 2}};
+    return {a + w * ac, {{1.0 - w, 0.0, w}}, R::edge, {{0, 2}}};
   }
 
   const double va = d3 * d6 - d5 * d4;
   if (va <= 0.0 && (d4 - d3) >= 0.0 && (d5 - d6) >= 0.0) {
     const double w = (d4 - d3) / ((d4 - d3) + (d5 - d6));
-    return {b + w * (c - b), {0.0, 1.0 - w, w}, R::edge, {1, 2}};
+    return {b + w * (c - b), {{0.0, 1.0 - w, w}}, R::edge, {{1, 2}}};
   }
 
   const double denom = 1.0 / (va + vb + vc);
   const double v = vb * denom, w = vc * denom;
-  return {a + v * ab + w * ac, {1.0 - v - w, v, w}, R::face, {-1, -1}};
+  return {a + v * ab + w * ac, {{1.0 - v - w, v, w}}, R::face, {{-1, -1}}};
 }
 
 namespace {

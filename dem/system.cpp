@@ -605,6 +605,7 @@ void System::update_time_step() {
   }
   const double est = pfc_critical_time_step();
   if (est > 0.0 && std::isfinite(est)) dt_ = settings_.time_step_safety * est;
+  if (settings_.max_time_step > 0.0) dt_ = std::min(dt_, settings_.max_time_step);
 }
 
 // ---------------------------------------------------------------- measurements

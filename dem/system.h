@@ -30,6 +30,7 @@ struct KernelSettings {
   int time_step_update_interval = 50;  // steps between critical-step re-evaluations
   double fixed_time_step = 0.0;      // [s]; > 0 overrides the automatic step
   double density_scaling_step = 0.0; // [s]; > 0: inertial masses raised so this step is stable
+  double max_time_step = 0.0;        // [s]; > 0: upper bound from other participants (membrane)
   double reference_overlap = 0.005;  // Hertz: overlap/R~ at which the step's stiffness is taken
                                      // at least (new contacts, particles in flight) [-]
   bool track_energy = false;         // energy accounting (costs a serial pass per step)

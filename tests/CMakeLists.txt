@@ -48,6 +48,13 @@ target_compile_definitions(cli_unit_tests PRIVATE
 gtest_discover_tests(cli_unit_tests PROPERTIES LABELS unit TIMEOUT ${DEMFE_UNIT_TIMEOUT} ENVIRONMENT OMP_NUM_THREADS=1
                      DISCOVERY_TIMEOUT 60 WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
 
+add_executable(coupling_unit_tests unit/test_sphere_membrane_contact.cpp)
+target_link_libraries(coupling_unit_tests PRIVATE coupling GTest::gtest_main)
+demfe_target_options(coupling_unit_tests)
+demfe_use_dealii(coupling_unit_tests)
+gtest_discover_tests(coupling_unit_tests PROPERTIES LABELS unit TIMEOUT ${DEMFE_UNIT_TIMEOUT} ENVIRONMENT OMP_NUM_THREADS=1
+                     DISCOVERY_TIMEOUT 60)
+
 # --- tools -------------------------------------------------------------------------------
 add_executable(compare_csv tools/compare_csv.cpp)
 demfe_target_options(compare_csv)

@@ -32,3 +32,8 @@ add_test(NAME app.oedometer_short
     -DRUN_DIR=${CMAKE_CURRENT_BINARY_DIR}/app_runs/oedometer_short
     -P ${CMAKE_CURRENT_SOURCE_DIR}/app/run_and_compare.cmake)
 set_tests_properties(app.oedometer_short PROPERTIES LABELS app TIMEOUT ${DEMFE_APP_TIMEOUT})
+
+# Coupled DEM–FE membrane: consolidation to 100 kPa (history incl. the membrane's measured sigma3).
+demfe_app_test(triaxial_hydrostatic_short ${_app}/triaxial_hydrostatic_short.prm
+  ${_app}/triaxial_hydrostatic_short.expected.csv
+  "step=0,0;particles=0,0;sigma_v_Pa=1e-6,1;sigma3_Pa=0,1e-9;sigma3_membrane_Pa=1e-6,1;e=1e-9,0;volume_m3=1e-9,0;membrane_contacts=0,0")

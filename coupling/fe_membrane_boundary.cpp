@@ -1,0 +1,92 @@
+#include "coupling/fe_membrane_boundary.h"
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+
+#include "membrane_fe/sleeve.h"
+
+namespace demfe::coupling {
+
+FeMembraneBoundary::FeMembraneBoundary(const membrane_fe::MembraneParameters& membrane,
+                                       const SphereMembraneSettings& contact, double radius,
+                                       double z_bottom, double z_top)
+    : contact_(contact), contact_stiffness_(contact.normal_stiffness) {
+  membrane_fe::SleeveGeometry g;
+  g.radius = radius;
+  g.z_bottom = z_bottom;
+  g.length = z_top - z_bottom;
+  g.element_size = membrane.element_size;
+  dealii::Triangulation<2, 3> tria;
+  membrane_fe::make_sleeve(tria, g);
+  membrane_ = std::make_unique<membrane_fe::Membrane>(tria, membrane);
+  membrane_->clamp_ring(0);
+  membrane_->clamp_ring(1);
+  masses_ = membrane_->nodal_masses();
+  for (const auto& t : membrane_->triangles()) triangles_.push_back({t[0], t[1], t[2]});
+  positions_.resize(membrane_->n_nodes());
+  velocities_.resize(membrane_->n_nodes());
+}
+
+void FeMembraneBoundary::set_cell_pressure(std::function<double(double)> pressure_of_time) {
+  membrane_->set_pressure(std::move(pressure_of_time));
+}
+
+void FeMembraneBoundary::contact(dem::ParticleStore& particles, double dt) {
+  const auto& x = membrane_->positions();
+  const auto& v = membrane_->velocities();
+  for (unsigned n = 0; n < membrane_->n_nodes(); ++n) {
+    positions_[n] = Vec3(x[n][0], x[n][1], x[n][2]);
+    velocities_[n] = Vec3(v[n][0], v[n][1], v[n][2]);
+  }
+  MembraneSurface s;
+  s.positions = &positions_;
+  s.velocities = &velocities_;
+  s.masses = &masses_;
+  s.triangles = &triangles_;
+  contact_.compute(particles, s, dt, nodal_forces_);
+  for (unsigned n = 0; n < membrane_->n_nodes(); ++n) {
+    const Vec3& f = nodal_forces_[n];
+    if (f.squaredNorm() > 0.0) membrane_->add_external_force(n, dealii::Tensor<1, 3>({f.x(), f.y(), f.z()}));
+  }
+}
+
+void FeMembraneBoundary::forces(double time) { membrane_->compute_forces(time); }
+
+void FeMembraneBoundary::advance(double dt) { membrane_->advance(dt); }
+
+void FeMembraneBoundary::follow_platens(double bottom_velocity_z, double top_velocity_z) {
+  membrane_->set_ring_velocity(0, dealii::Tensor<1, 3>({0.0, 0.0, bottom_velocity_z}));
+  membrane_->set_ring_velocity(1, dealii::Tensor<1, 3>({0.0, 0.0, top_velocity_z}));
+}
+
+double FeMembraneBoundary::stable_time_step() const { return membrane_->stable_time_step(); }
+
+double FeMembraneBoundary::contact_time_step() const {
+  const double m = *std::min_element(masses_.begin(), masses_.end());
+  return std::sqrt(m / contact_stiffness_);
+}
+
+double FeMembraneBoundary::measured_radial_stress(double height) const {
+  // Outward radial load of the grains on the membrane: the nodal reactions f_i (force of the
+  // contacts on node i) projected on the node's radial direction; contact normals on a membrane
+  // draped into the voids are not radial, so |F_n| alone would overstate it.
+  double radial = 0.0;
+  for (std::size_t n = 0; n < nodal_forces_.size(); ++n) {
+    const Vec3 r(positions_[n].x(), positions_[n].y(), 0.0);
+    const double rho = r.norm();
+    if (rho > 0.0) radial += nodal_forces_[n].dot(r) / rho;
+  }
+  const double r_mean = std::sqrt(volume() / (M_PI * height));
+  return radial / (2.0 * M_PI * r_mean * height);
+}
+
+void FeMembraneBoundary::write_output(const std::string& directory, double time) {
+  if (!output_ || output_directory_ != directory) {
+    output_ = std::make_unique<membrane_fe::MembraneOutput>(*membrane_, directory, "membrane");
+    output_directory_ = directory;
+  }
+  output_->write(time);
+}
+
+}  // namespace demfe::coupling

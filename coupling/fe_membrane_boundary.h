@@ -1,0 +1,67 @@
+// The finite-element membrane as the lateral boundary of a DEM specimen (DESIGN §5): owns the
+// deal.II membrane (membrane_fe::Membrane) and the sphere–membrane contact, and exchanges
+// positions, velocities and forces between them every step.
+//
+// Per step, in the scene's phases:
+//   membrane_contact      contact(particles, dt): node state -> contact; forces on grains and
+//                         nodal reactions -> membrane external forces
+//   membrane_forces       forces(t): internal forces and the follower cell pressure
+//   membrane_integration  advance(dt): central difference; the end rings follow the platens
+#pragma once
+
+#include <functional>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "coupling/sphere_membrane_contact.h"
+#include "dem/particle_store.h"
+#include "membrane_fe/membrane.h"
+#include "membrane_fe/output.h"
+#include "membrane_fe/parameters.h"
+
+namespace demfe::coupling {
+
+class FeMembraneBoundary {
+ public:
+  // A sleeve of the given radius between the platen heights z_bottom and z_top [m]; its rings
+  // are clamped (o-rings) and move with the platens.
+  FeMembraneBoundary(const membrane_fe::MembraneParameters& membrane, const SphereMembraneSettings& contact,
+                     double radius, double z_bottom, double z_top);
+
+  void set_cell_pressure(std::function<double(double)> pressure_of_time);
+  void contact(dem::ParticleStore& particles, double dt);
+  void forces(double time);
+  void advance(double dt);
+  // Ring velocities: bottom ring with the bottom platen, top ring with the top platen [m/s].
+  void follow_platens(double bottom_velocity_z, double top_velocity_z);
+
+  // Stable step of the membrane (no safety factor) and of a node pressed by one contact spring
+  // sqrt(m_node/k) (PFC-style bound for the penalty contact) [s].
+  double stable_time_step() const;
+  double contact_time_step() const;
+
+  double volume() const { return membrane_->enclosed_volume(); }
+  // Radial stress the grains exert on the membrane: radial components of the contact reactions
+  // on the nodes over the current lateral area 2 pi r_mean l, r_mean = sqrt(V/(pi l)) [Pa].
+  double measured_radial_stress(double height) const;
+  std::size_t contact_count() const { return contact_.contact_count(); }
+  double min_area_ratio() const { return membrane_->min_area_ratio(); }
+  unsigned int node_count() const { return membrane_->n_nodes(); }
+  std::size_t triangle_count() const { return membrane_->triangles().size(); }
+
+  // Writes the next file of the membrane series (membrane.pvd in `directory`).
+  void write_output(const std::string& directory, double time);
+
+ private:
+  std::unique_ptr<membrane_fe::Membrane> membrane_;
+  SphereMembraneContact contact_;
+  double contact_stiffness_;
+  std::vector<Vec3> positions_, velocities_, nodal_forces_;
+  std::vector<double> masses_;
+  std::vector<std::array<unsigned, 3>> triangles_;
+  std::unique_ptr<membrane_fe::MembraneOutput> output_;
+  std::string output_directory_;
+};
+
+}  // namespace demfe::coupling
