@@ -134,6 +134,8 @@ Scene::Scene(const SceneParameters& parameters, const std::string& scene_directo
   system_->update_time_step();
   if (prm_.scene.procedure == "triaxial") {
     const auto& t = prm_.triaxial;
+    // Cumulative particle rotations go into the VTU output: they show shear bands.
+    system_->particles().enable_cumulative_rotation();
     double r_mean = 0.0;
     if (!planned_diameters_.empty()) {
       for (const double d : planned_diameters_) r_mean += 0.5 * d;
