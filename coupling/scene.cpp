@@ -132,6 +132,16 @@ Scene::Scene(const SceneParameters& parameters, const std::string& scene_directo
     build_container();
   }
   system_->update_time_step();
+  // The top platen's servo (oedometer stages, triaxial consolidation): settings of subsection
+  // Oedometer, tolerance of the procedure.
+  auto platen_servo = [this](double tolerance) {
+    dem::ServoController servo;
+    servo.max_speed = prm_.oedometer.max_speed;
+    servo.max_acceleration = prm_.oedometer.max_acceleration;
+    servo.relaxation = prm_.oedometer.servo_relaxation;
+    servo.tolerance = tolerance;
+    return servo;
+  };
   if (prm_.scene.procedure == "triaxial") {
     const auto& t = prm_.triaxial;
     // Cumulative particle rotations go into the VTU output: they show shear bands.
@@ -170,12 +180,8 @@ Scene::Scene(const SceneParameters& parameters, const std::string& scene_directo
     ts.shear_ramp_steps = t.shear_ramp_steps;
     ts.target_strain = t.target_axial_strain;
     ts.consolidation_only = t.consolidation_only;
-    dem::ServoController servo;
-    servo.max_speed = prm_.oedometer.max_speed;
-    servo.max_acceleration = prm_.oedometer.max_acceleration;
-    servo.relaxation = prm_.oedometer.servo_relaxation;
-    servo.tolerance = t.tolerance;
-    auto program = std::make_unique<TriaxialProgram>(top_wall_, bottom_wall_, area_, initial_height_, ts, servo, *membrane_);
+    auto program = std::make_unique<TriaxialProgram>(top_wall_, bottom_wall_, area_, initial_height_, ts,
+                                                     platen_servo(t.tolerance), *membrane_);
     triaxial_ = program.get();
     program_ = std::move(program);
   } else if (prm_.scene.procedure == "oedometer") {
@@ -196,12 +202,8 @@ Scene::Scene(const SceneParameters& parameters, const std::string& scene_directo
     os.tolerance = o.stress_tolerance;
     os.hold_steps = o.hold_steps;
     os.max_steps_per_stage = o.max_steps_per_stage;
-    dem::ServoController servo;
-    servo.max_speed = o.max_speed;
-    servo.max_acceleration = o.max_acceleration;
-    servo.relaxation = o.servo_relaxation;
-    servo.tolerance = o.stress_tolerance;
-    program_ = std::make_unique<OedometerProgram>(top_wall_, bottom_wall_, area_, initial_height_, os, servo);
+    program_ = std::make_unique<OedometerProgram>(top_wall_, bottom_wall_, area_, initial_height_, os,
+                                                  platen_servo(o.stress_tolerance));
   } else {
     program_ = std::make_unique<PlatenCompression>(
         top_wall_, bottom_wall_, prm_.platen_compression.platen_speed,
