@@ -50,15 +50,7 @@ CylinderRegion dense_region() {
 }
 
 void add_container(System& sys, const CylinderRegion& region) {
-  PlaneWall bottom, top;
-  bottom.material = top.material = 1;
-  top.point = Vec3(0, 0, region.z_max);
-  top.normal = -Vec3::UnitZ();
-  sys.walls().planes = {bottom, top};
-  CylinderWall c;
-  c.radius = region.radius;
-  c.material = 1;
-  sys.walls().cylinders = {c};
+  make_cylinder_container(sys.walls(), region.z_min, region.z_max, region.radius, 1);
 }
 
 std::vector<PackedSphere> dense_packing() {

@@ -360,28 +360,13 @@ void Scene::build_container() {
   if (H < top * (1.0 - 1e-12))
     throw SceneError("Container/height = " + fmt(H) + " m is below the top of the specimen (" +
                      fmt(top) + " m); use 0 to fit the platen to the specimen");
-  dem::PlaneWall bottom;
-  bottom.name = "bottom_platen";
-  bottom.point = dem::Vec3::Zero();
-  bottom.normal = dem::Vec3::UnitZ();
-  bottom.material = 1;
-  dem::PlaneWall top_wall = bottom;
-  top_wall.name = "top_platen";
-  top_wall.point = dem::Vec3(0.0, 0.0, H);
-  top_wall.normal = -dem::Vec3::UnitZ();
-  sys.walls().planes = {bottom, top_wall};
+  // With the FE membrane the rigid cylinder holds the specimen while it is made and is
+  // replaced by the membrane at the start of the run.
+  has_cylinder_ = prm_.container.lateral_boundary == "rigid cylinder" ||
+                  prm_.container.lateral_boundary == "fe membrane";
+  dem::make_cylinder_container(sys.walls(), 0.0, H, has_cylinder_ ? R : 0.0, 1);
   bottom_wall_ = 0;
   top_wall_ = 1;
-  if (prm_.container.lateral_boundary == "rigid cylinder" || prm_.container.lateral_boundary == "fe membrane") {
-    // With the FE membrane the rigid cylinder holds the specimen while it is made and is
-    // replaced by the membrane at the start of the run.
-    dem::CylinderWall c;
-    c.name = "cylinder";
-    c.radius = R;
-    c.material = 1;
-    sys.walls().cylinders = {c};
-    has_cylinder_ = true;
-  }
   area_ = M_PI * R * R;
   initial_height_ = H;
 }

@@ -53,4 +53,29 @@ struct WallSet {
   std::size_t size() const { return planes.size() + cylinders.size(); }
 };
 
+// The container of the laboratory procedures: bottom platen at z_bottom (planes[0], normal +z),
+// top platen at z_top (planes[1], normal -z) and, when `cylinder_radius` > 0, a cylinder about the
+// z axis (cylinders[0]); all of wall material `material`. Replaces any walls in `walls`.
+inline void make_cylinder_container(WallSet& walls, double z_bottom, double z_top, double cylinder_radius,
+                                    int material) {
+  PlaneWall bottom;
+  bottom.name = "bottom_platen";
+  bottom.point = Vec3(0.0, 0.0, z_bottom);
+  bottom.normal = Vec3::UnitZ();
+  bottom.material = material;
+  PlaneWall top = bottom;
+  top.name = "top_platen";
+  top.point = Vec3(0.0, 0.0, z_top);
+  top.normal = -Vec3::UnitZ();
+  walls.planes = {bottom, top};
+  walls.cylinders.clear();
+  if (cylinder_radius > 0.0) {
+    CylinderWall c;
+    c.name = "cylinder";
+    c.radius = cylinder_radius;
+    c.material = material;
+    walls.cylinders = {c};
+  }
+}
+
 }  // namespace demfe::dem

@@ -60,15 +60,7 @@ TEST(RadiusExpansion, OedometerSpecimenAtTheTargetWithoutLockedInStress) {
   g.friction = 0.0;  // frictionless generation
   System sys({g, g}, HertzMindlin{}, KernelSettings{});
   const CylinderRegion region{0.015, 0.0, 0.007};
-  PlaneWall bottom, top;
-  bottom.material = top.material = 1;
-  top.point = Vec3(0, 0, region.z_max);
-  top.normal = -Vec3::UnitZ();
-  sys.walls().planes = {bottom, top};
-  CylinderWall c;
-  c.radius = region.radius;
-  c.material = 1;
-  sys.walls().cylinders = {c};
+  make_cylinder_container(sys.walls(), region.z_min, region.z_max, region.radius, 1);
   std::mt19937_64 rng(4);
   const auto d = monodisperse_diameters(0.002, region.volume(), 0.90);
   const RadiusExpansionReport rep = expand_radii(sys, d, region, 0, RadiusExpansionSettings{}, rng);
