@@ -6,6 +6,9 @@ add_library(dem
   step_loop.cpp
   measurements.cpp
   specimen.cpp
+  strength.cpp
+  particle_stress.cpp
+  breakage.cpp
 )
 target_include_directories(dem PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(dem PUBLIC Eigen3::Eigen OpenMP::OpenMP_CXX)

@@ -28,6 +28,12 @@ std::size_t ParticleStore::add(const Vec3& x, double r, double rho, int mat) {
   global_id.push_back(id);
   flags.push_back(0);
   if (cumulative_rotation_enabled_) cumulative_rotation.push_back(Vec3::Zero());
+  if (breakage_enabled_) {
+    strength.push_back(std::numeric_limits<double>::infinity());
+    generation.push_back(0);
+    origin.push_back(id);
+    octahedral_stress.push_back(0.0);
+  }
   const std::size_t i = size() - 1;
   index_of_id_[id] = i;
   return i;
@@ -52,6 +58,12 @@ void ParticleStore::remove(std::size_t i) {
     global_id[i] = global_id[last];
     flags[i] = flags[last];
     if (cumulative_rotation_enabled_) cumulative_rotation[i] = cumulative_rotation[last];
+    if (breakage_enabled_) {
+      strength[i] = strength[last];
+      generation[i] = generation[last];
+      origin[i] = origin[last];
+      octahedral_stress[i] = octahedral_stress[last];
+    }
     index_of_id_[global_id[i]] = i;
   }
   position.pop_back();
@@ -68,6 +80,12 @@ void ParticleStore::remove(std::size_t i) {
   global_id.pop_back();
   flags.pop_back();
   if (cumulative_rotation_enabled_) cumulative_rotation.pop_back();
+  if (breakage_enabled_) {
+    strength.pop_back();
+    generation.pop_back();
+    origin.pop_back();
+    octahedral_stress.pop_back();
+  }
 }
 
 std::size_t ParticleStore::index_of(GlobalId id) const {
@@ -95,6 +113,15 @@ void ParticleStore::enable_cumulative_rotation() {
   if (cumulative_rotation_enabled_) return;
   cumulative_rotation_enabled_ = true;
   cumulative_rotation.assign(size(), Vec3::Zero());
+}
+
+void ParticleStore::enable_breakage_arrays() {
+  if (breakage_enabled_) return;
+  breakage_enabled_ = true;
+  strength.assign(size(), std::numeric_limits<double>::infinity());
+  generation.assign(size(), 0);
+  origin = global_id;
+  octahedral_stress.assign(size(), 0.0);
 }
 
 double ParticleStore::min_radius() const {

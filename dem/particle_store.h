@@ -46,6 +46,11 @@ class ParticleStore {
   // Optional arrays.
   void enable_cumulative_rotation();
   bool has_cumulative_rotation() const { return cumulative_rotation_enabled_; }
+  // Breakage arrays (strength, generation, origin, octahedral shear stress). New particles get
+  // strength +infinity (unbreakable until a breakage model draws one), generation 0, their own
+  // id as origin and stress 0.
+  void enable_breakage_arrays();
+  bool has_breakage_arrays() const { return breakage_enabled_; }
 
   double min_radius() const;
   double max_radius() const;
@@ -67,11 +72,19 @@ class ParticleStore {
 
   // Optional: integrated rotation vector [rad] (for shear-band pictures).
   std::vector<Vec3> cumulative_rotation;
+  // Optional (breakage): strength against the octahedral shear stress [Pa]; number of splits
+  // since the original grain (0 = unbroken); global id of the original grain; octahedral shear
+  // stress q at the last breakage check [Pa].
+  std::vector<double> strength;
+  std::vector<std::uint16_t> generation;
+  std::vector<GlobalId> origin;
+  std::vector<double> octahedral_stress;
 
  private:
   GlobalId next_id_ = 0;
   std::unordered_map<GlobalId, std::size_t> index_of_id_;
   bool cumulative_rotation_enabled_ = false;
+  bool breakage_enabled_ = false;
 };
 
 }  // namespace demfe::dem

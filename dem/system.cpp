@@ -179,6 +179,12 @@ void System::prepare_coefficients(const Law&) {
 void System::compute_forces() {
   if (!lists_valid_) rebuild_lists();
   std::visit([this](const auto& law) { compute_forces_impl(law); }, law_);
+  if (dt_after_forces_) {
+    // Particles changed since the last step (fragments, removals): the step is re-evaluated
+    // from the stiffnesses of the contacts just computed, before integration uses it.
+    dt_after_forces_ = false;
+    update_time_step();
+  }
 }
 
 template <class Law>
@@ -469,6 +475,12 @@ void System::move_walls() {
 }
 
 void System::update_time_step_if_due() {
+  if (!lists_valid_ && dt_due_ && settings_.fixed_time_step == 0.0) {
+    // The contact lists are stale (particles were added or removed): evaluate after the next
+    // force computation, when the new contacts' stiffnesses are known.
+    dt_after_forces_ = true;
+    return;
+  }
   if (dt_due_ || steps_since_dt_ >= static_cast<std::uint64_t>(settings_.time_step_update_interval))
     update_time_step();
 }
@@ -509,7 +521,10 @@ std::vector<double> System::critical_steps(std::vector<char>& touching) const {
     k_tran[i] += std::max(kt, ks);
     k_rot[i] += ks * p.radius[i] * p.radius[i];
   };
-  for (std::size_t c = 0; c < pairs_.size(); ++c) {
+  // Stale lists (particles changed since the last rebuild) hold indices that may no longer
+  // exist: then every particle gets the reference contact below.
+  const std::size_t npairs = lists_valid_ ? pairs_.size() : 0;
+  for (std::size_t c = 0; c < npairs; ++c) {
     const PairOutput& o = pair_out_[c];
     if (o.tangent_stiffness == 0.0) continue;
     const std::uint32_t i = pairs_[c].i, j = pairs_[c].j;
@@ -523,6 +538,7 @@ std::vector<double> System::critical_steps(std::vector<char>& touching) const {
     add(j, kt, ks);
   }
   for (const auto& wc : wall_contacts_) {
+    if (!lists_valid_) break;
     if (wc.tangent_stiffness == 0.0) continue;
     double kt = wc.tangent_stiffness, ks = wc.shear_stiffness;
     if (hertz) {

@@ -125,6 +125,9 @@ class System {
     Coefficients coefficients;        // of the contact law, prepared at the rebuild
   };
   const std::vector<PairContact>& pair_list() const { return pairs_; }
+  // True while the pair and wall lists match the particles (false after add/remove until the
+  // next neighbour update or force computation).
+  bool contact_lists_current() const { return lists_valid_; }
   // Force on j of pair-list entry c from the last compute_forces() (zero when not touching).
   const Vec3& pair_force(std::size_t c) const { return pair_out_[c].force_on_j; }
   // A particle's contact with a wall, with its history and the output of the last step.
@@ -181,6 +184,7 @@ class System {
   std::vector<std::pair<std::uint32_t, std::uint32_t>> candidate_scratch_;
   bool lists_valid_ = false;
   bool dt_due_ = true;
+  bool dt_after_forces_ = false;
   double skin_ = 0.0;
 
   double dt_ = 0.0;

@@ -1,0 +1,55 @@
+#include "dem/particle_stress.h"
+
+#include <Eigen/Eigenvalues>
+#include <cmath>
+#include <stdexcept>
+
+namespace demfe::dem {
+
+void add_contact_stress(Mat3& stress, const Vec3& arm, const Vec3& force, double radius) {
+  const double volume = 4.0 / 3.0 * M_PI * radius * radius * radius;
+  const Mat3 outer = arm * force.transpose();
+  stress -= (0.5 / volume) * (outer + outer.transpose());
+}
+
+void particle_stresses(const System& system, std::vector<Mat3>& stress) {
+  if (!system.contact_lists_current())
+    throw std::logic_error("particle_stresses: the contact lists are stale; call compute_forces() first");
+  const ParticleStore& p = system.particles();
+  stress.assign(p.size(), Mat3::Zero());
+  const auto& pairs = system.pair_list();
+  for (std::size_t c = 0; c < pairs.size(); ++c) {
+    const Vec3& f = system.pair_force(c);
+    if (f.squaredNorm() == 0.0) continue;
+    const std::uint32_t i = pairs[c].i, j = pairs[c].j;
+    // The contact point lies on the line of centres in the middle of the overlap.
+    const Vec3 d = p.position[j] - p.position[i];
+    const double dist = d.norm();
+    if (dist == 0.0) continue;
+    const Vec3 n = d / dist;
+    const double overlap = p.radius[i] + p.radius[j] - dist;
+    add_contact_stress(stress[i], (p.radius[i] - 0.5 * overlap) * n, -f, p.radius[i]);
+    add_contact_stress(stress[j], -(p.radius[j] - 0.5 * overlap) * n, f, p.radius[j]);
+  }
+  for (const auto& wc : system.wall_contacts())
+    if (wc.force_on_particle.squaredNorm() > 0.0)
+      add_contact_stress(stress[wc.particle], wc.arm, wc.force_on_particle, p.radius[wc.particle]);
+}
+
+PrincipalStresses principal_stresses(const Mat3& stress) {
+  const Eigen::SelfAdjointEigenSolver<Mat3> solver(stress);
+  // Eigen sorts ascending; the major (most compressive) stress comes first here.
+  PrincipalStresses ps;
+  for (int k = 0; k < 3; ++k) {
+    ps.values(k) = solver.eigenvalues()(2 - k);
+    ps.directions.col(k) = solver.eigenvectors().col(2 - k);
+  }
+  return ps;
+}
+
+double octahedral_shear_stress(const Vec3& s) {
+  return std::sqrt((s(0) - s(1)) * (s(0) - s(1)) + (s(1) - s(2)) * (s(1) - s(2)) +
+                   (s(0) - s(2)) * (s(0) - s(2))) / 3.0;
+}
+
+}  // namespace demfe::dem

@@ -1,0 +1,37 @@
+// Stress inside each particle from the forces at its contacts (DESIGN §3 "Particle breakage"):
+//   sigma_ij = -(1/V) sum_c sym((x_c - x_p)_i F_j^c),  V = 4/3 pi r^3,
+// compression positive (F^c is the force acting on the particle at contact point x_c), with
+// principal stresses by Eigen's symmetric eigensolver and the octahedral shear stress
+//   q = (1/3) sqrt((s1 - s2)^2 + (s2 - s3)^2 + (s1 - s3)^2).
+// For a sphere loaded diametrically between two platens by F this gives q = 0.9 F/d^2
+// (s1 = 6F/(pi d^2), s2 = s3 = 0). Only breakage needs it, so only breakage computes it.
+#pragma once
+
+#include <Eigen/Core>
+#include <vector>
+
+#include "dem/system.h"
+
+namespace demfe::dem {
+
+using Mat3 = Eigen::Matrix3d;
+
+// Stress tensors [Pa] of all particles (store order) from the sphere–sphere and sphere–wall
+// contacts of the last System::compute_forces(). Contributions of other boundaries (membrane,
+// bonds) are added with add_contact_stress().
+void particle_stresses(const System& system, std::vector<Mat3>& stress);
+
+// Adds the contribution of one contact force [N] acting on a particle of radius r [m] at
+// arm = contact point minus particle centre [m].
+void add_contact_stress(Mat3& stress, const Vec3& arm, const Vec3& force, double radius);
+
+struct PrincipalStresses {
+  Vec3 values;       // [Pa], descending: major (most compressive) first, minor last
+  Mat3 directions;   // unit eigenvectors as columns, in the order of the values
+};
+PrincipalStresses principal_stresses(const Mat3& stress);
+
+// Octahedral shear stress q [Pa] from the principal values.
+double octahedral_shear_stress(const Vec3& principal_values);
+
+}  // namespace demfe::dem
