@@ -85,6 +85,15 @@ OedometerProgram::OedometerProgram(std::size_t top_wall, std::size_t bottom_wall
     for (double t = top - inc; t > settings_.unloading_stress + 1e-12 * inc; t -= inc) targets_.push_back(t);
   if (settings_.unloading_stress >= 0.0 && settings_.unloading_stress < top)
     targets_.push_back(settings_.unloading_stress);
+  if (!settings_.creep_times.empty() && settings_.unloading_stress >= 0.0)
+    throw std::invalid_argument("oedometer: creep stages need the loading to end at the maximum stress (no unloading)");
+  creep_begin_ = targets_.size();
+  for (std::size_t k = 0; k < settings_.creep_times.size(); ++k) targets_.push_back(top);
+}
+
+double OedometerProgram::creep_time() const {
+  if (stage_ < creep_begin_ || stage_ >= targets_.size()) return std::numeric_limits<double>::quiet_NaN();
+  return settings_.creep_times[stage_ - creep_begin_];
 }
 
 std::string OedometerProgram::description() const {
@@ -92,6 +101,8 @@ std::string OedometerProgram::description() const {
   s << "oedometer: " << targets_.size() << " stages of " << settings_.stress_increment
     << " Pa to " << settings_.maximum_stress << " Pa";
   if (settings_.unloading_stress >= 0.0) s << ", unloading to " << settings_.unloading_stress << " Pa";
+  if (!settings_.creep_times.empty())
+    s << ", then " << settings_.creep_times.size() << " creep stages to t = " << settings_.creep_times.back() << " s";
   s << "; servo speed <= " << servo_.max_speed << " m/s, tolerance " << settings_.tolerance << ", hold "
     << settings_.hold_steps << " steps";
   return s.str();
@@ -115,7 +126,9 @@ void OedometerProgram::apply(dem::System& system) {
   const double band = settings_.tolerance * std::max(target, settings_.stress_increment);
   const bool within = std::abs(sigma_top - target) <= band && std::abs(sigma_bottom - target) <= band;
   hold_ = within ? hold_ + 1 : 0;
-  if (hold_ >= settings_.hold_steps) {
+  if (hold_ >= settings_.hold_steps && gate_ && !gate_()) {
+    hold_ = 0;  // the stage goes on: it must hold again after what the gate changed
+  } else if (hold_ >= settings_.hold_steps) {
     completed_ = true;
     ++stage_;
     hold_ = 0;
@@ -138,6 +151,11 @@ double OedometerProgram::progress() const {
 std::string OedometerProgram::stage() const {
   if (finished()) return "done";
   std::ostringstream s;
+  if (stage_ >= creep_begin_) {
+    s << "creep " << stage_ - creep_begin_ + 1 << "/" << targets_.size() - creep_begin_ << " at t = "
+      << creep_time() << " s";
+    return s.str();
+  }
   const bool unloading = stage_ > 0 && targets_[stage_] < targets_[stage_ - 1];
   s << (unloading ? "unload " : "load ") << stage_ + 1 << "/" << targets_.size() << " to "
     << targets_[stage_] << " Pa";

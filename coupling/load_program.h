@@ -2,6 +2,7 @@
 // (DESIGN §6). One is active per scene; it runs in the "boundary_motion" phase of every step.
 #pragma once
 
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -65,6 +66,9 @@ struct OedometerSettings {
   double stress_increment = 1e6;  // [Pa]
   double maximum_stress = 30e6;   // [Pa]
   double unloading_stress = -1.0; // [Pa], < 0: no unloading
+  // Creep (DESIGN §3): after the loading stages, one more stage at the maximum stress for each
+  // creep time [s]; the scene degrades strengths to each time as its stage begins.
+  std::vector<double> creep_times;
   double tolerance = 0.01;        // [-]
   unsigned hold_steps = 200;
   unsigned long max_steps_per_stage = 2000000;
@@ -83,6 +87,11 @@ class OedometerProgram : public LoadProgram {
   double target_stress() const override;
   bool stage_completed() const override { return completed_; }
   const std::vector<double>& targets() const { return targets_; }
+  // Called when a stage has held its target for hold_steps: returning false keeps the stage
+  // going (breakage: grains broke in the check at equilibrium, so cycle on until none does).
+  void set_stage_gate(std::function<bool()> gate) { gate_ = std::move(gate); }
+  // Creep time of the current stage [s], NaN outside the creep stages.
+  double creep_time() const;
 
  private:
   std::size_t top_, bottom_;
@@ -90,6 +99,8 @@ class OedometerProgram : public LoadProgram {
   OedometerSettings settings_;
   dem::ServoController servo_;
   std::vector<double> targets_;
+  std::size_t creep_begin_ = 0;  // index of the first creep stage
+  std::function<bool()> gate_;
   std::size_t stage_ = 0;
   unsigned hold_ = 0;
   unsigned long steps_in_stage_ = 0;

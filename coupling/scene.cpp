@@ -17,6 +17,7 @@
 #endif
 
 #include "coupling/run_output.h"
+#include "dem/analysis.h"
 #include "dem/io/particle_vtu_writer.h"
 #include "dem/measurements.h"
 #include "dem/specimen.h"
@@ -67,8 +68,18 @@ Scene::Scene(const SceneParameters& parameters, const std::string& scene_directo
                       "': this effect is not available yet in this build; use 'none'");
   };
   if (prm_.effects.bonds != "none") throw unavailable("Bonds/model", prm_.effects.bonds);
-  if (prm_.effects.breakage != "none") throw unavailable("Breakage/model", prm_.effects.breakage);
-  if (prm_.effects.creep != "none") throw unavailable("Creep/model", prm_.effects.creep);
+  const bool crushing = prm_.breakage.model != "none";
+  const bool creep = prm_.creep.model != "none";
+  if (creep != (prm_.scene.procedure == "creep"))
+    throw SceneError("Creep/model = '" + prm_.creep.model + "' with Scene/procedure = '" + prm_.scene.procedure +
+                     "': the creep procedure needs a creep model, and a creep model needs the creep procedure");
+  if (creep && !crushing)
+    throw SceneError("Creep/model = '" + prm_.creep.model + "' degrades grain strengths: it needs "
+                     "Breakage/model = 'octahedral shear stress', not 'none'");
+  if (crushing && prm_.scene.procedure == "triaxial")
+    throw SceneError("Breakage/model = '" + prm_.breakage.model + "' with Scene/procedure = 'triaxial': "
+                     "membrane contact forces do not enter the grain stress yet in this build; crushing "
+                     "runs with the platen compression, oedometer and creep procedures");
   const std::string& lateral = prm_.container.lateral_boundary;
   if (lateral == "bonded-ball membrane")
     throw SceneError("Container/lateral boundary = '" + lateral +
@@ -184,9 +195,9 @@ Scene::Scene(const SceneParameters& parameters, const std::string& scene_directo
                                                      platen_servo(t.tolerance), *membrane_);
     triaxial_ = program.get();
     program_ = std::move(program);
-  } else if (prm_.scene.procedure == "oedometer") {
+  } else if (prm_.scene.procedure == "oedometer" || prm_.scene.procedure == "creep") {
     if (!has_cylinder_)
-      throw SceneError("Scene/procedure = 'oedometer' needs Container/lateral boundary = 'rigid cylinder', "
+      throw SceneError("Scene/procedure = '" + prm_.scene.procedure + "' needs Container/lateral boundary = 'rigid cylinder', "
                        "not '" + prm_.container.lateral_boundary + "'");
     const auto& o = prm_.oedometer;
     if (o.stress_increment > o.maximum_stress)
@@ -202,13 +213,51 @@ Scene::Scene(const SceneParameters& parameters, const std::string& scene_directo
     os.tolerance = o.stress_tolerance;
     os.hold_steps = o.hold_steps;
     os.max_steps_per_stage = o.max_steps_per_stage;
-    program_ = std::make_unique<OedometerProgram>(top_wall_, bottom_wall_, area_, initial_height_, os,
-                                                  platen_servo(o.stress_tolerance));
+    if (creep) {
+      const auto& c = prm_.creep;
+      if (o.unloading_stress >= 0.0)
+        throw SceneError("Oedometer/unloading stress = " + fmt(o.unloading_stress) +
+                         " Pa with Scene/procedure = 'creep': creep holds the maximum stress; use -1");
+      if (!(c.end_time > c.reference_time))
+        throw SceneError("Creep/end time = " + fmt(c.end_time) + " s must exceed Creep/reference time = " +
+                         fmt(c.reference_time) + " s");
+      // Creep times evenly spaced in log t: t_k = t_0 10^(k / steps per decade), up to the end time.
+      const double decades = std::log10(c.end_time / c.reference_time);
+      const int count = static_cast<int>(std::ceil(decades * c.steps_per_decade - 1e-9));
+      for (int k = 1; k <= count; ++k)
+        creep_times_.push_back(std::min(c.end_time, c.reference_time * std::pow(10.0, static_cast<double>(k) / c.steps_per_decade)));
+      os.creep_times = creep_times_;
+    }
+    auto program = std::make_unique<OedometerProgram>(top_wall_, bottom_wall_, area_, initial_height_, os,
+                                                      platen_servo(o.stress_tolerance));
+    oedometer_ = program.get();
+    program_ = std::move(program);
   } else {
     program_ = std::make_unique<PlatenCompression>(
         top_wall_, bottom_wall_, prm_.platen_compression.platen_speed,
         prm_.platen_compression.ramp_steps, prm_.platen_compression.settle_steps,
         prm_.platen_compression.target_axial_strain, initial_height_);
+  }
+  if (crushing) {
+    const auto& b = prm_.breakage;
+    dem::BreakageSettings bs;
+    bs.strength.distribution.kind = dem::strength_distribution_from_string(b.distribution);
+    bs.strength.distribution.weibull_modulus = b.weibull_modulus;
+    bs.strength.distribution.half_range = b.half_range;
+    bs.strength.distribution.coefficient_of_variation = b.coefficient_of_variation;
+    bs.strength.q0 = b.characteristic_strength;
+    bs.strength.d0 = b.reference_diameter;
+    bs.strength.hardening = dem::size_hardening_from_string(b.size_hardening);
+    bs.strength.comminution_limit = b.comminution_limit;
+    bs.fragments = static_cast<int>(b.fragments);
+    bs.release_steps = b.release_steps;
+    try {
+      breakage_ = std::make_unique<dem::BreakageModel>(bs, prm_.scene.seed + 2);
+    } catch (const std::invalid_argument& e) {
+      throw SceneError(std::string("Breakage: ") + e.what());
+    }
+    // Grains of a packing file or lattice exist already; generated ones get theirs in run().
+    if (!system_->particles().empty()) breakage_->assign_strengths(*system_);
   }
 }
 
@@ -378,6 +427,8 @@ std::vector<std::string> Scene::active_effect_names() const {
   if (prm_.numerics.gravity > 0.0) e.push_back("gravity");
   e.push_back("lateral boundary " + prm_.container.lateral_boundary);
   if (prm_.output.energy_accounting) e.push_back("energy accounting");
+  if (breakage_) e.push_back("breakage");
+  if (!creep_times_.empty()) e.push_back("creep");
   e.push_back("load program " + prm_.scene.procedure);
   return e;
 }
@@ -415,8 +466,30 @@ std::vector<std::string> Scene::effects_table() const {
                                             ", friction " + fmt(prm_.membrane_contact.friction)));
   }
   t.push_back(row("bonds", prm_.effects.bonds));
-  t.push_back(row("breakage", prm_.effects.breakage));
-  t.push_back(row("creep", prm_.effects.creep));
+  if (breakage_) {
+    const auto& b = prm_.breakage;
+    const auto& g = breakage_->settings().strength;
+    t.push_back(row("breakage", "q >= strength; " + b.distribution + " strengths, m = " + fmt(b.weibull_modulus) +
+                                    ", q_0 = " + fmt(g.q0) + " Pa at d_0 = " + fmt(g.d0) + " m (mean " +
+                                    fmt(g.mean(g.d0)) + " Pa), hardening b = " + b.size_hardening + " = " +
+                                    fmt(g.hardening_exponent()) + ", " + std::to_string(b.fragments) +
+                                    " fragments (overlap released over " + std::to_string(b.release_steps) +
+                                    " steps), comminution limit " + fmt(b.comminution_limit) + " m"));
+    t.push_back(row("breakage checks", b.check_mode == "interval"
+                                           ? "every " + fmt(b.check_interval) + " s of simulated time"
+                                           : "when the unbalanced ratio < " + fmt(b.relaxation_ratio) +
+                                                 " (at least " + std::to_string(b.minimum_check_steps) +
+                                                 " steps apart, at most " + fmt(b.check_interval) + " s)"));
+  } else {
+    t.push_back(row("breakage", "none"));
+  }
+  if (!creep_times_.empty())
+    t.push_back(row("creep", "strength(t) = strength(t_0) (t_0/t)^(1/n), n = " + fmt(prm_.creep.exponent) +
+                                 ", t_0 = " + fmt(prm_.creep.reference_time) + " s, " +
+                                 std::to_string(creep_times_.size()) + " creep stages to " +
+                                 fmt(creep_times_.back()) + " s"));
+  else
+    t.push_back(row("creep", "none"));
   t.push_back(row("energy accounting", prm_.output.energy_accounting ? "on" : "off"));
   t.push_back(row("load program", program_->description()));
   return t;
@@ -516,8 +589,7 @@ Scene::Measurements Scene::measure() const {
     const dem::CylinderRegion region{0.5 * prm_.container.diameter, w.planes[bottom_wall_].point.z(),
                                      w.planes[top_wall_].point.z()};
     if (has_cylinder_) {
-      const double cell = prm_.output.voxel_cell_fraction * 2.0 * p.min_radius();
-      m.e_voxel = dem::voxel_count(p, region, cell).voids_ratio();
+      m.e_voxel = dem::voxel_count(p, region, voxel_cell_).voids_ratio();
     }
   }
   // Measurement spheres (PFC3D): seven spheres of radius 0.4 x min(D, H) at mid-height, one on
@@ -549,6 +621,75 @@ Scene::Measurements Scene::measure() const {
   const double work = sys.energy().wall_work;
   m.kinetic_to_work = work > 0.0 ? sys.kinetic_energy() / work : nan;
   return m;
+}
+
+void Scene::write_crushing_analysis(const std::string& dir, const std::vector<double>& sigma,
+                                    const std::vector<double>& e, const std::vector<double>& creep_t,
+                                    const std::vector<double>& creep_e, RunLog& log) const {
+  // DESIGN §6 analyses of a crushing run, in analysis.json (read by the plots and the docs).
+  const auto& sys = *system_;
+  const auto& p = sys.particles();
+  const double b = breakage_->settings().strength.hardening_exponent();
+  auto line = [](const dem::LineFit& f) {
+    std::ostringstream s;
+    s << std::setprecision(10) << "{\"slope\": " << f.slope << ", \"intercept\": " << f.intercept
+      << ", \"r2\": " << f.r2 << ", \"points\": " << f.points << ", \"x_min\": " << f.x_min
+      << ", \"x_max\": " << f.x_max << "}";
+    return s.str();
+  };
+  std::ostringstream js;
+  js << std::setprecision(10) << "{\n  \"hardening_exponent_b\": " << b << ",\n  \"particles\": " << p.size()
+     << ",\n  \"breakages\": " << breakage_->total_breakages() << ",\n  \"d_min_m\": " << 2.0 * p.min_radius();
+  try {
+    const dem::CompressionAnalysis c = dem::analyse_compression(sigma, e);
+    js << ",\n  \"compression\": {\"yield_stress_Pa\": " << c.yield_stress
+       << ", \"fit_sigma_min_Pa\": " << c.fit_sigma_min << ", \"fit_sigma_max_Pa\": " << c.fit_sigma_max
+       << ", \"compression_index\": " << -c.e_log10_sigma.slope << ", \"theory_log_slope\": " << -0.5 / b
+       << ",\n    \"e_log10_sigma\": " << line(c.e_log10_sigma)
+       << ",\n    \"log_e_log_sigma\": " << line(c.log_e_log_sigma) << "}";
+    log.line("compression line: yield stress " + fmt(c.yield_stress) + " Pa; fitted " + fmt(c.fit_sigma_min) +
+             " .. " + fmt(c.fit_sigma_max) + " Pa: C_c = " + fmt(-c.e_log10_sigma.slope) +
+             ", log e-log sigma slope " + fmt(c.log_e_log_sigma.slope) + " (theory -1/(2b) = " + fmt(-0.5 / b) + ")");
+  } catch (const std::invalid_argument& ex) {
+    log.line(std::string("compression line not analysed: ") + ex.what());
+  }
+  std::vector<double> diameters(p.size()), radii = p.radius;
+  for (std::size_t i = 0; i < p.size(); ++i) diameters[i] = 2.0 * p.radius[i];
+  try {
+    const dem::FractalFit f = dem::fractal_dimension(diameters);
+    js << ",\n  \"fractal\": {\"dimension\": " << f.dimension << ", \"d_lo_m\": " << f.d_lo
+       << ", \"d_hi_m\": " << f.d_hi << ", \"fit\": " << line(f.fit) << "}";
+    log.line("fractal dimension of N(L>d) at the end: " + fmt(f.dimension) + " over " + fmt(f.d_lo) + " .. " +
+             fmt(f.d_hi) + " m (" + std::to_string(f.fit.points) + " size classes)");
+  } catch (const std::invalid_argument& ex) {
+    log.line(std::string("fractal dimension not fitted: ") + ex.what());
+  }
+  dem::ContactPairs contacts;
+  for (std::size_t c = 0; c < sys.pair_list().size(); ++c)
+    if (sys.pair_force(c).squaredNorm() > 0.0) contacts.emplace_back(sys.pair_list()[c].i, sys.pair_list()[c].j);
+  if (!contacts.empty()) {
+    js << ",\n  \"same_size_neighbour_fraction\": " << dem::same_size_neighbour_fraction(radii, contacts)
+       << ",\n  \"contacts_per_size_rank\": [";
+    const auto ranks = dem::contacts_per_size_rank(radii, contacts);
+    for (std::size_t k = 0; k < ranks.size(); ++k)
+      js << (k ? ", " : "") << "{\"rank\": " << ranks[k].rank << ", \"diameter_m\": " << ranks[k].diameter
+         << ", \"particles\": " << ranks[k].particles << ", \"equal_or_larger\": " << ranks[k].mean_equal_or_larger
+         << ", \"all\": " << ranks[k].mean_all << "}";
+    js << "]";
+  }
+  if (creep_t.size() >= 2) {
+    try {
+      const dem::LineFit f = dem::creep_slope(creep_t, creep_e);
+      const double theory = -0.5 / (b * prm_.creep.exponent);
+      js << ",\n  \"creep\": {\"slope\": " << f.slope << ", \"theory_slope\": " << theory
+         << ", \"fit\": " << line(f) << "}";
+      log.line("creep: log e-log t slope " + fmt(f.slope) + " (theory -1/(2bn) = " + fmt(theory) + ")");
+    } catch (const std::invalid_argument& ex) {
+      log.line(std::string("creep slope not fitted: ") + ex.what());
+    }
+  }
+  js << "\n}\n";
+  write_file_atomically(dir + "/analysis.json", js.str());
 }
 
 void Scene::make_plots(const std::string& dir, RunLog& log) const {
@@ -588,6 +729,9 @@ RunStatus Scene::run(const RunOptions& options) {
     }
     sys.update_time_step();
   }
+  if (breakage_) breakage_->assign_strengths(sys);
+  // Voxel cells follow the initial smallest grain: fragments must not make the count explode.
+  voxel_cell_ = prm_.output.voxel_cell_fraction * 2.0 * sys.particles().min_radius();
   if (membrane_) {
     // The specimen was made in the rigid cylinder; the FE membrane takes its place.
     sys.walls().cylinders.clear();
@@ -610,7 +754,8 @@ RunStatus Scene::run(const RunOptions& options) {
     log.line(row("membrane steps", "stable " + fmt(membrane_->stable_time_step()) + " s, contact " +
                                        fmt(membrane_->contact_time_step()) + " s (dt = " + fmt(sys.time_step()) + " s)"));
   if (prm_.output.export_packing) dem::write_packing((dir / "packing_initial.csv").string(), sys.particles());
-  const bool oedometer = prm_.scene.procedure == "oedometer";
+  const bool oedometer = oedometer_ != nullptr;
+  const bool creep = !creep_times_.empty();
   const bool voxel = has_cylinder_ && prm_.output.voxel_cell_fraction > 0.0;
   const bool energy = prm_.output.energy_accounting;
   std::vector<std::string> columns = {"step", "time_s", "wall_s", "dt_s", "particles", "contacts",
@@ -622,6 +767,8 @@ RunStatus Scene::run(const RunOptions& options) {
   columns.insert(columns.end(), {"eps_a", "inertial_number", "kinetic_to_work"});
   if (has_cylinder_) columns.insert(columns.end(), {"sphere_sigma_zz_Pa", "sphere_sigma_rr_Pa"});
   if (oedometer) columns.push_back("sigma_target_Pa");
+  if (breakage_) columns.insert(columns.end(), {"breakages", "d_min_m", "original_mass_broken_pct"});
+  if (creep) columns.push_back("creep_time_s");
   if (membrane_)
     columns.insert(columns.end(), {"sigma1_Pa", "sigma1_platen_Pa", "sigma3_Pa", "sigma3_membrane_Pa", "q_Pa",
                                    "p_Pa", "eta", "eps_v", "eps_r", "eps_q", "dilatancy", "volume_m3",
@@ -633,6 +780,8 @@ RunStatus Scene::run(const RunOptions& options) {
   VtuSeries particles_series(dir.string(), "particles");
 
   const double nan = std::numeric_limits<double>::quiet_NaN();
+  double total_mass = 0.0;
+  for (const double mass : sys.particles().mass) total_mass += mass;
   double last_eps_q = 0.0, last_eps_v = 0.0;
   auto record = [&] {
     const Measurements m = measure();
@@ -646,6 +795,9 @@ RunStatus Scene::run(const RunOptions& options) {
     v.insert(v.end(), {m.eps_a, m.inertial_number, m.kinetic_to_work});
     if (has_cylinder_) v.insert(v.end(), {m.sphere_zz, m.sphere_rr});
     if (oedometer) v.push_back(program_->target_stress());
+    if (breakage_) v.insert(v.end(), {static_cast<double>(breakage_->total_breakages()), 2.0 * sys.particles().min_radius(),
+                                      100.0 * breakage_->original_mass_broken() / total_mass});
+    if (creep) v.push_back(oedometer_->creep_time());
     if (membrane_) {
       // Dilatancy D = -d eps_v / d eps_q between successive rows.
       const double deq = m.eps_q - last_eps_q;
@@ -668,19 +820,49 @@ RunStatus Scene::run(const RunOptions& options) {
     history.add_row(v);
   };
   // Equilibrium points of the oedometer stages.
-  HistoryWriter stages((dir / "stages.csv").string(),
-                       {"stage", "step", "time_s", "sigma_target_Pa", "sigma_v_Pa", "sigma_top_Pa",
-                        "sigma_bottom_Pa", "sigma_h_Pa", "K0", "e", "e_voxel", "eps_a",
-                        "sphere_sigma_zz_Pa", "sphere_sigma_rr_Pa", "particles"});
-  auto record_stage = [&](double target) {
+  std::vector<std::string> stage_columns = {"stage", "step", "time_s", "sigma_target_Pa", "sigma_v_Pa",
+                                            "sigma_top_Pa", "sigma_bottom_Pa", "sigma_h_Pa", "K0", "e", "e_voxel",
+                                            "eps_a", "sphere_sigma_zz_Pa", "sphere_sigma_rr_Pa", "particles"};
+  if (breakage_) stage_columns.insert(stage_columns.end(), {"breakages", "d_min_m", "original_mass_broken_pct"});
+  if (creep) stage_columns.push_back("creep_time_s");
+  HistoryWriter stages((dir / "stages.csv").string(), stage_columns);
+  // Loading-stage points of the compression line (for the analysis at the end).
+  std::vector<double> line_sigma, line_e, line_target;
+  std::vector<double> creep_t, creep_e;
+  auto record_stage = [&](double target, double creep_time) {
     const Measurements m = measure();
-    stages.add_row({static_cast<double>(stages.rows() + 1), static_cast<double>(sys.step_count()),
-                    sys.time(), target, m.sigma_v, m.sigma_top, m.sigma_bottom, m.sigma_h, m.K0, m.e,
-                    m.e_voxel, m.eps_a, m.sphere_zz, m.sphere_rr, static_cast<double>(sys.particles().size())});
+    std::vector<double> row_values = {static_cast<double>(stages.rows() + 1), static_cast<double>(sys.step_count()),
+                                      sys.time(), target, m.sigma_v, m.sigma_top, m.sigma_bottom, m.sigma_h, m.K0,
+                                      m.e, m.e_voxel, m.eps_a, m.sphere_zz, m.sphere_rr,
+                                      static_cast<double>(sys.particles().size())};
+    std::string extra;
+    if (breakage_) {
+      row_values.insert(row_values.end(), {static_cast<double>(breakage_->total_breakages()),
+                                           2.0 * sys.particles().min_radius(),
+                                           100.0 * breakage_->original_mass_broken() / total_mass});
+      extra = ", " + std::to_string(sys.particles().size()) + " particles, " +
+              std::to_string(breakage_->total_breakages()) + " breakages";
+    }
+    if (creep) row_values.push_back(creep_time);
+    stages.add_row(row_values);
     stages.flush();
+    const bool loading = std::isnan(creep_time) && (line_target.empty() || target > line_target.back());
+    if (std::isfinite(creep_time)) {
+      creep_t.push_back(creep_time);
+      creep_e.push_back(m.e);
+      extra += ", creep time " + fmt(creep_time) + " s";
+    } else if (loading) {
+      line_target.push_back(target);
+      line_sigma.push_back(m.sigma_v);
+      line_e.push_back(m.e);
+      // Packings at the grading stresses (grading curves, fractal dimension).
+      for (const double gs : prm_.breakage.grading_stresses)
+        if (breakage_ && std::abs(gs - target) <= 1e-9 * gs)
+          dem::write_packing((dir / ("packing_" + fmt(gs / 1e6, 6) + "MPa.csv")).string(), sys.particles());
+    }
     log.line("stage " + std::to_string(stages.rows()) + " at " + fmt(target) + " Pa reached: sigma_v = " +
              fmt(m.sigma_v) + " Pa, K0 = " + fmt(m.K0) + ", e = " + fmt(m.e, 5) + ", e_voxel = " +
-             fmt(m.e_voxel, 5) + ", sphere sigma_zz = " + fmt(m.sphere_zz) + " Pa");
+             fmt(m.e_voxel, 5) + ", sphere sigma_zz = " + fmt(m.sphere_zz) + " Pa" + extra);
   };
   auto write_particles = [&] {
     dem::io::write_particles_vtu(particles_series.next_path(), sys.particles());
@@ -712,15 +894,62 @@ RunStatus Scene::run(const RunOptions& options) {
   loop.attach("integration", [&] { sys.integrate(); });
   if (membrane_) loop.attach("membrane_integration", [&] { membrane_->advance(sys.time_step()); });
   double stage_target = program_->target_stress();
+  double stage_creep_time = nan;
   loop.attach("boundary_motion", [&] {
     stage_target = program_->target_stress();
+    stage_creep_time = oedometer_ ? oedometer_->creep_time() : nan;
     program_->apply(sys);
     sys.move_walls();
   });
+  // Breakage checks (DESIGN §3 "Breakage rounds"): the whole sample at once, every check
+  // interval of simulated time (or when relaxed), and at the end of every oedometer stage,
+  // which goes on until a check at equilibrium breaks nothing.
+  HistoryWriter breakage_log((dir / "breakages.csv").string(),
+                             {"time_s", "parent_id", "origin_id", "diameter_m", "q_Pa", "strength_Pa", "generation"});
+  double last_check_time = -std::numeric_limits<double>::infinity();
+  std::uint64_t last_check_step = 0;
+  double current_creep_time = nan;
+  auto breakage_check = [&] {
+    const double clock_time = creep && std::isfinite(current_creep_time) ? current_creep_time : sys.time();
+    const std::size_t broken = breakage_->check(sys, clock_time);
+    for (const auto& ev : breakage_->take_events())
+      breakage_log.add_row({ev.time, static_cast<double>(ev.parent), static_cast<double>(ev.origin), ev.diameter,
+                            ev.q, ev.strength, static_cast<double>(ev.generation)});
+    last_check_time = sys.time();
+    last_check_step = sys.step_count();
+    return broken;
+  };
+  if (breakage_) {
+    const bool relaxation = prm_.breakage.check_mode == "relaxation";
+    loop.attach("breakage", [&, relaxation] {
+      if (creep) {
+        const double tc = oedometer_->creep_time();
+        if (std::isfinite(tc) && tc != current_creep_time) {
+          // A new creep stage: strengths degrade to its time, checked at once.
+          current_creep_time = tc;
+          breakage_->set_strength_factor(std::pow(prm_.creep.reference_time / tc, 1.0 / prm_.creep.exponent));
+          last_check_time = -std::numeric_limits<double>::infinity();
+        }
+      }
+      const double since = sys.time() - last_check_time;
+      const bool due = relaxation ? sys.step_count() - last_check_step >= prm_.breakage.minimum_check_steps &&
+                                        (since >= prm_.breakage.check_interval ||
+                                         sys.unbalanced_force_ratio() <= prm_.breakage.relaxation_ratio)
+                                  : since >= prm_.breakage.check_interval;
+      if (due) breakage_check();
+    });
+    if (oedometer_)
+      oedometer_->set_stage_gate([&] {
+        const auto t0 = clock::now();
+        const bool none = breakage_check() == 0;
+        loop.add_time("breakage", std::chrono::duration<double>(clock::now() - t0).count());
+        return none;
+      });
+  }
   double last_progress = 0.0, last_flush = 0.0;
   loop.attach("output", [&] {
     const auto step = sys.step_count();
-    if (program_->stage_completed()) record_stage(stage_target);
+    if (program_->stage_completed()) record_stage(stage_target, stage_creep_time);
     if (step % prm_.output.history_interval == 0) record();
     if (prm_.output.particle_interval > 0 && step % prm_.output.particle_interval == 0)
       write_particles();
@@ -741,6 +970,7 @@ RunStatus Scene::run(const RunOptions& options) {
     if (now - last_flush >= prm_.output.history_flush_interval) {
       last_flush = now;
       history.flush();
+      if (breakage_) breakage_log.flush();
     }
   });
 
@@ -766,7 +996,9 @@ RunStatus Scene::run(const RunOptions& options) {
       record();
     write_particles();
     history.flush();
+    if (breakage_) breakage_log.flush();
     if (prm_.output.export_packing) dem::write_packing((dir / "packing_final.csv").string(), sys.particles());
+    if (breakage_) write_crushing_analysis(dir.string(), line_sigma, line_e, creep_t, creep_e, log);
     if (prm_.output.plots) make_plots(dir.string(), log);
     loop.add_time("output", std::chrono::duration<double>(clock::now() - t0).count());
   } catch (const std::exception& e) {
@@ -774,6 +1006,7 @@ RunStatus Scene::run(const RunOptions& options) {
   }
   std::signal(SIGINT, old_int);
   std::signal(SIGTERM, old_term);
+  if (oedometer_) oedometer_->set_stage_gate(nullptr);  // it refers to this function's state
 
   // Summary (also on failure, so a failed run says why).
   std::ostringstream js;

@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "coupling/fe_membrane_boundary.h"
+#include "dem/breakage.h"
 #include "coupling/load_program.h"
 #include "coupling/run_output.h"
 #include "dem/specimen.h"
@@ -68,6 +69,9 @@ class Scene {
   void plan_radius_expansion(const std::string& scene_directory);
   void generate_by_radius_expansion(RunLog& log);
   void make_plots(const std::string& dir, RunLog& log) const;
+  void write_crushing_analysis(const std::string& dir, const std::vector<double>& sigma,
+                               const std::vector<double>& e, const std::vector<double>& creep_t,
+                               const std::vector<double>& creep_e, RunLog& log) const;
   struct Measurements;
   Measurements measure() const;
 
@@ -75,6 +79,9 @@ class Scene {
   std::unique_ptr<dem::System> system_;
   std::unique_ptr<FeMembraneBoundary> membrane_;  // FE membrane lateral boundary, if named
   TriaxialProgram* triaxial_ = nullptr;            // program_ when the procedure is triaxial
+  OedometerProgram* oedometer_ = nullptr;          // program_ for the oedometer and creep
+  std::unique_ptr<dem::BreakageModel> breakage_;   // grain crushing, if named
+  std::vector<double> creep_times_;                // [s], creep procedure
   double membrane_contact_stiffness_ = 0.0;        // [N/m]
   std::unique_ptr<LoadProgram> program_;
   std::vector<double> planned_diameters_;  // radius expansion: sizes to create in run()
@@ -84,6 +91,7 @@ class Scene {
   double area_ = 0.0;           // platen area pi R^2 [m^2]
   double initial_height_ = 0.0; // H_0 [m]
   double solid_volume_ = 0.0;   // [m^3]
+  double voxel_cell_ = 0.0;     // voxel size for e_voxel, fixed by the initial d_min [m]
 };
 
 }  // namespace demfe::coupling

@@ -1,5 +1,7 @@
 #include "coupling/scene_parameters.h"
 
+#include <deal.II/base/utilities.h>
+
 namespace demfe::coupling {
 
 using dealii::Patterns::Bool;
@@ -13,11 +15,13 @@ void SceneSection::declare(ParameterHandler& prm) {
   prm.declare_entry("name", "", Anything(),
                     "Run name, used for the default output directory runs/<name>. "
                     "Empty: the scene file's name without extension.");
-  prm.declare_entry("procedure", "platen compression", Selection("platen compression|oedometer|triaxial"),
+  prm.declare_entry("procedure", "platen compression", Selection("platen compression|oedometer|creep|triaxial"),
                     "Load program. 'platen compression': the top platen moves down at a "
                     "prescribed speed until a target axial strain. 'oedometer': one-dimensional "
                     "compression in stress increments by a servo-controlled top platen, each held "
-                    "to equilibrium, then optional unloading (subsection Oedometer). 'triaxial': "
+                    "to equilibrium, then optional unloading (subsection Oedometer). 'creep': the "
+                    "oedometer loading to its maximum stress, then held there while strengths "
+                    "degrade with creep time (subsections Creep, Breakage). 'triaxial': "
                     "isotropic consolidation to the cell pressure, then shear by the top platen "
                     "(subsection Triaxial; needs Container/lateral boundary = fe membrane).");
   prm.declare_entry("seed", "1", Integer(0), "Seed of every random choice of the scene [-].");
@@ -239,25 +243,111 @@ void EffectsSection::declare(ParameterHandler& prm) {
                     "Cementation bonds between grains: none, parallel bonds (Potyondy & Cundall "
                     "2004) or contact bonds.");
   prm.leave_subsection();
-  prm.enter_subsection("Breakage");
-  prm.declare_entry("model", "none", Selection("none|weibull"),
-                    "Grain crushing: none, or octahedral shear stress against Weibull strengths.");
-  prm.leave_subsection();
-  prm.enter_subsection("Creep");
-  prm.declare_entry("model", "none", Selection("none|time-dependent strength"),
-                    "Creep: none, or strengths degrading as q(t) = q(t0) (t0/t)^(1/n).");
-  prm.leave_subsection();
 }
 
 void EffectsSection::parse(ParameterHandler& prm) {
   prm.enter_subsection("Bonds");
   bonds = prm.get("model");
   prm.leave_subsection();
+}
+
+void BreakageSection::declare(ParameterHandler& prm) {
   prm.enter_subsection("Breakage");
-  breakage = prm.get("model");
+  prm.declare_entry("model", "none", Selection("none|octahedral shear stress"),
+                    "Grain crushing: none, or a grain splits when its octahedral shear stress q "
+                    "reaches its strength.");
+  prm.declare_entry("strength distribution", "weibull", Selection("weibull|single|uniform range|uniform cv"),
+                    "Distribution of grain strengths at each size; the alternatives have the "
+                    "Weibull mean q_0(d) Gamma(1 + 1/m).");
+  prm.declare_entry("weibull modulus", "3.3", Double(0.01, 100.0),
+                    "Weibull modulus m of grain strengths; also sets the size hardening 3/m or "
+                    "2/m [-].");
+  prm.declare_entry("characteristic strength", "37.5e6", Double(1.0),
+                    "q_0: strength with 37 % survival probability at the reference diameter [Pa].");
+  prm.declare_entry("reference diameter", "0.002", Double(1e-9),
+                    "d_0: diameter at which q_0 is given [m].");
+  prm.declare_entry("size hardening", "3/m", Selection("3/m|2/m|1/2"),
+                    "Exponent b of q_0(d) = q_0 (d/d_0)^(-b): 3/m volume flaws, 2/m surface "
+                    "flaws, 1/2 Griffith [-].");
+  prm.declare_entry("strength half range", "10e6", Double(0.0),
+                    "Uniform range distribution: half-width of the interval around the mean "
+                    "[Pa].");
+  prm.declare_entry("strength coefficient of variation", "0.3", Double(0.0, 0.577),
+                    "Uniform cv distribution: coefficient of variation, at most 1/sqrt(3) so "
+                    "that no strength is negative [-].");
+  prm.declare_entry("comminution limit", "0", Double(0.0),
+                    "Grains of this diameter or smaller never break; 0 = no limit [m].");
+  prm.declare_entry("fragments", "2", Integer(2, 4),
+                    "Equal fragments a grain splits into (2 on the minor principal axis; 3 or 4 "
+                    "in the major-minor plane) [-].");
+  prm.declare_entry("fragment release steps", "0", Integer(0, 100000000),
+                    "Steps over which the overlap between the fragments of a split grain is "
+                    "released (their contact force grows from zero); 0 = at once, as in the "
+                    "reference study. Accuracy and stability knob [-].");
+  prm.declare_entry("check mode", "interval", Selection("interval|relaxation"),
+                    "When breakage is checked: every check interval of simulated time, or when "
+                    "the unbalanced-force ratio falls below the relaxation ratio (at the latest "
+                    "after the check interval). Accuracy knob.");
+  prm.declare_entry("check interval", "0.003", Double(1e-12),
+                    "Simulated time between breakage checks of the whole sample [s]. Accuracy "
+                    "knob (the reference study used 0.003 s).");
+  prm.declare_entry("relaxation ratio", "0.01", Double(1e-9, 1.0),
+                    "Relaxation mode: unbalanced-force ratio below which the sample counts as "
+                    "relaxed and is checked [-]. Accuracy knob.");
+  prm.declare_entry("minimum check steps", "100", Integer(1),
+                    "Relaxation mode: steps at least between two checks [-].");
+  prm.declare_entry("grading stresses", "10e6, 20e6, 30e6", dealii::Patterns::List(Double(0.0), 0, 1000),
+                    "Oedometer stages [Pa] (comma-separated) at which the packing is written "
+                    "as packing_<MPa>MPa.csv for grading curves and fractal dimensions.");
   prm.leave_subsection();
+}
+
+void BreakageSection::parse(ParameterHandler& prm) {
+  prm.enter_subsection("Breakage");
+  model = prm.get("model");
+  distribution = prm.get("strength distribution");
+  weibull_modulus = prm.get_double("weibull modulus");
+  characteristic_strength = prm.get_double("characteristic strength");
+  reference_diameter = prm.get_double("reference diameter");
+  size_hardening = prm.get("size hardening");
+  half_range = prm.get_double("strength half range");
+  coefficient_of_variation = prm.get_double("strength coefficient of variation");
+  comminution_limit = prm.get_double("comminution limit");
+  fragments = static_cast<unsigned int>(prm.get_integer("fragments"));
+  release_steps = static_cast<unsigned int>(prm.get_integer("fragment release steps"));
+  check_mode = prm.get("check mode");
+  check_interval = prm.get_double("check interval");
+  relaxation_ratio = prm.get_double("relaxation ratio");
+  minimum_check_steps = static_cast<unsigned int>(prm.get_integer("minimum check steps"));
+  grading_stresses.clear();
+  for (const auto& v : dealii::Utilities::split_string_list(prm.get("grading stresses")))
+    grading_stresses.push_back(dealii::Utilities::string_to_double(v));
+  prm.leave_subsection();
+}
+
+void CreepSection::declare(ParameterHandler& prm) {
   prm.enter_subsection("Creep");
-  creep = prm.get("model");
+  prm.declare_entry("model", "none", Selection("none|time-dependent strength"),
+                    "Creep: none, or strengths degrading as q(t) = q(t_0) (t_0/t)^(1/n); needs "
+                    "Scene/procedure = creep and a breakage model.");
+  prm.declare_entry("slow crack exponent", "10", Double(0.01, 1000.0),
+                    "n of the strength degradation (t_0/t)^(1/n) [-].");
+  prm.declare_entry("reference time", "0.001", Double(1e-12),
+                    "t_0: creep time at which the strengths are those drawn [s].");
+  prm.declare_entry("end time", "1000", Double(1e-12),
+                    "Last creep time [s]; creep times are spaced evenly in log t from t_0.");
+  prm.declare_entry("steps per decade", "4", Integer(1, 100),
+                    "Creep times per decade of log t [-]. Accuracy knob.");
+  prm.leave_subsection();
+}
+
+void CreepSection::parse(ParameterHandler& prm) {
+  prm.enter_subsection("Creep");
+  model = prm.get("model");
+  exponent = prm.get_double("slow crack exponent");
+  reference_time = prm.get_double("reference time");
+  end_time = prm.get_double("end time");
+  steps_per_decade = static_cast<unsigned int>(prm.get_integer("steps per decade"));
   prm.leave_subsection();
 }
 
@@ -432,6 +522,8 @@ void SceneParameters::declare(ParameterHandler& prm) {
   ContactSection::declare(prm);
   NumericsSection::declare(prm);
   EffectsSection::declare(prm);
+  BreakageSection::declare(prm);
+  CreepSection::declare(prm);
   PlatenCompressionSection::declare(prm);
   OedometerSection::declare(prm);
   TriaxialSection::declare(prm);
@@ -448,6 +540,8 @@ void SceneParameters::parse(ParameterHandler& prm) {
   contact.parse(prm);
   numerics.parse(prm);
   effects.parse(prm);
+  breakage.parse(prm);
+  creep.parse(prm);
   platen_compression.parse(prm);
   oedometer.parse(prm);
   triaxial.parse(prm);

@@ -8,6 +8,7 @@
 #include <deal.II/base/parameter_handler.h>
 
 #include <string>
+#include <vector>
 
 #include "membrane_fe/parameters.h"
 
@@ -93,8 +94,39 @@ struct NumericsSection {
 // answer instead of silence.
 struct EffectsSection {
   std::string bonds;     // none | parallel | contact
-  std::string breakage;  // none | weibull
-  std::string creep;     // none | time-dependent strength
+  static void declare(ParameterHandler& prm);
+  void parse(ParameterHandler& prm);
+};
+
+// Grain crushing (DESIGN §3 "Particle breakage").
+struct BreakageSection {
+  std::string model;                  // none | octahedral shear stress
+  std::string distribution;           // weibull | single | uniform range | uniform cv
+  double weibull_modulus = 0.0;       // m [-]
+  double characteristic_strength = 0.0;  // q_0, 37 % strength at d_0 [Pa]
+  double reference_diameter = 0.0;    // d_0 [m]
+  std::string size_hardening;         // 3/m | 2/m | 1/2
+  double half_range = 0.0;            // [Pa]
+  double coefficient_of_variation = 0.0;  // [-]
+  double comminution_limit = 0.0;     // [m]
+  unsigned int fragments = 0;
+  unsigned int release_steps = 0;
+  std::string check_mode;             // interval | relaxation
+  double check_interval = 0.0;        // [s] of simulated time
+  double relaxation_ratio = 0.0;      // [-]
+  unsigned int minimum_check_steps = 0;
+  std::vector<double> grading_stresses;  // [Pa]
+  static void declare(ParameterHandler& prm);
+  void parse(ParameterHandler& prm);
+};
+
+// Time-dependent strength (DESIGN §3): strength(t) = strength(t_0) (t_0/t)^(1/n).
+struct CreepSection {
+  std::string model;            // none | time-dependent strength
+  double exponent = 0.0;        // slow-crack exponent n [-]
+  double reference_time = 0.0;  // t_0 [s]
+  double end_time = 0.0;        // last creep time [s]
+  unsigned int steps_per_decade = 0;
   static void declare(ParameterHandler& prm);
   void parse(ParameterHandler& prm);
 };
@@ -166,6 +198,8 @@ struct SceneParameters {
   ContactSection contact;
   NumericsSection numerics;
   EffectsSection effects;
+  BreakageSection breakage;
+  CreepSection creep;
   PlatenCompressionSection platen_compression;
   OedometerSection oedometer;
   TriaxialSection triaxial;

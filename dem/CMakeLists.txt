@@ -9,6 +9,7 @@ add_library(dem
   strength.cpp
   particle_stress.cpp
   breakage.cpp
+  analysis.cpp
 )
 target_include_directories(dem PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(dem PUBLIC Eigen3::Eigen OpenMP::OpenMP_CXX)

@@ -29,7 +29,7 @@ double fragment_radius(double parent_radius, int fragments) {
 }
 
 std::vector<std::size_t> split_particle(System& system, std::size_t index, const Mat3& directions,
-                                        int fragments) {
+                                        int fragments, std::uint32_t release_steps) {
   ParticleStore& p = system.particles();
   if (index >= p.size()) throw std::out_of_range("split_particle: particle index out of range");
   const double r = p.radius[index];
@@ -58,6 +58,12 @@ std::vector<std::size_t> split_particle(System& system, std::size_t index, const
     if (p.has_cumulative_rotation()) p.cumulative_rotation[k] = rotation;
     created.push_back(k);
   }
+  if (release_steps > 0)
+    for (std::size_t a = 0; a < created.size(); ++a)
+      for (std::size_t b = a + 1; b < created.size(); ++b) {
+        const double overlap = 2.0 * rf - (p.position[created[a]] - p.position[created[b]]).norm();
+        system.release_overlap(p.global_id[created[a]], p.global_id[created[b]], overlap, release_steps);
+      }
   return created;
 }
 
@@ -127,7 +133,7 @@ std::size_t BreakageModel::check(System& system, double time) {
   // All grains over strength break in this round, in store order (reproducible).
   for (const Candidate& c : broken) {
     const std::size_t i = p.index_of(c.id);
-    for (const std::size_t k : split_particle(system, i, c.directions, settings_.fragments))
+    for (const std::size_t k : split_particle(system, i, c.directions, settings_.fragments, settings_.release_steps))
       p.strength[k] = settings_.strength.sample(2.0 * p.radius[k], rng_);
   }
   total_ += broken.size();

@@ -32,14 +32,17 @@ double fragment_radius(double parent_radius, int fragments);
 // principal directions (columns: major, intermediate, minor). Each fragment moves with the
 // parent's rigid-body velocity field v + w x offset and spins with w, so mass, linear momentum
 // and centre of mass are kept exactly. Fragments have generation + 1 and the parent's origin;
-// their strengths are left to the caller. Returns the fragments' local indices. The parent's
-// local index is reused by the store (swap-remove), so indices taken before the call are stale.
+// their strengths are left to the caller. With release_steps > 0 the fragments' mutual overlap
+// is released over that many steps (System::release_overlap); 0 lets it act at once, as in the
+// reference study. Returns the fragments' local indices. The parent's local index is reused by
+// the store (swap-remove), so indices taken before the call are stale.
 std::vector<std::size_t> split_particle(System& system, std::size_t index, const Mat3& directions,
-                                        int fragments);
+                                        int fragments, std::uint32_t release_steps = 0);
 
 struct BreakageSettings {
   GrainStrengthModel strength;
   int fragments = 2;  // 2, 3 or 4
+  std::uint32_t release_steps = 0;  // steps over which fragments' mutual overlap is released
   void validate() const;
 };
 

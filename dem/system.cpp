@@ -61,6 +61,12 @@ Vec3 System::shear_history(GlobalId a, GlobalId b) const {
   return Vec3::Zero();
 }
 
+void System::release_overlap(GlobalId a, GlobalId b, double overlap, std::uint32_t steps) {
+  if (steps == 0 || !(overlap > 0.0)) return;
+  releases_[pair_key(a, b)] = OverlapRelease{overlap, steps_ + steps, steps};
+  lists_valid_ = false;  // the pair entry picks the release up at the rebuild
+}
+
 // ---------------------------------------------------------------- neighbour lists
 
 void System::update_neighbours() {
@@ -105,7 +111,18 @@ void System::rebuild_lists() {
     pc.gid_j = particles_.global_id[pc.j];
     const auto it = old_pairs.find(pair_key(pc.gid_i, pc.gid_j));
     pc.shear_force = it == old_pairs.end() ? Vec3::Zero() : it->second;
+    pc.release_overlap = 0.0;
+    if (!releases_.empty()) {
+      const auto rel = releases_.find(pair_key(pc.gid_i, pc.gid_j));
+      if (rel != releases_.end()) {
+        pc.release_overlap = rel->second.overlap;
+        pc.release_end = rel->second.end;
+        pc.release_steps = rel->second.steps;
+      }
+    }
   }
+  for (auto it = releases_.begin(); it != releases_.end();)
+    it = it->second.end <= steps_ ? releases_.erase(it) : std::next(it);
   pair_out_.assign(pairs_.size(), PairOutput{});
 
   // CSR incidence, in contact order (the gather order that makes sums thread-independent).
@@ -209,13 +226,21 @@ void System::compute_forces_impl(const Law&) {
       out = PairOutput{};
       continue;
     }
-    ++active;
     const double dist = std::sqrt(dist2);
     ContactKinematics k;
     k.normal = d / dist;
     k.overlap = touch - dist;
     // Contact point in the middle of the overlap lens.
     const Vec3 xc = p.position[i] + (ri - 0.5 * k.overlap) * k.normal;
+    if (pc.release_overlap > 0.0 && steps_ < pc.release_end) {
+      k.overlap -= pc.release_overlap * static_cast<double>(pc.release_end - steps_) / pc.release_steps;
+      if (k.overlap <= 0.0) {
+        pc.shear_force.setZero();
+        out = PairOutput{};
+        continue;
+      }
+    }
+    ++active;
     const Vec3 arm_i = xc - p.position[i], arm_j = xc - p.position[j];
     k.relative_velocity = (p.velocity[j] + p.angular_velocity[j].cross(arm_j)) -
                           (p.velocity[i] + p.angular_velocity[i].cross(arm_i));

@@ -11,6 +11,7 @@
 #pragma once
 
 #include <cstdint>
+#include <unordered_map>
 #include <vector>
 
 #include "dem/contact_law.h"
@@ -123,6 +124,11 @@ class System {
     GlobalId gid_i = 0, gid_j = 0;
     Vec3 shear_force = Vec3::Zero();  // history: shear force on j [N]
     Coefficients coefficients;        // of the contact law, prepared at the rebuild
+    // Overlap being released (see release_overlap): the force acts on the overlap minus
+    // release_overlap * (release_end - step) / release_steps until step release_end.
+    double release_overlap = 0.0;     // [m]
+    std::uint64_t release_end = 0;
+    std::uint32_t release_steps = 0;
   };
   const std::vector<PairContact>& pair_list() const { return pairs_; }
   // True while the pair and wall lists match the particles (false after add/remove until the
@@ -144,6 +150,12 @@ class System {
     double strain = 0.0, slip = 0.0, viscous = 0.0;
   };
   const std::vector<WallContact>& wall_contacts() const { return wall_contacts_; }
+
+  // Gradual release of an overlap that exists from the start (fragments of a split grain
+  // overlap inside their parent, DESIGN §3): the pair's force is computed from its overlap
+  // minus an offset that falls linearly from `overlap` [m] to zero over `steps` steps, so the
+  // stored elastic energy is let out over that time instead of in one step. steps = 0: no-op.
+  void release_overlap(GlobalId a, GlobalId b, double overlap, std::uint32_t steps);
 
   // History lookup by global ids (zero vector when the pair has none).
   Vec3 shear_history(GlobalId a, GlobalId b) const;
@@ -172,6 +184,12 @@ class System {
   WallSet walls_;
   HierarchicalGrid grid_;
 
+  struct OverlapRelease {
+    double overlap = 0.0;
+    std::uint64_t end = 0;
+    std::uint32_t steps = 0;
+  };
+  std::unordered_map<std::uint64_t, OverlapRelease> releases_;  // by pair_key
   std::vector<PairContact> pairs_;
   std::vector<PairOutput> pair_out_;
   std::vector<std::uint32_t> incidence_begin_;  // CSR: contacts of each particle

@@ -3,8 +3,14 @@
 
 history.csv -> sigma_v against axial strain (sigma_v_eps_a.png).
 stages.csv (oedometer equilibrium points, when present) -> e-log10(sigma_v) (e_log_sigma.png),
-log e-log sigma (log_e_log_sigma.png), K0-sigma_v (K0_sigma.png).
+log e-log sigma (log_e_log_sigma.png), K0-sigma_v (K0_sigma.png); with analysis.json the fitted
+post-yield lines are drawn over the points. Creep stages (creep_time_s) -> log e-log t
+(creep_log_e_log_t.png) and e-log t (creep_e_log_t.png).
+packing_*MPa.csv (breakage) -> grading curves by mass (grading.png) and the number-based
+N(L>d) against d on log-log axes (fractal.png).
 """
+import glob
+import json
 import csv
 import math
 import os
@@ -45,7 +51,21 @@ def main(run_dir):
         ax.grid(True)
         save(fig, os.path.join(run_dir, "sigma_v_eps_a.png"))
 
-    stages = read(os.path.join(run_dir, "stages.csv"))
+    analysis = None
+    if os.path.exists(os.path.join(run_dir, "analysis.json")):
+        with open(os.path.join(run_dir, "analysis.json")) as f:
+            analysis = json.load(f)
+
+    all_stages = read(os.path.join(run_dir, "stages.csv"))
+    stages = all_stages
+    creep = None
+    if all_stages and "creep_time_s" in all_stages[0]:
+        def is_creep(r):
+            return math.isfinite(float(r["creep_time_s"]))
+
+        stages = [r for r in all_stages if not is_creep(r)] or None
+        creep = [r for r in all_stages if is_creep(r)] or None
+    compression = analysis.get("compression") if analysis else None
     if stages:
         sigma = [s / 1e6 for s in column(stages, "sigma_v_Pa")]
         e = column(stages, "e")
@@ -54,6 +74,12 @@ def main(run_dir):
         ax.semilogx(sigma, e, "o-", label="e (volumes)")
         if all(math.isfinite(x) for x in ev):
             ax.semilogx(sigma, ev, "s--", label="e (voxels)")
+        if compression:
+            fit = compression["e_log10_sigma"]
+            xs = [compression["fit_sigma_min_Pa"] / 1e6, compression["fit_sigma_max_Pa"] / 1e6]
+            ax.semilogx(xs, [fit["intercept"] + fit["slope"] * math.log10(x * 1e6) for x in xs], "k-",
+                        label="fit: C_c = %.3f" % -fit["slope"])
+            ax.axvline(compression["yield_stress_Pa"] / 1e6, color="grey", ls=":", label="yield")
         ax.set_xlabel("sigma_v [MPa]")
         ax.set_ylabel("voids ratio e [-]")
         ax.legend()
@@ -61,7 +87,13 @@ def main(run_dir):
         save(fig, os.path.join(run_dir, "e_log_sigma.png"))
 
         fig, ax = plt.subplots()
-        ax.loglog(sigma, e, "o-")
+        ax.loglog(sigma, e, "o-", label="e")
+        if compression:
+            fit = compression["log_e_log_sigma"]
+            xs = [compression["fit_sigma_min_Pa"] / 1e6, compression["fit_sigma_max_Pa"] / 1e6]
+            ax.loglog(xs, [10 ** (fit["intercept"] + fit["slope"] * math.log10(x * 1e6)) for x in xs], "k-",
+                      label="fit: slope %.3f" % fit["slope"])
+            ax.legend()
         ax.set_xlabel("sigma_v [MPa]")
         ax.set_ylabel("voids ratio e [-]")
         ax.grid(True, which="both")
@@ -73,6 +105,55 @@ def main(run_dir):
         ax.set_ylabel("K0 = sigma_h / sigma_v [-]")
         ax.grid(True)
         save(fig, os.path.join(run_dir, "K0_sigma.png"))
+
+    if creep:
+        t = column(creep, "creep_time_s")
+        e = column(creep, "e")
+        fig, ax = plt.subplots()
+        ax.loglog(t, e, "o-")
+        ax.set_xlabel("creep time t [s]")
+        ax.set_ylabel("voids ratio e [-]")
+        ax.grid(True, which="both")
+        save(fig, os.path.join(run_dir, "creep_log_e_log_t.png"))
+        fig, ax = plt.subplots()
+        ax.semilogx(t, e, "o-")
+        ax.set_xlabel("creep time t [s]")
+        ax.set_ylabel("voids ratio e [-]")
+        ax.grid(True, which="both")
+        save(fig, os.path.join(run_dir, "creep_e_log_t.png"))
+
+    packings = sorted(glob.glob(os.path.join(run_dir, "packing_*MPa.csv")),
+                      key=lambda p: float(os.path.basename(p)[8:-7]))
+    if packings:
+        fig_g, ax_g = plt.subplots()
+        fig_f, ax_f = plt.subplots()
+        for path in packings:
+            label = os.path.basename(path)[8:-7] + " MPa"
+            d = sorted(2 * float(r["r_m"]) * 1e3 for r in read(path))
+            mass = [x ** 3 for x in d]
+            total = sum(mass)
+            finer, acc = [], 0.0
+            for m in mass:
+                acc += m
+                finer.append(100 * acc / total)
+            ax_g.semilogx(d, finer, "-", label=label)
+            sizes = sorted(set(round(x, 9) for x in d))
+            counts = [sum(1 for x in d if x >= s * (1 - 1e-9)) for s in sizes]
+            ax_f.loglog(sizes, counts, "o-", label=label)
+        ax_g.set_xlabel("diameter d [mm]")
+        ax_g.set_ylabel("percent finer by mass [%]")
+        ax_g.grid(True, which="both")
+        ax_g.legend()
+        save(fig_g, os.path.join(run_dir, "grading.png"))
+        ax_f.set_xlabel("diameter d [mm]")
+        ax_f.set_ylabel("N(L >= d) [-]")
+        ax_f.grid(True, which="both")
+        if analysis and analysis.get("fractal"):
+            fr = analysis["fractal"]
+            ax_f.set_title("fractal dimension %.2f at the last stage (%.3g-%.3g mm)"
+                           % (fr["dimension"], fr["d_lo_m"] * 1e3, fr["d_hi_m"] * 1e3))
+        ax_f.legend()
+        save(fig_f, os.path.join(run_dir, "fractal.png"))
 
 
 if __name__ == "__main__":

@@ -11,6 +11,7 @@
 #include <vtkUnstructuredGrid.h>
 #include <vtkXMLUnstructuredGridWriter.h>
 
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <stdexcept>
@@ -67,6 +68,19 @@ void write_particles_vtu(const std::string& path, const ParticleStore& p,
   pd->AddArray(vector_array("angular_velocity", p.angular_velocity));
   pd->AddArray(vector_array("force", p.force));
   if (p.has_cumulative_rotation()) pd->AddArray(vector_array("cumulative_rotation", p.cumulative_rotation));
+  if (p.has_breakage_arrays()) {
+    // An unbreakable grain (at the comminution limit) shows strength -1.
+    std::vector<double> strength(p.size()), generation(p.size()), fragment(p.size());
+    for (std::size_t i = 0; i < p.size(); ++i) {
+      strength[i] = std::isfinite(p.strength[i]) ? p.strength[i] : -1.0;
+      generation[i] = p.generation[i];
+      fragment[i] = p.generation[i] > 0 ? 1.0 : 0.0;
+    }
+    pd->AddArray(scalar_array("octahedral_stress", p.octahedral_stress));
+    pd->AddArray(scalar_array("strength", strength));
+    pd->AddArray(scalar_array("generation", generation));
+    pd->AddArray(scalar_array("fragment", fragment));
+  }
   vtkNew<vtkUnsignedIntArray> ids;
   ids->SetName("global_id");
   ids->SetNumberOfTuples(n);

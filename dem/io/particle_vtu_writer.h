@@ -1,5 +1,6 @@
 // Writes the particles as a VTK XML unstructured grid (.vtu) of vertex cells, one per sphere,
-// with the per-particle fields ParaView needs for glyphs (radius) and colouring.
+// with the per-particle fields ParaView needs for glyphs (radius) and colouring; with breakage
+// also octahedral_stress [Pa], strength [Pa], generation and fragment (1 = a broken grain's piece).
 // The file is written under a temporary name and renamed, so a reader never sees half a file.
 #pragma once
 

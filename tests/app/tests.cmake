@@ -11,7 +11,7 @@ demfe_cli_error_test(unknown_parameter ${_data}/unknown_parameter.prm "unknown_p
 demfe_cli_error_test(wrong_type ${_data}/wrong_type.prm "wrong_type.prm:2: .*two millimetres")
 demfe_cli_error_test(out_of_range ${_data}/out_of_range.prm "out_of_range.prm:2: .*1.5")
 demfe_cli_error_test(missing_file ${_data}/missing.prm "missing.prm: no such scene file")
-demfe_cli_error_test(unavailable_effect ${_data}/unavailable_effect.prm "Breakage/model = 'weibull': this effect is not available yet")
+demfe_cli_error_test(unavailable_effect ${_data}/unavailable_effect.prm "Bonds/model = 'parallel': this effect is not available yet")
 
 # The shipped scenes must pass `demfe check`.
 file(GLOB _scenes ${PROJECT_SOURCE_DIR}/apps/scenes/*.prm)

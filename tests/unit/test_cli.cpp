@@ -86,7 +86,7 @@ TEST(Cli, UnavailableEffectIsRefusedNotIgnored) {
   const Result r = cli({"check", data("unavailable_effect.prm")});
   EXPECT_EQ(r.code, 2);
   EXPECT_EQ(lines(r.err), 1) << r.err;
-  EXPECT_NE(r.err.find("Breakage/model = 'weibull'"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("Bonds/model = 'parallel'"), std::string::npos) << r.err;
   EXPECT_NE(r.err.find("not available yet"), std::string::npos) << r.err;
   const Result m = cli({"check", data("tiny.prm"), "--set", "Container/lateral boundary=fe membrane"});
   EXPECT_EQ(m.code, 2);
