@@ -98,7 +98,7 @@ double OedometerProgram::creep_time() const {
 
 std::string OedometerProgram::description() const {
   std::ostringstream s;
-  s << "oedometer: " << targets_.size() << " stages of " << settings_.stress_increment
+  s << "oedometer: " << creep_begin_ << " stages of " << settings_.stress_increment
     << " Pa to " << settings_.maximum_stress << " Pa";
   if (settings_.unloading_stress >= 0.0) s << ", unloading to " << settings_.unloading_stress << " Pa";
   if (!settings_.creep_times.empty())

@@ -784,6 +784,13 @@ RunStatus Scene::run(const RunOptions& options) {
   for (const double mass : sys.particles().mass) total_mass += mass;
   double last_eps_q = 0.0, last_eps_v = 0.0;
   auto record = [&] {
+    const auto& pp = sys.particles();
+    for (std::size_t i = 0; i < pp.size(); ++i)
+      if (!pp.position[i].allFinite() || !pp.velocity[i].allFinite())
+        throw RunFailure("particle " + std::to_string(pp.global_id[i]) + " (radius " + fmt(pp.radius[i]) +
+                         " m) has a non-finite position or velocity at step " + std::to_string(sys.step_count()) +
+                         ": the run became unstable (try a smaller Numerics/time step safety, or a smaller "
+                         "Numerics/time step update interval)");
     const Measurements m = measure();
     std::vector<double> v = {static_cast<double>(sys.step_count()), sys.time(), elapsed(),
                              sys.time_step(), static_cast<double>(sys.particles().size()),

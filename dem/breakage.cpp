@@ -43,6 +43,9 @@ std::vector<std::size_t> split_particle(System& system, std::size_t index, const
   const unsigned generation = breakage ? p.generation[index] + 1u : 0u;
   const GlobalId origin = breakage ? p.origin[index] : p.global_id[index];
   const Vec3 rotation = p.has_cumulative_rotation() ? p.cumulative_rotation[index] : Vec3::Zero();
+  // A parent still releasing an overlap (it is itself a fresh fragment) passes what is left of
+  // it to its fragments: they lie inside it, so their overlaps with that partner are no larger.
+  const std::vector<System::ActiveRelease> inherited = system.active_releases(p.global_id[index]);
   system.remove_particle(index);
   std::vector<std::size_t> created;
   created.reserve(offsets.size());
@@ -57,6 +60,15 @@ std::vector<std::size_t> split_particle(System& system, std::size_t index, const
     }
     if (p.has_cumulative_rotation()) p.cumulative_rotation[k] = rotation;
     created.push_back(k);
+  }
+  for (const auto& rel : inherited) {
+    const std::size_t q = p.index_of(rel.partner);
+    if (q == ParticleStore::npos) continue;
+    for (const std::size_t k : created) {
+      const double overlap = rf + p.radius[q] - (p.position[k] - p.position[q]).norm();
+      if (overlap > 0.0)
+        system.release_overlap(p.global_id[k], rel.partner, std::min(overlap, rel.offset), rel.steps_left);
+    }
   }
   if (release_steps > 0)
     for (std::size_t a = 0; a < created.size(); ++a)
@@ -112,6 +124,9 @@ std::size_t BreakageModel::check(System& system, double time) {
     const Mat3& s = stress_[i];
     const Mat3 dev = s - (s.trace() / 3.0) * Mat3::Identity();
     const double q = std::sqrt(dev.cwiseProduct(dev).sum() / 3.0);
+    if (!std::isfinite(q))
+      throw std::runtime_error("breakage check: grain " + std::to_string(p.global_id[i]) +
+                               " has a non-finite stress (the run became unstable)");
     p.octahedral_stress[i] = q;
     const double strength = strength_factor_ * p.strength[i];
     if (!(q >= strength)) continue;

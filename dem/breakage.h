@@ -34,7 +34,8 @@ double fragment_radius(double parent_radius, int fragments);
 // and centre of mass are kept exactly. Fragments have generation + 1 and the parent's origin;
 // their strengths are left to the caller. With release_steps > 0 the fragments' mutual overlap
 // is released over that many steps (System::release_overlap); 0 lets it act at once, as in the
-// reference study. Returns the fragments' local indices. The parent's local index is reused by
+// reference study. A parent that is still releasing an overlap hands the rest of that release
+// on to its fragments. Returns the fragments' local indices. The parent's local index is reused by
 // the store (swap-remove), so indices taken before the call are stale.
 std::vector<std::size_t> split_particle(System& system, std::size_t index, const Mat3& directions,
                                         int fragments, std::uint32_t release_steps = 0);

@@ -67,6 +67,18 @@ void System::release_overlap(GlobalId a, GlobalId b, double overlap, std::uint32
   lists_valid_ = false;  // the pair entry picks the release up at the rebuild
 }
 
+std::vector<System::ActiveRelease> System::active_releases(GlobalId id) const {
+  std::vector<ActiveRelease> out;
+  for (const auto& [key, r] : releases_) {
+    if (r.end <= steps_) continue;
+    const auto lo = static_cast<GlobalId>(key >> 32), hi = static_cast<GlobalId>(key & 0xffffffffu);
+    if (lo != id && hi != id) continue;
+    const auto left = static_cast<std::uint32_t>(r.end - steps_);
+    out.push_back({lo == id ? hi : lo, r.overlap * static_cast<double>(left) / r.steps, left});
+  }
+  return out;
+}
+
 // ---------------------------------------------------------------- neighbour lists
 
 void System::update_neighbours() {
@@ -551,9 +563,18 @@ std::vector<double> System::critical_steps(std::vector<char>& touching) const {
   const std::size_t npairs = lists_valid_ ? pairs_.size() : 0;
   for (std::size_t c = 0; c < npairs; ++c) {
     const PairOutput& o = pair_out_[c];
-    if (o.tangent_stiffness == 0.0) continue;
+    const bool releasing = pairs_[c].release_overlap > 0.0 && steps_ < pairs_[c].release_end;
+    if (o.tangent_stiffness == 0.0 && !releasing) continue;
     const std::uint32_t i = pairs_[c].i, j = pairs_[c].j;
     double kt = o.tangent_stiffness, ks = o.shear_stiffness;
+    if (hertz && releasing) {
+      // An overlap being released stiffens the contact until the next evaluation: take the
+      // stiffness at the full geometric overlap, the most it can reach.
+      const double full = p.radius[i] + p.radius[j] - (p.position[j] - p.position[i]).norm();
+      const NormalResponse f = HertzMindlin::respond(pairs_[c].coefficients, std::max(full, 0.0));
+      kt = std::max(kt, f.tangent_stiffness);
+      ks = std::max(ks, f.shear_stiffness);
+    }
     if (hertz) {
       const NormalResponse f = hertz_floor(i, pfc_effective_radius(p.radius[i], p.radius[j]));
       kt = std::max(kt, f.tangent_stiffness);

@@ -156,6 +156,13 @@ class System {
   // minus an offset that falls linearly from `overlap` [m] to zero over `steps` steps, so the
   // stored elastic energy is let out over that time instead of in one step. steps = 0: no-op.
   void release_overlap(GlobalId a, GlobalId b, double overlap, std::uint32_t steps);
+  // The releases still running for particle `id`: partner, offset left [m], steps left.
+  struct ActiveRelease {
+    GlobalId partner = 0;
+    double offset = 0.0;
+    std::uint32_t steps_left = 0;
+  };
+  std::vector<ActiveRelease> active_releases(GlobalId id) const;
 
   // History lookup by global ids (zero vector when the pair has none).
   Vec3 shear_history(GlobalId a, GlobalId b) const;

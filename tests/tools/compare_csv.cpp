@@ -1,5 +1,5 @@
 // compare_csv ACTUAL EXPECTED "col=rel,abs;col=rel,abs;..."
-// Compares the named columns of two CSV files row by row: |a - e| <= abs + rel |e|.
+// Compares the named columns of two CSV files row by row: |a - e| <= abs + rel |e|, or both nan.
 // Both files must have the same number of rows and contain the named columns. Prints each
 // mismatch (file, row, column, both values) and exits 1 on any, 2 on unreadable input.
 #include <cmath>
@@ -80,6 +80,8 @@ int main(int argc, char** argv) {
     }
     for (std::size_t r = 0; r < a.rows.size(); ++r) {
       const double va = a.rows[r][ca], ve = e.rows[r][ce];
+      // Two nan values agree (a quantity undefined in both runs, e.g. before the creep stages).
+      if (std::isnan(va) && std::isnan(ve)) continue;
       if (!(std::abs(va - ve) <= abs + rel * std::abs(ve))) {
         if (++failures <= 20)
           std::cerr << "row " << r + 1 << ", " << name << ": " << va << " vs expected " << ve << '\n';

@@ -320,3 +320,32 @@ TEST(BreakageModel, StepAfterSplitUsesTheFragmentsStiffness) {
   for (int k = 0; k < 200; ++k) sys.step();
   for (const auto& x : sys.particles().position) EXPECT_TRUE(x.allFinite());
 }
+
+TEST(OverlapRelease, ForceGrowsFromZeroToTheFullLawOverTheReleaseSteps) {
+  // Two fixed spheres overlapping by delta0: the released contact acts on the overlap
+  // delta0 k/N after k of N steps, so the Hertz force is F_full (k/N)^1.5, exactly.
+  System sys = two_materials(HertzMindlin{});
+  const double r = 1e-3, delta0 = 0.4e-3;
+  const std::size_t a = sys.add_particle(Vec3::Zero(), r, 0);
+  const std::size_t b = sys.add_particle(Vec3(2 * r - delta0, 0, 0), r, 0);
+  sys.particles().flags[a] = sys.particles().flags[b] = ParticleFlags::fixed;
+  sys.set_time_step(1e-9);
+  sys.compute_forces();
+  const double full = sys.particles().force[b].norm();
+  ASSERT_GT(full, 0.0);
+  const std::uint32_t n = 100;
+  sys.release_overlap(sys.particles().global_id[a], sys.particles().global_id[b], delta0, n);
+  sys.update_neighbours();
+  sys.compute_forces();
+  EXPECT_EQ(sys.particles().force[b].norm(), 0.0);  // released overlap: contact still open
+  for (std::uint32_t k = 0; k < n / 2; ++k) {
+    sys.integrate();
+    sys.compute_forces();
+  }
+  EXPECT_NEAR(sys.particles().force[b].norm(), full * std::pow(0.5, 1.5), 1e-9 * full);
+  for (std::uint32_t k = 0; k < n; ++k) {
+    sys.integrate();
+    sys.compute_forces();
+  }
+  EXPECT_NEAR(sys.particles().force[b].norm(), full, 1e-9 * full);
+}

@@ -93,6 +93,25 @@ TEST(Cli, UnavailableEffectIsRefusedNotIgnored) {
   EXPECT_NE(m.err.find("fe membrane"), std::string::npos) << m.err;
 }
 
+TEST(Cli, CrushingAndCreepCombinationsAreChecked) {
+  // tiny.prm is a lattice under platen compression: crushing is accepted there.
+  const Result ok = cli({"check", data("tiny.prm"), "--set", "Breakage/model=octahedral shear stress"});
+  EXPECT_EQ(ok.code, 0) << ok.err;
+  EXPECT_NE(ok.out.find("q >= strength; weibull strengths, m = 3.3"), std::string::npos) << ok.out;
+  const Result creep_alone = cli({"check", data("tiny.prm"), "--set", "Creep/model=time-dependent strength"});
+  EXPECT_EQ(creep_alone.code, 2);
+  EXPECT_NE(creep_alone.err.find("Creep/model = 'time-dependent strength' with Scene/procedure = 'platen compression'"),
+            std::string::npos) << creep_alone.err;
+  const Result no_breakage = cli({"check", data("tiny.prm"), "--set", "Creep/model=time-dependent strength", "--set",
+                                  "Scene/procedure=creep", "--set", "Container/lateral boundary=rigid cylinder"});
+  EXPECT_EQ(no_breakage.code, 2);
+  EXPECT_NE(no_breakage.err.find("needs Breakage/model = 'octahedral shear stress'"), std::string::npos)
+      << no_breakage.err;
+  const Result fractions = cli({"check", data("tiny.prm"), "--set", "Breakage/fragments=5"});
+  EXPECT_EQ(fractions.code, 2);
+  EXPECT_NE(fractions.err.find("fragments"), std::string::npos) << fractions.err;
+}
+
 TEST(Cli, SetOverridesAreValidatedLikeTheFile) {
   EXPECT_EQ(cli({"check", data("tiny.prm"), "--set", "Specimen/particle count=30"}).code, 0);
   const Result bad = cli({"check", data("tiny.prm"), "--set", "Specimen/particle count=-3"});
