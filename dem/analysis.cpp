@@ -295,12 +295,16 @@ FractalFit fractal_dimension(const std::vector<double>& diameters, double d_lo, 
   const std::vector<SizeClass> classes = size_classes(diameters, where);
   const bool automatic = d_lo == 0.0 && d_hi == 0.0;
   if (automatic) {
-    const auto dense = std::find_if(classes.begin(), classes.end(),
-                                    [&](const SizeClass& c) { return c.count >= min_class_count; });
-    if (dense == classes.end())
+    // Fragmentation fills the size classes from the top down: the classes finer than the most
+    // populous one are still filling (their parents have not broken often enough) and fall
+    // below the power law. The range starts at the most populous class (the finest on a tie).
+    auto peak = classes.begin();
+    for (auto c = classes.begin(); c != classes.end(); ++c)
+      if (c->count > peak->count) peak = c;
+    if (peak->count < min_class_count)
       fail(where, "no size class holds min_class_count = ", min_class_count,
            " particles; expected one to start the automatic range");
-    d_lo = dense->diameter;
+    d_lo = peak->diameter;
     // Below the largest class; with one class the range is empty and fails below.
     d_hi = classes.size() >= 2 ? classes[classes.size() - 2].diameter : 0.0;
   } else if (!(std::isfinite(d_lo) && std::isfinite(d_hi) && d_lo > 0.0 && d_hi > d_lo)) {

@@ -70,10 +70,11 @@ struct FractalFit {
 };
 // Least squares over the size classes with d_lo <= d <= d_hi [m] (relative 1e-9 slack, so bounds
 // computed as d0 n^(-k/3) select their class); N(L >= d) counts the class itself, so the largest
-// class has a nonzero count. With d_lo = d_hi = 0 the range is automatic: from the smallest class
-// holding at least min_class_count particles (finer classes are too sparse to follow the law) up
-// to the largest class strictly below the largest diameter present (the original, unbroken size,
-// whose count is not set by fragmentation). Throws if fewer than 2 classes fall in the range.
+// class has a nonzero count. With d_lo = d_hi = 0 the range is automatic: from the most populous
+// class (the finest on a tie; finer classes are still filling and fall below the law), which must
+// hold at least min_class_count particles, up to the largest class strictly below the largest
+// diameter present (the original, unbroken size, whose count is not set by fragmentation).
+// Throws if fewer than 2 classes fall in the range.
 FractalFit fractal_dimension(const std::vector<double>& diameters, double d_lo = 0.0,
                              double d_hi = 0.0, std::size_t min_class_count = 10);
 

@@ -6,8 +6,8 @@ stages.csv (oedometer equilibrium points, when present) -> e-log10(sigma_v) (e_l
 log e-log sigma (log_e_log_sigma.png), K0-sigma_v (K0_sigma.png); with analysis.json the fitted
 post-yield lines are drawn over the points. Creep stages (creep_time_s) -> log e-log t
 (creep_log_e_log_t.png) and e-log t (creep_e_log_t.png).
-packing_*MPa.csv (breakage) -> grading curves by mass (grading.png) and the number-based
-N(L>d) against d on log-log axes (fractal.png).
+packing_*MPa.csv and packing_final.csv (breakage) -> grading curves by mass (grading.png) and
+the number-based N(L>d) against d on log-log axes (fractal.png).
 """
 import glob
 import json
@@ -124,11 +124,15 @@ def main(run_dir):
 
     packings = sorted(glob.glob(os.path.join(run_dir, "packing_*MPa.csv")),
                       key=lambda p: float(os.path.basename(p)[8:-7]))
+    labels = [os.path.basename(p)[8:-7] + " MPa" for p in packings]
+    final = os.path.join(run_dir, "packing_final.csv")
+    if packings and os.path.exists(final):
+        packings.append(final)
+        labels.append("end of run")
     if packings:
         fig_g, ax_g = plt.subplots()
         fig_f, ax_f = plt.subplots()
-        for path in packings:
-            label = os.path.basename(path)[8:-7] + " MPa"
+        for path, label in zip(packings, labels):
             d = sorted(2 * float(r["r_m"]) * 1e3 for r in read(path))
             mass = [x ** 3 for x in d]
             total = sum(mass)
@@ -150,7 +154,7 @@ def main(run_dir):
         ax_f.grid(True, which="both")
         if analysis and analysis.get("fractal"):
             fr = analysis["fractal"]
-            ax_f.set_title("fractal dimension %.2f at the last stage (%.3g-%.3g mm)"
+            ax_f.set_title("fractal dimension %.2f at the end (%.3g-%.3g mm)"
                            % (fr["dimension"], fr["d_lo_m"] * 1e3, fr["d_hi_m"] * 1e3))
         ax_f.legend()
         save(fig_f, os.path.join(run_dir, "fractal.png"))

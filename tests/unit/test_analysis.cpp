@@ -330,9 +330,9 @@ TEST(Fractal, ExplicitRangeIsRespected) {
 TEST(Fractal, AutomaticRange) {
   // The parent class holds the share a power law puts above d1, N0 r/(r - 1) = 22.8 -> 23, so
   // N(L >= d_k) = N0 r^(k+1)/(r - 1) exactly but for rounding. A finest class of 5 particles is
-  // added. Automatic range: from the finest class with >= 10 particles (k = 10; the sparse k = 11
-  // is left out) to the class below the parent (k = 1). Rounding of the coarse counts (~1 %)
-  // moves D by 0.2 %: 0.5 %.
+  // added. Automatic range: from the most populous class (k = 10; the sparse k = 11 is still
+  // filling and is left out) to the class below the parent (k = 1). Rounding of the coarse
+  // counts (~1 %) moves D by 0.2 %: 0.5 %.
   const double r = std::pow(2.0, fractal_d / 3.0), n0 = 10.0;
   std::vector<long> counts = geometric_class_counts(10, n0);
   counts[0] = std::lround(n0 * r / (r - 1.0));
@@ -343,10 +343,15 @@ TEST(Fractal, AutomaticRange) {
   EXPECT_EQ(f.d_hi, class_diameter(1));
   EXPECT_EQ(f.fit.points, 10u);
   EXPECT_NEAR(f.dimension / fractal_d, 1.0, 0.005);
-  // A lower min_class_count takes the sparse class in; the upper end stays below the parent.
-  const FractalFit sparse = fractal_dimension(d, 0.0, 0.0, 5);
-  EXPECT_EQ(sparse.d_lo, class_diameter(11));
-  EXPECT_EQ(sparse.d_hi, class_diameter(1));
+  // A longer tail of filling classes (counts falling towards the fine end, as in a specimen
+  // part-way through crushing) stays out of the range as well.
+  std::vector<long> tailed = counts;
+  tailed.back() = counts[10] / 2;
+  tailed.push_back(counts[10] / 4);
+  tailed.push_back(12);
+  const FractalFit t = fractal_dimension(diameters_of(tailed));
+  EXPECT_EQ(t.d_lo, class_diameter(10));
+  EXPECT_NEAR(t.dimension / fractal_d, 1.0, 0.005);
 }
 
 TEST(Fractal, RejectsBadRanges) {

@@ -1,0 +1,75 @@
+#!/usr/bin/env bash
+# The crushing and creep experiments of the reference study (THESIS_REFERENCE §B, §C) as
+# variants of the shipped scenes apps/scenes/oedometer_silica.prm and creep_silica.prm, each a
+# list of --set overrides. Runs the named cases (all without arguments) one after the other
+# into OUT (default runs/crushing_study) and prints a table from each run's analysis.json.
+#   scripts/crushing_study.sh [--out OUT] [CASE ...]      e.g. scripts/crushing_study.sh m2 m4
+# Each case is a full oedometer to 30 MPa (tens of minutes on two cores); see
+# docs/validation/compression.md and creep.md for the results measured.
+set -euo pipefail
+root="$(cd "$(dirname "$0")/.." && pwd)"
+demfe="$root/build/apps/demfe"
+out="$root/runs/crushing_study"
+if [ "${1:-}" = "--out" ]; then out="$2"; shift 2; fi
+[ -x "$demfe" ] || "$root/scripts/build.sh"
+
+oed="$root/apps/scenes/oedometer_silica.prm"
+creep="$root/apps/scenes/creep_silica.prm"
+declare -A scene sets
+add() { scene[$1]="$2"; sets[$1]="$3"; }
+add reference        "$oed"   ""
+add q0_80MPa         "$oed"   "Breakage/characteristic strength=80e6;Oedometer/stress increment=2e6;Oedometer/maximum stress=60e6"
+add m1               "$oed"   "Breakage/weibull modulus=1"
+add m2               "$oed"   "Breakage/weibull modulus=2"
+add m4               "$oed"   "Breakage/weibull modulus=4"
+add hardening_2_m    "$oed"   "Breakage/size hardening=2/m"
+add hardening_1_2    "$oed"   "Breakage/size hardening=1/2"
+add single           "$oed"   "Breakage/strength distribution=single"
+add uniform_range    "$oed"   "Breakage/strength distribution=uniform range;Breakage/strength half range=15e6"
+add uniform_cv       "$oed"   "Breakage/strength distribution=uniform cv;Breakage/strength coefficient of variation=0.3"
+add fragments_3      "$oed"   "Breakage/fragments=3"
+add fragments_4      "$oed"   "Breakage/fragments=4"
+add comminution_05mm "$oed"   "Breakage/comminution limit=0.5e-3"
+add graded           "$oed"   "Specimen/grading=continuous;Specimen/d_min=1.3e-3;Specimen/uniformity=1.5"
+add creep_15MPa_n10  "$creep" ""
+add creep_15MPa_n1   "$creep" "Creep/slow crack exponent=1;Creep/end time=0.01;Creep/steps per decade=4"
+add creep_10MPa_n10  "$creep" "Oedometer/maximum stress=10e6;Breakage/grading stresses=10e6"
+add creep_15MPa_m2   "$creep" "Breakage/weibull modulus=2"
+order=(reference q0_80MPa m1 m2 m4 hardening_2_m hardening_1_2 single uniform_range uniform_cv
+       fragments_3 fragments_4 comminution_05mm graded creep_15MPa_n10 creep_15MPa_n1
+       creep_10MPa_n10 creep_15MPa_m2)
+cases=("$@")
+[ ${#cases[@]} -gt 0 ] || cases=("${order[@]}")
+for c in "${cases[@]}"; do
+  [ -n "${scene[$c]+x}" ] || { echo "unknown case '$c'; cases: ${order[*]}" >&2; exit 2; }
+done
+
+mkdir -p "$out"
+for c in "${cases[@]}"; do
+  args=()
+  IFS=';' read -ra overrides <<< "${sets[$c]}"
+  for o in "${overrides[@]}"; do [ -n "$o" ] && args+=(--set "$o"); done
+  args+=(--set "Scene/name=$c")
+  echo "== $c: ${sets[$c]:-(as shipped)}"
+  "$demfe" run "${scene[$c]}" --output "$out/$c" "${args[@]}" > "$out/$c.out" 2>&1 || echo "   failed: see $out/$c.out"
+done
+
+/usr/bin/python3 - "$out" "${cases[@]}" <<'PY'
+import json, os, sys
+out, cases = sys.argv[1], sys.argv[2:]
+print("%-18s %9s %9s %8s %8s %8s %8s %9s %8s" % ("case", "yield MPa", "log slope", "theory", "C_c",
+                                                   "fractal", "creep", "particles", "wall s"))
+for c in cases:
+    try:
+        a = json.load(open(os.path.join(out, c, "analysis.json")))
+        s = json.load(open(os.path.join(out, c, "summary.json")))
+    except OSError:
+        print("%-18s (no result)" % c)
+        continue
+    comp, fr, cr = a.get("compression"), a.get("fractal"), a.get("creep")
+    print("%-18s %9s %9s %8.3f %8s %8s %8s %9d %8.0f" % (
+        c, "%.2f" % (comp["yield_stress_Pa"] / 1e6) if comp else "-",
+        "%.3f" % comp["log_e_log_sigma"]["slope"] if comp else "-", -0.5 / a["hardening_exponent_b"],
+        "%.3f" % comp["compression_index"] if comp else "-", "%.2f" % fr["dimension"] if fr else "-",
+        "%.4f" % cr["slope"] if cr else "-", a["particles"], s["wall_s"]))
+PY
