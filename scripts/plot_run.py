@@ -109,18 +109,15 @@ def main(run_dir):
     if creep:
         t = column(creep, "creep_time_s")
         e = column(creep, "e")
-        fig, ax = plt.subplots()
-        ax.loglog(t, e, "o-")
-        ax.set_xlabel("creep time t [s]")
-        ax.set_ylabel("voids ratio e [-]")
-        ax.grid(True, which="both")
-        save(fig, os.path.join(run_dir, "creep_log_e_log_t.png"))
-        fig, ax = plt.subplots()
-        ax.semilogx(t, e, "o-")
-        ax.set_xlabel("creep time t [s]")
-        ax.set_ylabel("voids ratio e [-]")
-        ax.grid(True, which="both")
-        save(fig, os.path.join(run_dir, "creep_e_log_t.png"))
+        for name, log_e in (("creep_log_e_log_t.png", True), ("creep_e_log_t.png", False)):
+            fig, ax = plt.subplots()
+            ax.semilogx(t, e, "o-")
+            if log_e:
+                ax.set_yscale("log")
+            ax.set_xlabel("creep time t [s]")
+            ax.set_ylabel("voids ratio e [-]")
+            ax.grid(True, which="both")
+            save(fig, os.path.join(run_dir, name))
 
     packings = sorted(glob.glob(os.path.join(run_dir, "packing_*MPa.csv")),
                       key=lambda p: float(os.path.basename(p)[8:-7]))

@@ -63,11 +63,17 @@ demfe_target_options(compare_csv)
 
 # --- app regression tests: run a short scene, compare history.csv with the expected file ----
 # demfe_app_test(NAME scene.prm expected.csv "column=rel_tol,abs_tol;...")
+# demfe_app_test(NAME scene.prm history.expected.csv "tolerances"
+#                [stages.expected.csv "stage tolerances"])
 function(demfe_app_test name scene expected tolerances)
+  set(stages "")
+  if(ARGC GREATER 4)
+    set(stages -DEXPECTED_STAGES=${ARGV4} -DSTAGE_TOLERANCES=${ARGV5})
+  endif()
   add_test(NAME app.${name}
     COMMAND ${CMAKE_COMMAND}
       -DDEMFE=$<TARGET_FILE:demfe> -DCOMPARE=$<TARGET_FILE:compare_csv>
-      -DSCENE=${scene} -DEXPECTED=${expected} -DTOLERANCES=${tolerances}
+      -DSCENE=${scene} -DEXPECTED=${expected} -DTOLERANCES=${tolerances} ${stages}
       -DRUN_DIR=${CMAKE_CURRENT_BINARY_DIR}/app_runs/${name}
       -P ${CMAKE_CURRENT_SOURCE_DIR}/app/run_and_compare.cmake)
   set_tests_properties(app.${name} PROPERTIES LABELS app TIMEOUT ${DEMFE_APP_TIMEOUT})

@@ -22,39 +22,21 @@ foreach(scene ${_scenes})
 endforeach()
 
 # The oedometer: history rows and the equilibrium point of every stage (stages.csv).
-add_test(NAME app.oedometer_short
-  COMMAND ${CMAKE_COMMAND}
-    -DDEMFE=$<TARGET_FILE:demfe> -DCOMPARE=$<TARGET_FILE:compare_csv>
-    -DSCENE=${_app}/oedometer_short.prm -DEXPECTED=${_app}/oedometer_short.expected.csv
-    "-DTOLERANCES=step=0,0;particles=0,0;sigma_v_Pa=1e-6,1;e=1e-9,0;eps_a=1e-6,1e-12"
-    -DEXPECTED_STAGES=${_app}/oedometer_short.stages.expected.csv
-    "-DSTAGE_TOLERANCES=step=0,0;sigma_target_Pa=0,0;sigma_v_Pa=1e-6,1;sigma_h_Pa=1e-6,1;K0=1e-6,1e-9;e=1e-9,0;e_voxel=1e-9,0;sphere_sigma_zz_Pa=1e-6,1"
-    -DRUN_DIR=${CMAKE_CURRENT_BINARY_DIR}/app_runs/oedometer_short
-    -P ${CMAKE_CURRENT_SOURCE_DIR}/app/run_and_compare.cmake)
-set_tests_properties(app.oedometer_short PROPERTIES LABELS app TIMEOUT ${DEMFE_APP_TIMEOUT})
+demfe_app_test(oedometer_short ${_app}/oedometer_short.prm ${_app}/oedometer_short.expected.csv
+  "step=0,0;particles=0,0;sigma_v_Pa=1e-6,1;e=1e-9,0;eps_a=1e-6,1e-12"
+  ${_app}/oedometer_short.stages.expected.csv
+  "step=0,0;sigma_target_Pa=0,0;sigma_v_Pa=1e-6,1;sigma_h_Pa=1e-6,1;K0=1e-6,1e-9;e=1e-9,0;e_voxel=1e-9,0;sphere_sigma_zz_Pa=1e-6,1")
 
 # Crushing: stages with breakage rounds (particle count, breakages and d_min are exact for a
 # given build and thread count), and the creep stages.
-add_test(NAME app.oedometer_crushing_short
-  COMMAND ${CMAKE_COMMAND}
-    -DDEMFE=$<TARGET_FILE:demfe> -DCOMPARE=$<TARGET_FILE:compare_csv>
-    -DSCENE=${_app}/oedometer_crushing_short.prm -DEXPECTED=${_app}/oedometer_crushing_short.expected.csv
-    "-DTOLERANCES=step=0,0;particles=0,0;breakages=0,0;sigma_v_Pa=1e-6,1;e=1e-9,0;eps_a=1e-6,1e-12"
-    -DEXPECTED_STAGES=${_app}/oedometer_crushing_short.stages.expected.csv
-    "-DSTAGE_TOLERANCES=step=0,0;sigma_target_Pa=0,0;sigma_v_Pa=1e-6,1;K0=1e-6,1e-9;e=1e-9,0;particles=0,0;breakages=0,0;d_min_m=1e-9,0"
-    -DRUN_DIR=${CMAKE_CURRENT_BINARY_DIR}/app_runs/oedometer_crushing_short
-    -P ${CMAKE_CURRENT_SOURCE_DIR}/app/run_and_compare.cmake)
-set_tests_properties(app.oedometer_crushing_short PROPERTIES LABELS app TIMEOUT ${DEMFE_APP_TIMEOUT})
-add_test(NAME app.creep_short
-  COMMAND ${CMAKE_COMMAND}
-    -DDEMFE=$<TARGET_FILE:demfe> -DCOMPARE=$<TARGET_FILE:compare_csv>
-    -DSCENE=${_app}/creep_short.prm -DEXPECTED=${_app}/creep_short.expected.csv
-    "-DTOLERANCES=step=0,0;particles=0,0;breakages=0,0;sigma_v_Pa=1e-6,1;e=1e-9,0"
-    -DEXPECTED_STAGES=${_app}/creep_short.stages.expected.csv
-    "-DSTAGE_TOLERANCES=step=0,0;sigma_target_Pa=0,0;creep_time_s=1e-12,0;e=1e-9,0;particles=0,0;breakages=0,0"
-    -DRUN_DIR=${CMAKE_CURRENT_BINARY_DIR}/app_runs/creep_short
-    -P ${CMAKE_CURRENT_SOURCE_DIR}/app/run_and_compare.cmake)
-set_tests_properties(app.creep_short PROPERTIES LABELS app TIMEOUT ${DEMFE_APP_TIMEOUT})
+demfe_app_test(oedometer_crushing_short ${_app}/oedometer_crushing_short.prm ${_app}/oedometer_crushing_short.expected.csv
+  "step=0,0;particles=0,0;breakages=0,0;sigma_v_Pa=1e-6,1;e=1e-9,0;eps_a=1e-6,1e-12"
+  ${_app}/oedometer_crushing_short.stages.expected.csv
+  "step=0,0;sigma_target_Pa=0,0;sigma_v_Pa=1e-6,1;K0=1e-6,1e-9;e=1e-9,0;particles=0,0;breakages=0,0;d_min_m=1e-9,0")
+demfe_app_test(creep_short ${_app}/creep_short.prm ${_app}/creep_short.expected.csv
+  "step=0,0;particles=0,0;breakages=0,0;sigma_v_Pa=1e-6,1;e=1e-9,0"
+  ${_app}/creep_short.stages.expected.csv
+  "step=0,0;sigma_target_Pa=0,0;creep_time_s=1e-12,0;e=1e-9,0;particles=0,0;breakages=0,0")
 
 # Coupled DEM–FE membrane: consolidation to 100 kPa (history incl. the membrane's measured sigma3).
 demfe_app_test(triaxial_hydrostatic_short ${_app}/triaxial_hydrostatic_short.prm
