@@ -929,6 +929,8 @@ RunStatus Scene::run(const RunOptions& options) {
   if (breakage_) {
     const bool relaxation = prm_.breakage.check_mode == "relaxation";
     loop.attach("breakage", [&, relaxation] {
+      // The stage completed in this step is recorded first (output phase), as it stands.
+      if (program_->stage_completed()) return;
       if (creep) {
         const double tc = oedometer_->creep_time();
         if (std::isfinite(tc) && tc != current_creep_time) {
