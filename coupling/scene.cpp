@@ -914,6 +914,7 @@ RunStatus Scene::run(const RunOptions& options) {
   HistoryWriter breakage_log((dir / "breakages.csv").string(),
                              {"time_s", "parent_id", "origin_id", "diameter_m", "q_Pa", "strength_Pa", "generation"});
   double last_check_time = -std::numeric_limits<double>::infinity();
+  double last_break_time = -std::numeric_limits<double>::infinity();
   std::uint64_t last_check_step = 0;
   double current_creep_time = nan;
   auto breakage_check = [&] {
@@ -924,6 +925,7 @@ RunStatus Scene::run(const RunOptions& options) {
                             ev.q, ev.strength, static_cast<double>(ev.generation)});
     last_check_time = sys.time();
     last_check_step = sys.step_count();
+    if (broken > 0) last_break_time = sys.time();
     return broken;
   };
   if (breakage_) {
@@ -948,7 +950,12 @@ RunStatus Scene::run(const RunOptions& options) {
       if (due) breakage_check();
     });
     if (oedometer_)
-      oedometer_->set_stage_gate([&] {
+      oedometer_->set_stage_gate([&, relaxation] {
+        // A stage ends when a check at equilibrium breaks nothing and the fragments of the last
+        // breakage have had a check interval to relax (the reference study cycled 0.003 s
+        // between checks); in relaxation mode the sample must also be below the ratio.
+        if (sys.time() - last_break_time < prm_.breakage.check_interval) return false;
+        if (relaxation && sys.unbalanced_force_ratio() > prm_.breakage.relaxation_ratio) return false;
         const auto t0 = clock::now();
         const bool none = breakage_check() == 0;
         loop.add_time("breakage", std::chrono::duration<double>(clock::now() - t0).count());
