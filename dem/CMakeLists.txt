@@ -9,6 +9,7 @@ add_library(dem
   strength.cpp
   particle_stress.cpp
   breakage.cpp
+  bonds.cpp
   analysis.cpp
 )
 target_include_directories(dem PUBLIC ${PROJECT_SOURCE_DIR})

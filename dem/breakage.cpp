@@ -118,6 +118,10 @@ std::size_t BreakageModel::check(System& system, double time) {
     Mat3 directions;
   };
   std::vector<Candidate> broken;
+  BondSet& bonds = system.bonds();
+  // Mode `protect`: a grain holding an intact bond cannot break.
+  std::vector<std::uint32_t> bonded;
+  if (!bonds.empty() && bonds.breakage_mode == BondBreakageMode::protect) bonded = bonds.bonds_per_particle(p);
   for (std::size_t i = 0; i < p.size(); ++i) {
     // q from the deviator: q = sqrt(s':s'/3), the octahedral shear stress without an
     // eigen-decomposition; principal directions are needed only for the grains that break.
@@ -129,7 +133,7 @@ std::size_t BreakageModel::check(System& system, double time) {
                                " has a non-finite stress (the run became unstable)");
     p.octahedral_stress[i] = q;
     const double strength = strength_factor_ * p.strength[i];
-    if (!(q >= strength)) continue;
+    if (!(q >= strength) || (!bonded.empty() && bonded[i] > 0)) continue;
     BreakageEvent ev;
     ev.time = time;
     ev.parent = p.global_id[i];
@@ -148,9 +152,24 @@ std::size_t BreakageModel::check(System& system, double time) {
   // All grains over strength break in this round, in store order (reproducible).
   for (const Candidate& c : broken) {
     const std::size_t i = p.index_of(c.id);
-    for (const std::size_t k : split_particle(system, i, c.directions, settings_.fragments, settings_.release_steps))
-      p.strength[k] = settings_.strength.sample(2.0 * p.radius[k], rng_);
+    const std::vector<std::size_t> parent_bonds = bonds.bonds_of(c.id);
+    const std::vector<std::size_t> fragments =
+        split_particle(system, i, c.directions, settings_.fragments, settings_.release_steps);
+    for (const std::size_t k : fragments) p.strength[k] = settings_.strength.sample(2.0 * p.radius[k], rng_);
+    if (bonds.breakage_mode != BondBreakageMode::durable) continue;
+    // Mode `durable`: each bond of the parent goes on to the fragment nearest its partner.
+    for (const std::size_t k : parent_bonds) {
+      const Bond& b = bonds.bonds()[k];
+      const GlobalId partner = b.a == c.id ? b.b : b.a;
+      const Vec3& xp = p.position[p.index_of(partner)];
+      std::size_t nearest = fragments.front();
+      for (const std::size_t f : fragments)
+        if ((p.position[f] - xp).squaredNorm() < (p.position[nearest] - xp).squaredNorm()) nearest = f;
+      bonds.reattach(k, c.id, p.global_id[nearest], p);
+    }
   }
+  // Mode `delete`: the bonds of the broken grains fail with them.
+  if (!broken.empty() && !bonds.empty()) bonds.resolve_indices(p, time);
   total_ += broken.size();
   return broken.size();
 }

@@ -69,7 +69,9 @@ class BreakageModel {
   // One breakage round over the whole sample at the current contact forces (call after
   // System::compute_forces). Every grain with q >= factor * strength splits; fragments draw
   // strengths at their size. Records q of every grain in ParticleStore::octahedral_stress.
-  // Returns the number of grains that broke.
+  // Bonds follow the system's BondSet::breakage_mode: `protect` keeps bonded grains whole,
+  // `durable` moves each bond of a broken grain to the fragment nearest its partner, `delete`
+  // lets them fail with the grain. Returns the number of grains that broke.
   std::size_t check(System& system, double time);
 
   // Creep: every strength is multiplied by this factor (t_0/t)^(1/n) (1 = no degradation).

@@ -17,8 +17,9 @@ namespace demfe::dem {
 using Mat3 = Eigen::Matrix3d;
 
 // Stress tensors [Pa] of all particles (store order) from the sphere–sphere and sphere–wall
-// contacts of the last System::compute_forces(). Contributions of other boundaries (membrane,
-// bonds) are added with add_contact_stress().
+// contacts of the last System::compute_forces() and the intact bonds of the last
+// System::compute_bond_forces(). Contributions of other boundaries (membrane) are added with
+// add_contact_stress().
 void particle_stresses(const System& system, std::vector<Mat3>& stress);
 
 // Adds the contribution of one contact force [N] acting on a particle of radius r [m] at

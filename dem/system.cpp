@@ -522,10 +522,20 @@ void System::update_time_step_if_due() {
     update_time_step();
 }
 
+void System::compute_bond_forces() {
+  if (bonds_.empty() && bonds_.failed_count() == 0) return;
+  bonds_.compute(particles_, dt_, time_);
+  if (settings_.track_energy) {
+    energy_.strain += bonds_.strain_energy();
+    energy_.bond_released = bonds_.released_energy();
+  }
+}
+
 void System::step() {
   update_time_step_if_due();
   update_neighbours();
   compute_forces();
+  compute_bond_forces();
   integrate();
   move_walls();
 }
@@ -594,6 +604,22 @@ std::vector<double> System::critical_steps(std::vector<char>& touching) const {
     }
     add(wc.particle, kt, ks);
   }
+  // Bonds add their stiffness to both grains (Potyondy & Cundall 2004 include the parallel
+  // bonds in the PFC step estimate the same way), on top of the contacts or the reference one.
+  std::vector<double> bond_tran, bond_rot;
+  if (!bonds_.empty()) {
+    bond_tran.assign(n, 0.0);
+    bond_rot.assign(n, 0.0);
+    for (const Bond& b : bonds_.bonds()) {
+      const std::size_t ia = p.index_of(b.a), ib = p.index_of(b.b);
+      if (ia == ParticleStore::npos || ib == ParticleStore::npos) continue;
+      const double kt = BondSet::translational_stiffness(b);
+      bond_tran[ia] += kt;
+      bond_tran[ib] += kt;
+      bond_rot[ia] += BondSet::rotational_stiffness(b, p.radius[ia]);
+      bond_rot[ib] += BondSet::rotational_stiffness(b, p.radius[ib]);
+    }
+  }
   // A particle without contacts gets one reference contact with an identical partner (linear:
   // the series stiffness; Hertz: at the reference overlap), so that its first impact is safe.
   std::vector<double> dt(n);
@@ -613,6 +639,10 @@ std::vector<double> System::critical_steps(std::vector<char>& touching) const {
       }
       kt = std::max(kn, ks);
       kr = ks * p.radius[i] * p.radius[i];
+    }
+    if (!bond_tran.empty()) {
+      kt += bond_tran[i];
+      kr += bond_rot[i];
     }
     // Inertial masses: with density scaling these include the scale already applied.
     dt[i] = std::min(std::sqrt(1.0 / (p.inv_inertial_mass[i] * kt)),

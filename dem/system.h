@@ -4,6 +4,7 @@
 // A step (as the scene's StepLoop orders it):
 //   update_neighbours()  rebuild the Verlet lists when a particle moved more than skin/2
 //   compute_forces()     sphere–sphere and sphere–wall contacts (forces, torques, wall loads)
+//   compute_bond_forces() cementation bonds, added to the contact forces (nothing without bonds)
 //   integrate()          gravity, local damping, leapfrog update of velocities and positions
 //   move_walls()         walls advance with their current velocity
 // Forces of each contact are computed in parallel into per-contact slots and then gathered per
@@ -14,6 +15,7 @@
 #include <unordered_map>
 #include <vector>
 
+#include "dem/bonds.h"
 #include "dem/contact_law.h"
 #include "dem/material.h"
 #include "dem/neighbour_search.h"
@@ -48,8 +50,9 @@ struct EnergyTally {
   double wall_work = 0.0;           // cumulative work done by moving walls on the particles
                                     // (always tracked: walls are few)
   double body_work = 0.0;           // cumulative work of gravity
+  double bond_released = 0.0;       // cumulative elastic energy lost with failed bonds
   double balance() const {
-    return kinetic + strain + slip_dissipated + damping_dissipated + viscous_dissipated -
+    return kinetic + strain + slip_dissipated + damping_dissipated + viscous_dissipated + bond_released -
            wall_work - body_work;
   }
 };
@@ -75,12 +78,18 @@ class System {
   // Changes the friction coefficient of a material (e.g. low friction while generating).
   void set_friction(int material, double mu);
   const ContactLaw& law() const { return law_; }
+  // Cementation bonds (empty unless a scene installs them). After installing bonds, call
+  // update_time_step(): bond stiffnesses enter the critical step.
+  BondSet& bonds() { return bonds_; }
+  const BondSet& bonds() const { return bonds_; }
   const KernelSettings& settings() const { return settings_; }
   KernelSettings& settings() { return settings_; }
 
   // Kernel operations (the phases of a step).
   void update_neighbours();
   void compute_forces();
+  // Bond forces and moments (after compute_forces(), which resets the particle forces).
+  void compute_bond_forces();
   void integrate();
   void move_walls();
   // One full step in the order above, for tests and simple drivers.
@@ -190,6 +199,7 @@ class System {
   ParticleStore particles_;
   WallSet walls_;
   HierarchicalGrid grid_;
+  BondSet bonds_;
 
   struct OverlapRelease {
     double overlap = 0.0;

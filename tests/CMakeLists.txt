@@ -17,6 +17,7 @@ add_executable(dem_unit_tests
   unit/test_measurements.cpp
   unit/test_specimen.cpp
   unit/test_breakage.cpp
+  unit/test_bonds.cpp
   unit/test_analysis.cpp
 )
 target_link_libraries(dem_unit_tests PRIVATE dem GTest::gtest_main)
