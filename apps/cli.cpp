@@ -8,6 +8,7 @@
 #include <regex>
 #include <sstream>
 
+#include "coupling/run_analysis.h"
 #include "coupling/scene.h"
 #include "coupling/scene_parameters.h"
 
@@ -21,6 +22,7 @@ using dealii::ParameterHandler;
 const char* kUsage =
     "usage: demfe run SCENE.prm [--output DIR] [--set \"Section/Sub/name=value\" ...]\n"
     "       demfe check SCENE.prm [--set \"Section/Sub/name=value\" ...]\n"
+    "       demfe destructuring CEMENTED_RUN_DIR UNCEMENTED_RUN_DIR\n"
     "       demfe --print-parameters\n"
     "       demfe --help\n";
 
@@ -167,6 +169,19 @@ int run_cli(const std::vector<std::string>& args, std::ostream& out, std::ostrea
     coupling::SceneParameters::declare(prm);
     prm.print_parameters(out, ParameterHandler::Text);
     return 0;
+  }
+  if (!args.empty() && args[0] == "destructuring") {
+    if (args.size() != 3) {
+      err << "demfe: error: destructuring needs two run directories (cemented, uncemented)\n" << kUsage;
+      return 2;
+    }
+    try {
+      out << coupling::write_destructuring(args[1], args[2]) << '\n';
+      return 0;
+    } catch (const std::exception& e) {
+      err << "demfe: error: destructuring: " << e.what() << '\n';
+      return 2;
+    }
   }
   Command cmd;
   try {

@@ -4,6 +4,7 @@ add_library(coupling
   scene.cpp
   load_program.cpp
   run_output.cpp
+  run_analysis.cpp
   fe_membrane_boundary.cpp
   sphere_membrane_contact.cpp
 )

@@ -18,6 +18,7 @@
 
 #include "coupling/run_output.h"
 #include "dem/analysis.h"
+#include "dem/io/bond_vtu_writer.h"
 #include "dem/io/particle_vtu_writer.h"
 #include "dem/measurements.h"
 #include "dem/specimen.h"
@@ -62,12 +63,6 @@ const std::vector<std::string>& step_phase_names() {
 
 Scene::Scene(const SceneParameters& parameters, const std::string& scene_directory)
     : prm_(parameters) {
-  // Effects named by the scene that this build does not provide: refuse, never ignore.
-  auto unavailable = [](const std::string& entry, const std::string& value) {
-    return SceneError(entry + " = '" + value +
-                      "': this effect is not available yet in this build; use 'none'");
-  };
-  if (prm_.effects.bonds != "none") throw unavailable("Bonds/model", prm_.effects.bonds);
   const bool crushing = prm_.breakage.model != "none";
   const bool creep = prm_.creep.model != "none";
   if (creep != (prm_.scene.procedure == "creep"))
@@ -81,6 +76,7 @@ Scene::Scene(const SceneParameters& parameters, const std::string& scene_directo
                      "membrane contact forces do not enter the grain stress yet in this build; crushing "
                      "runs with the platen compression, oedometer and creep procedures");
   const std::string& lateral = prm_.container.lateral_boundary;
+  // Effects named by the scene that this build does not provide: refuse, never ignore.
   if (lateral == "bonded-ball membrane")
     throw SceneError("Container/lateral boundary = '" + lateral +
                      "': this boundary is not available yet in this build; use 'fe membrane', "
@@ -259,6 +255,89 @@ Scene::Scene(const SceneParameters& parameters, const std::string& scene_directo
     // Grains of a packing file or lattice exist already; generated ones get theirs in run().
     if (!system_->particles().empty()) breakage_->assign_strengths(*system_);
   }
+  if (prm_.bonds.model != "none") {
+    const auto& b = prm_.bonds;
+    if (b.check_mode == "breakage rounds" && !crushing)
+      throw SceneError("Bonds/check mode = 'breakage rounds' needs the breakage rounds of Breakage/model = "
+                       "'octahedral shear stress'; with rigid grains use 'real time'");
+    if (b.installation == "proximity" && b.bonds_per_particle == 0.0 && b.gap == 0.0)
+      throw SceneError("Bonds/installation = 'proximity' needs Bonds/bonds per particle > 0 or Bonds/gap > 0 m "
+                       "(both are 0; use 'contacts' to bond the touching grains)");
+    auto recipe = std::make_unique<dem::BondRecipe>();
+    recipe->kind = b.model == "parallel" ? dem::BondKind::parallel : dem::BondKind::contact;
+    recipe->diameter = b.diameter;
+    recipe->radius_multiplier = b.radius_multiplier;
+    recipe->normal_stiffness = b.normal_stiffness;
+    recipe->shear_stiffness = b.shear_stiffness;
+    recipe->normal_strength = b.normal_strength;
+    recipe->shear_strength = b.shear_strength;
+    recipe->distribution.kind = dem::strength_distribution_from_string(b.distribution);
+    recipe->distribution.weibull_modulus = b.weibull_modulus;
+    recipe->distribution.half_range = b.half_range;
+    recipe->distribution.coefficient_of_variation = b.coefficient_of_variation;
+    try {
+      recipe->validate();
+    } catch (const std::invalid_argument& e) {
+      throw SceneError(std::string("Bonds: ") + e.what());
+    }
+    bond_recipe_ = std::move(recipe);
+    system_->bonds().real_time_checks = b.check_mode == "real time";
+    system_->bonds().breakage_mode = dem::bond_breakage_mode_from_string(b.breakage_mode);
+  }
+}
+
+void Scene::install_bonds(RunLog& log) {
+  // Bonds are made once the specimen is ready (DESIGN §3 "Bonds"): at the contacts, or within a
+  // gap that is given or found for a target mean number of bonds per particle.
+  auto& sys = *system_;
+  const auto& b = prm_.bonds;
+  const auto& p = sys.particles();
+  double gap = 0.0;
+  if (b.installation == "proximity") {
+    gap = b.gap;
+    if (b.bonds_per_particle > 0.0) {
+      // Candidates are searched up to two of the largest diameters apart: far beyond any gap
+      // a cemented packing is bonded across.
+      try {
+        gap = dem::BondSet::gap_for_mean_bonds(p, b.bonds_per_particle, 4.0 * p.max_radius());
+      } catch (const std::invalid_argument& e) {
+        throw SceneError(std::string("Bonds/bonds per particle: ") + e.what());
+      }
+    }
+  }
+  dem::Rng rng(prm_.scene.seed + 3);
+  const dem::BondInstallReport rep = sys.bonds().install_within_gap(p, gap, *bond_recipe_, rng);
+  sys.update_time_step();
+  log.line("Bonds: " + std::to_string(rep.bonds) + " " + b.model + " bonds " +
+           (b.installation == "contacts" ? std::string("at the contacts") : "within a gap of " + fmt(rep.gap) + " m") +
+           ", mean " + fmt(rep.mean_per_particle) + " per particle" +
+           (b.bonds_per_particle > 0.0 ? " (target " + fmt(b.bonds_per_particle) + ")" : std::string()) + ", " +
+           fmt(100.0 * rep.unbonded_fraction, 3) + " % of the particles unbonded; time step now " +
+           fmt(sys.time_step()) + " s");
+}
+
+void Scene::write_bond_strengths(const std::string& dir) const {
+  // Histogram of the normal strengths of all bonds installed and of the bonds still intact.
+  const auto& bonds = system_->bonds();
+  const auto& all = bonds.installed_normal_strengths();
+  if (all.empty()) return;
+  const auto [lo_it, hi_it] = std::minmax_element(all.begin(), all.end());
+  const double lo = *lo_it, hi = *hi_it > *lo_it ? *hi_it : *lo_it * (1.0 + 1e-9) + 1e-300;
+  const std::size_t bins = prm_.bonds.histogram_bins;
+  std::vector<double> installed(bins, 0.0), intact(bins, 0.0);
+  auto bin = [&](double v) {
+    const auto k = static_cast<std::size_t>((v - lo) / (hi - lo) * static_cast<double>(bins));
+    return std::min(k, bins - 1);
+  };
+  for (const double v : all) installed[bin(v)] += 1.0;
+  for (const auto& bd : bonds.bonds()) intact[bin(bd.properties.normal_strength)] += 1.0;
+  HistoryWriter h(dir + "/bond_strengths.csv", {"strength_lo", "strength_hi", "installed", "intact_at_end"});
+  for (std::size_t k = 0; k < bins; ++k) {
+    const double a = lo + (hi - lo) * static_cast<double>(k) / static_cast<double>(bins);
+    const double c = lo + (hi - lo) * static_cast<double>(k + 1) / static_cast<double>(bins);
+    h.add_row({a, c, installed[k], intact[k]});
+  }
+  h.flush();
 }
 
 void Scene::plan_radius_expansion(const std::string& scene_directory) {
@@ -427,6 +506,7 @@ std::vector<std::string> Scene::active_effect_names() const {
   if (prm_.numerics.gravity > 0.0) e.push_back("gravity");
   e.push_back("lateral boundary " + prm_.container.lateral_boundary);
   if (prm_.output.energy_accounting) e.push_back("energy accounting");
+  if (bond_recipe_) e.push_back(prm_.bonds.model + " bonds");
   if (breakage_) e.push_back("breakage");
   if (!creep_times_.empty()) e.push_back("creep");
   e.push_back("load program " + prm_.scene.procedure);
@@ -465,7 +545,29 @@ std::vector<std::string> Scene::effects_table() const {
                                             (prm_.membrane_contact.normal_stiffness > 0.0 ? "" : " (automatic)") +
                                             ", friction " + fmt(prm_.membrane_contact.friction)));
   }
-  t.push_back(row("bonds", prm_.effects.bonds));
+  if (bond_recipe_) {
+    const auto& b = prm_.bonds;
+    const bool parallel = b.model == "parallel";
+    const std::string ks = parallel ? " Pa/m" : " N/m", ss = parallel ? " Pa" : " N";
+    std::string dist = b.distribution;
+    if (b.distribution == "weibull") dist += " m = " + fmt(b.weibull_modulus);
+    if (b.distribution == "uniform range") dist += " +- " + fmt(b.half_range) + ss;
+    if (b.distribution == "uniform cv" || b.distribution == "normal") dist += " cv " + fmt(b.coefficient_of_variation);
+    t.push_back(row("bonds", b.model + (parallel ? (b.diameter > 0.0 ? ", diameter " + fmt(b.diameter) + " m"
+                                                                     : ", radius " + fmt(b.radius_multiplier) + " x min(R)")
+                                                 : std::string()) +
+                                 ", k_n = " + fmt(b.normal_stiffness) + ks + ", k_s = " + fmt(b.shear_stiffness) + ks +
+                                 ", strengths " + fmt(b.normal_strength) + " / " + fmt(b.shear_strength) + ss +
+                                 " (" + dist + ")"));
+    t.push_back(row("bond installation", b.installation == "contacts" ? std::string("at the contacts")
+                                         : b.bonds_per_particle > 0.0
+                                             ? "proximity, " + fmt(b.bonds_per_particle) + " bonds per particle"
+                                             : "proximity, gap " + fmt(b.gap) + " m"));
+    t.push_back(row("bond checks", (b.check_mode == "real time" ? std::string("every step") : "at breakage rounds") +
+                                       std::string(", mode ") + b.breakage_mode));
+  } else {
+    t.push_back(row("bonds", "none"));
+  }
   if (breakage_) {
     const auto& b = prm_.breakage;
     const auto& g = breakage_->settings().strength;
@@ -730,6 +832,14 @@ RunStatus Scene::run(const RunOptions& options) {
     sys.update_time_step();
   }
   if (breakage_) breakage_->assign_strengths(sys);
+  if (bond_recipe_) {
+    try {
+      install_bonds(log);
+    } catch (const SceneError& e) {
+      log.line(std::string("error: ") + e.what());
+      throw;
+    }
+  }
   // Voxel cells follow the initial smallest grain: fragments must not make the count explode.
   voxel_cell_ = prm_.output.voxel_cell_fraction * 2.0 * sys.particles().min_radius();
   if (membrane_) {
@@ -769,6 +879,8 @@ RunStatus Scene::run(const RunOptions& options) {
   if (oedometer) columns.push_back("sigma_target_Pa");
   if (breakage_) columns.insert(columns.end(), {"breakages", "d_min_m", "original_mass_broken_pct"});
   if (creep) columns.push_back("creep_time_s");
+  const bool bonded = bond_recipe_ != nullptr;
+  if (bonded) columns.insert(columns.end(), {"intact_bonds", "failed_bonds"});
   if (membrane_)
     columns.insert(columns.end(), {"sigma1_Pa", "sigma1_platen_Pa", "sigma3_Pa", "sigma3_membrane_Pa", "q_Pa",
                                    "p_Pa", "eta", "eps_v", "eps_r", "eps_q", "dilatancy", "volume_m3",
@@ -776,8 +888,11 @@ RunStatus Scene::run(const RunOptions& options) {
   if (energy)
     columns.insert(columns.end(), {"strain_J", "slip_J", "damping_J", "viscous_J", "wall_work_J",
                                    "body_work_J", "energy_balance_J"});
+  if (energy && bonded) columns.push_back("bond_released_J");
   HistoryWriter history((dir / "history.csv").string(), columns);
   VtuSeries particles_series(dir.string(), "particles");
+  std::unique_ptr<VtuSeries> bonds_series;
+  if (bonded) bonds_series = std::make_unique<VtuSeries>(dir.string(), "bonds");
 
   const double nan = std::numeric_limits<double>::quiet_NaN();
   double total_mass = 0.0;
@@ -805,6 +920,8 @@ RunStatus Scene::run(const RunOptions& options) {
     if (breakage_) v.insert(v.end(), {static_cast<double>(breakage_->total_breakages()), 2.0 * sys.particles().min_radius(),
                                       100.0 * breakage_->original_mass_broken() / total_mass});
     if (creep) v.push_back(oedometer_->creep_time());
+    if (bonded)
+      v.insert(v.end(), {static_cast<double>(sys.bonds().size()), static_cast<double>(sys.bonds().failed_count())});
     if (membrane_) {
       // Dilatancy D = -d eps_v / d eps_q between successive rows.
       const double deq = m.eps_q - last_eps_q;
@@ -819,6 +936,7 @@ RunStatus Scene::run(const RunOptions& options) {
       const auto& en = sys.energy();
       v.insert(v.end(), {en.strain, en.slip_dissipated, en.damping_dissipated,
                          en.viscous_dissipated, en.wall_work, en.body_work, en.balance()});
+      if (bonded) v.push_back(en.bond_released);
     }
     if (!std::isfinite(v[6]) || !std::isfinite(v[8]))
       throw RunFailure("the kinetic energy is not finite at step " +
@@ -832,6 +950,7 @@ RunStatus Scene::run(const RunOptions& options) {
                                             "eps_a", "sphere_sigma_zz_Pa", "sphere_sigma_rr_Pa", "particles"};
   if (breakage_) stage_columns.insert(stage_columns.end(), {"breakages", "d_min_m", "original_mass_broken_pct"});
   if (creep) stage_columns.push_back("creep_time_s");
+  if (bonded) stage_columns.push_back("intact_bonds");
   HistoryWriter stages((dir / "stages.csv").string(), stage_columns);
   // Loading-stage points of the compression line (for the analysis at the end).
   std::vector<double> line_sigma, line_e, line_target;
@@ -851,6 +970,10 @@ RunStatus Scene::run(const RunOptions& options) {
               std::to_string(breakage_->total_breakages()) + " breakages";
     }
     if (creep) row_values.push_back(creep_time);
+    if (bonded) {
+      row_values.push_back(static_cast<double>(sys.bonds().size()));
+      extra += ", " + std::to_string(sys.bonds().size()) + " intact bonds";
+    }
     stages.add_row(row_values);
     stages.flush();
     const bool loading = std::isnan(creep_time) && (line_target.empty() || target > line_target.back());
@@ -874,6 +997,10 @@ RunStatus Scene::run(const RunOptions& options) {
   auto write_particles = [&] {
     dem::io::write_particles_vtu(particles_series.next_path(), sys.particles());
     particles_series.commit(sys.time());
+    if (bonds_series) {
+      dem::io::write_bonds_vtu(bonds_series->next_path(), sys.particles(), sys.bonds());
+      bonds_series->commit(sys.time());
+    }
     if (membrane_) membrane_->write_output(dir.string(), sys.time());
   };
 
@@ -887,6 +1014,7 @@ RunStatus Scene::run(const RunOptions& options) {
   });
   loop.attach("neighbour_search", [&] { sys.update_neighbours(); });
   loop.attach("contact_forces", [&] { sys.compute_forces(); });
+  if (bonded) loop.attach("bond_forces", [&] { sys.compute_bond_forces(); });
   if (membrane_) {
     loop.attach("membrane_contact", [&] {
       try {
@@ -913,13 +1041,35 @@ RunStatus Scene::run(const RunOptions& options) {
   // which goes on until a check at equilibrium breaks nothing.
   HistoryWriter breakage_log((dir / "breakages.csv").string(),
                              {"time_s", "parent_id", "origin_id", "diameter_m", "q_Pa", "strength_Pa", "generation"});
+  // Failed bonds, appended as they fail (the bond set keeps them in order).
+  std::unique_ptr<HistoryWriter> bond_log;
+  if (bonded)
+    bond_log = std::make_unique<HistoryWriter>(
+        (dir / "broken_bonds.csv").string(),
+        std::vector<std::string>{"time_s", "grain_a", "grain_b", "failure", "normal_force_N", "shear_force_N",
+                                 "sigma_max", "tau_max", "normal_strength", "shear_strength", "x_m", "y_m", "z_m"});
+  std::size_t bonds_logged = 0;
+  auto log_failed_bonds = [&] {
+    const auto& broken = sys.bonds().broken();
+    for (; bonds_logged < broken.size(); ++bonds_logged) {
+      const auto& bb = broken[bonds_logged];
+      const dem::Vec3 mid = 0.5 * (bb.xa + bb.xb);
+      bond_log->add_row({bb.time, static_cast<double>(bb.bond.a), static_cast<double>(bb.bond.b),
+                         static_cast<double>(bb.failure), bb.bond.normal_force, bb.bond.shear_force.norm(),
+                         bb.bond.sigma_max, bb.bond.tau_max, bb.bond.properties.normal_strength,
+                         bb.bond.properties.shear_strength, mid.x(), mid.y(), mid.z()});
+    }
+  };
   double last_check_time = -std::numeric_limits<double>::infinity();
   double last_break_time = -std::numeric_limits<double>::infinity();
   std::uint64_t last_check_step = 0;
   double current_creep_time = nan;
   auto breakage_check = [&] {
     const double clock_time = creep && std::isfinite(current_creep_time) ? current_creep_time : sys.time();
-    const std::size_t broken = breakage_->check(sys, clock_time);
+    // Bonds first, then grains (reference study): a grain freed of its last bond may break in
+    // the same round.
+    std::size_t broken = bonded && !sys.bonds().real_time_checks ? sys.bonds().check(sys.particles(), clock_time) : 0;
+    broken += breakage_->check(sys, clock_time);
     for (const auto& ev : breakage_->take_events())
       breakage_log.add_row({ev.time, static_cast<double>(ev.parent), static_cast<double>(ev.origin), ev.diameter,
                             ev.q, ev.strength, static_cast<double>(ev.generation)});
@@ -966,6 +1116,7 @@ RunStatus Scene::run(const RunOptions& options) {
   loop.attach("output", [&] {
     const auto step = sys.step_count();
     if (program_->stage_completed()) record_stage(stage_target, stage_creep_time);
+    if (bond_log) log_failed_bonds();
     if (step % prm_.output.history_interval == 0) record();
     if (prm_.output.particle_interval > 0 && step % prm_.output.particle_interval == 0)
       write_particles();
@@ -987,6 +1138,7 @@ RunStatus Scene::run(const RunOptions& options) {
       last_flush = now;
       history.flush();
       if (breakage_) breakage_log.flush();
+      if (bond_log) bond_log->flush();
     }
   });
 
@@ -997,6 +1149,7 @@ RunStatus Scene::run(const RunOptions& options) {
   std::string failure;
   try {
     sys.compute_forces();  // contact state of the initial configuration
+    sys.compute_bond_forces();
     record();
     write_particles();
     while (!program_->finished()) {
@@ -1013,6 +1166,18 @@ RunStatus Scene::run(const RunOptions& options) {
     write_particles();
     history.flush();
     if (breakage_) breakage_log.flush();
+    if (bond_log) {
+      log_failed_bonds();
+      bond_log->flush();
+      write_bond_strengths(dir.string());
+      // Utilisation: the largest share of its strength an intact bond carries.
+      double use = 0.0;
+      for (const auto& bd : sys.bonds().bonds())
+        use = std::max({use, bd.sigma_max / bd.properties.normal_strength, bd.tau_max / bd.properties.shear_strength});
+      log.line("bonds: " + std::to_string(sys.bonds().size()) + " intact, " +
+               std::to_string(sys.bonds().failed_count()) + " failed; the most loaded intact bond carries " +
+               fmt(100.0 * use, 3) + " % of its strength");
+    }
     if (prm_.output.export_packing) dem::write_packing((dir / "packing_final.csv").string(), sys.particles());
     if (breakage_) write_crushing_analysis(dir.string(), line_sigma, line_e, creep_t, creep_e, log);
     if (prm_.output.plots) make_plots(dir.string(), log);

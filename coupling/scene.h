@@ -81,6 +81,9 @@ class Scene {
   TriaxialProgram* triaxial_ = nullptr;            // program_ when the procedure is triaxial
   OedometerProgram* oedometer_ = nullptr;          // program_ for the oedometer and creep
   std::unique_ptr<dem::BreakageModel> breakage_;   // grain crushing, if named
+  std::unique_ptr<dem::BondRecipe> bond_recipe_;   // cementation bonds, if named
+  void install_bonds(RunLog& log);
+  void write_bond_strengths(const std::string& dir) const;
   std::vector<double> creep_times_;                // [s], creep procedure
   double membrane_contact_stiffness_ = 0.0;        // [N/m]
   std::unique_ptr<LoadProgram> program_;

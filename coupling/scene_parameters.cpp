@@ -237,17 +237,81 @@ void NumericsSection::parse(ParameterHandler& prm) {
   prm.leave_subsection();
 }
 
-void EffectsSection::declare(ParameterHandler& prm) {
+void BondsSection::declare(ParameterHandler& prm) {
   prm.enter_subsection("Bonds");
   prm.declare_entry("model", "none", Selection("none|parallel|contact"),
                     "Cementation bonds between grains: none, parallel bonds (Potyondy & Cundall "
-                    "2004) or contact bonds.");
+                    "2004: a cement disc carrying force and moment) or contact bonds (a point "
+                    "bond carrying force only).");
+  prm.declare_entry("installation", "contacts", Selection("contacts|proximity"),
+                    "Where bonds are made once the specimen is ready: at the existing contacts, "
+                    "or between all pairs whose surfaces are within a gap.");
+  prm.declare_entry("gap", "0", Double(0.0),
+                    "Proximity installation: surface gap within which grains are bonded, used "
+                    "when bonds per particle is 0 [m].");
+  prm.declare_entry("bonds per particle", "0", Double(0.0, 100.0),
+                    "Proximity installation: target mean number of bonds per particle (2 bonds / "
+                    "particles); the gap is then found automatically; 0 = use the gap [-].");
+  prm.declare_entry("diameter", "0.002", Double(0.0),
+                    "Parallel bond: fixed bond diameter; 0 = radius multiplier times the smaller "
+                    "grain radius [m].");
+  prm.declare_entry("radius multiplier", "1", Double(0.0),
+                    "Parallel bond with diameter 0: bond radius = multiplier x min(R_a, R_b) [-].");
+  prm.declare_entry("normal stiffness", "15e12", Double(0.0),
+                    "Normal stiffness: per area for parallel bonds [Pa/m] (the reference study's "
+                    "15e12 Pa/m), or of the point bond for contact bonds [N/m].");
+  prm.declare_entry("shear stiffness", "15e12", Double(0.0),
+                    "Shear stiffness: per area for parallel bonds [Pa/m], or of the point bond "
+                    "for contact bonds [N/m].");
+  prm.declare_entry("normal strength", "37.5e6", Double(0.0),
+                    "Mean tensile strength: of the rim stress sigma_max for parallel bonds [Pa], "
+                    "of the normal force for contact bonds [N].");
+  prm.declare_entry("shear strength", "37.5e6", Double(0.0),
+                    "Mean shear strength: of the rim stress tau_max for parallel bonds [Pa], of "
+                    "the shear force for contact bonds [N].");
+  prm.declare_entry("strength distribution", "single",
+                    Selection("single|uniform range|uniform cv|normal|weibull"),
+                    "Distribution of bond strengths around the mean (normal and shear drawn "
+                    "independently; Weibull with scale mean / Gamma(1 + 1/m)).");
+  prm.declare_entry("weibull modulus", "0.5", Double(0.01, 100.0), "Weibull distribution: modulus m [-].");
+  prm.declare_entry("strength half range", "0", Double(0.0),
+                    "Uniform range distribution: half-width of the interval around the mean, in "
+                    "the units of the strengths [Pa or N].");
+  prm.declare_entry("strength coefficient of variation", "0.2", Double(0.0, 10.0),
+                    "Uniform cv and normal distributions: coefficient of variation (uniform cv at "
+                    "most 1/sqrt(3); normal draws below zero are redrawn) [-].");
+  prm.declare_entry("check mode", "real time", Selection("real time|breakage rounds"),
+                    "When bonds are checked against their strengths: every step, or at the "
+                    "breakage rounds of the Breakage subsection, before the grains (as in the "
+                    "reference study). Accuracy knob.");
+  prm.declare_entry("breakage mode", "protect", Selection("delete|durable|protect"),
+                    "Bonds of a breaking grain: delete (they fail with it), durable (the fragments "
+                    "are re-bonded to the former partners with the same properties), protect (a "
+                    "grain cannot break while any bond is attached).");
+  prm.declare_entry("histogram bins", "20", Integer(1, 10000),
+                    "Bins of the bond strength histograms in bond_strengths.csv [-].");
   prm.leave_subsection();
 }
 
-void EffectsSection::parse(ParameterHandler& prm) {
+void BondsSection::parse(ParameterHandler& prm) {
   prm.enter_subsection("Bonds");
-  bonds = prm.get("model");
+  model = prm.get("model");
+  installation = prm.get("installation");
+  gap = prm.get_double("gap");
+  bonds_per_particle = prm.get_double("bonds per particle");
+  diameter = prm.get_double("diameter");
+  radius_multiplier = prm.get_double("radius multiplier");
+  normal_stiffness = prm.get_double("normal stiffness");
+  shear_stiffness = prm.get_double("shear stiffness");
+  normal_strength = prm.get_double("normal strength");
+  shear_strength = prm.get_double("shear strength");
+  distribution = prm.get("strength distribution");
+  weibull_modulus = prm.get_double("weibull modulus");
+  half_range = prm.get_double("strength half range");
+  coefficient_of_variation = prm.get_double("strength coefficient of variation");
+  check_mode = prm.get("check mode");
+  breakage_mode = prm.get("breakage mode");
+  histogram_bins = static_cast<unsigned int>(prm.get_integer("histogram bins"));
   prm.leave_subsection();
 }
 
@@ -521,7 +585,7 @@ void SceneParameters::declare(ParameterHandler& prm) {
   GrainSection::declare(prm);
   ContactSection::declare(prm);
   NumericsSection::declare(prm);
-  EffectsSection::declare(prm);
+  BondsSection::declare(prm);
   BreakageSection::declare(prm);
   CreepSection::declare(prm);
   PlatenCompressionSection::declare(prm);
@@ -539,7 +603,7 @@ void SceneParameters::parse(ParameterHandler& prm) {
   grains.parse(prm);
   contact.parse(prm);
   numerics.parse(prm);
-  effects.parse(prm);
+  bonds.parse(prm);
   breakage.parse(prm);
   creep.parse(prm);
   platen_compression.parse(prm);

@@ -90,10 +90,26 @@ struct NumericsSection {
   void parse(ParameterHandler& prm);
 };
 
-// Effects that later modules provide; named here so a scene can ask for them and get a clear
-// answer instead of silence.
-struct EffectsSection {
-  std::string bonds;     // none | parallel | contact
+// Cementation bonds (DESIGN §3 "Bonds"): parallel bonds (stiffness per area, strengths in Pa)
+// or contact bonds (stiffness in N/m, strengths in N).
+struct BondsSection {
+  std::string model;              // none | parallel | contact
+  std::string installation;       // contacts | proximity
+  double gap = 0.0;               // proximity: surface gap [m] (used when target is 0)
+  double bonds_per_particle = 0.0;  // proximity: target mean bonds per particle [-], 0 = use gap
+  double diameter = 0.0;          // parallel: fixed bond diameter [m], 0 = radius multiplier
+  double radius_multiplier = 0.0; // parallel: R = multiplier * min(R_a, R_b) [-]
+  double normal_stiffness = 0.0;  // [Pa/m] parallel, [N/m] contact
+  double shear_stiffness = 0.0;   // [Pa/m] parallel, [N/m] contact
+  double normal_strength = 0.0;   // mean [Pa] parallel, [N] contact
+  double shear_strength = 0.0;    // mean [Pa] parallel, [N] contact
+  std::string distribution;       // single | uniform range | uniform cv | normal | weibull
+  double weibull_modulus = 0.0;   // [-]
+  double half_range = 0.0;        // units of the strength
+  double coefficient_of_variation = 0.0;  // [-]
+  std::string check_mode;         // real time | breakage rounds
+  std::string breakage_mode;      // delete | durable | protect
+  unsigned int histogram_bins = 0;
   static void declare(ParameterHandler& prm);
   void parse(ParameterHandler& prm);
 };
@@ -197,7 +213,7 @@ struct SceneParameters {
   GrainSection grains;
   ContactSection contact;
   NumericsSection numerics;
-  EffectsSection effects;
+  BondsSection bonds;
   BreakageSection breakage;
   CreepSection creep;
   PlatenCompressionSection platen_compression;

@@ -17,6 +17,6 @@ target_link_libraries(dem PUBLIC Eigen3::Eigen OpenMP::OpenMP_CXX)
 demfe_target_options(dem)
 
 # Particle output in VTK's XML formats, behind its own small target so the kernel stays free of VTK.
-add_library(dem_io io/particle_vtu_writer.cpp)
+add_library(dem_io io/vtk_arrays.cpp io/particle_vtu_writer.cpp io/bond_vtu_writer.cpp)
 target_link_libraries(dem_io PUBLIC dem PRIVATE ${VTK_LIBRARIES})
 demfe_target_options(dem_io)

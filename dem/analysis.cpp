@@ -404,4 +404,45 @@ LineFit creep_slope(const std::vector<double>& t, const std::vector<double>& e, 
   return fit_line_of(log_t, log_e, where, "log10 t", "log10 e");
 }
 
+DestructuringFit fit_destructuring(const std::vector<double>& sigma_c, const std::vector<double>& e_c,
+                                   const std::vector<double>& sigma_u, const std::vector<double>& e_u,
+                                   double yield_stress) {
+  const std::string where = "fit_destructuring";
+  require_equal_lengths(where, "sigma_c", sigma_c, "e_c", e_c);
+  require_equal_lengths(where, "sigma_u", sigma_u, "e_u", e_u);
+  require_positive(where, "sigma_c", sigma_c, " Pa");
+  require_positive(where, "sigma_u", sigma_u, " Pa");
+  if (sigma_u.size() < 2) fail(where, "sigma_u has ", sigma_u.size(), " points; expected at least 2");
+  for (std::size_t i = 1; i < sigma_u.size(); ++i)
+    if (!(sigma_u[i] > sigma_u[i - 1]))
+      fail(where, "sigma_u[", i, "] = ", sigma_u[i], " Pa after ", sigma_u[i - 1],
+           " Pa; expected strictly increasing stresses (the loading branch)");
+  if (!(yield_stress > 1e3) || !std::isfinite(yield_stress))
+    fail(where, "yield_stress = ", yield_stress, " Pa; expected a finite stress above 1 kPa");
+  const std::vector<double> log_u = log10_of(sigma_u);
+  std::vector<double> x, y;
+  for (std::size_t k = 0; k < sigma_c.size(); ++k) {
+    if (sigma_c[k] < yield_stress * (1.0 - 1e-6) || sigma_c[k] < sigma_u.front() || sigma_c[k] > sigma_u.back())
+      continue;
+    const double ls = std::log10(sigma_c[k]);
+    const auto hi = static_cast<std::size_t>(
+        std::max<std::ptrdiff_t>(1, std::lower_bound(log_u.begin(), log_u.end(), ls) - log_u.begin()));
+    const double w = (ls - log_u[hi - 1]) / (log_u[hi] - log_u[hi - 1]);
+    const double delta = e_c[k] - ((1.0 - w) * e_u[hi - 1] + w * e_u[hi]);
+    if (!(delta > 0.0)) continue;
+    x.push_back(std::log10(yield_stress / sigma_c[k]));
+    y.push_back(std::log10(delta));
+  }
+  if (x.size() < 2)
+    fail(where, "only ", x.size(), " cemented points at or above the yield stress ", yield_stress,
+         " Pa lie above the uncemented line within its range; expected at least 2");
+  DestructuringFit out;
+  out.yield_stress = yield_stress;
+  out.fit = fit_line_of(x, y, where, "log10(sigma_y / sigma)", "log10 delta_e");
+  out.beta = out.fit.slope;
+  out.additional_voids_at_yield = std::pow(10.0, out.fit.intercept);
+  out.structure_index = out.additional_voids_at_yield / std::log10(yield_stress / 1e3);
+  return out;
+}
+
 }  // namespace demfe::dem

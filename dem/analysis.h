@@ -108,4 +108,26 @@ std::vector<SizeRankContacts> contacts_per_size_rank(const std::vector<double>& 
 LineFit creep_slope(const std::vector<double>& t, const std::vector<double>& e,
                     double t_from = 0.0);
 
+// Destructuring of a cemented compression line (Liu & Carter 1999, "Virgin compression of
+// structured soils", Géotechnique 49(1)): after the cemented sample yields at sigma_y, its
+// additional voids ratio over the uncemented line at the same stress decays as
+//   delta_e = e_cemented - e_uncemented(sigma) = delta_e_y (sigma_y / sigma)^beta
+// with beta the destructuring index. The structure index S writes the same law as the
+// reference study does, delta_e = S (sigma_y / sigma)^beta log10(sigma_y / 1 kPa).
+struct DestructuringFit {
+  double yield_stress = 0;               // sigma_y [Pa] (given)
+  double additional_voids_at_yield = 0;  // delta_e_y [-] of the fit
+  double beta = 0;                       // destructuring index [-]
+  double structure_index = 0;            // S [-]
+  LineFit fit;                           // log10 delta_e against log10(sigma_y / sigma)
+};
+// Cemented points (sigma_c [Pa], e_c) and the uncemented line (sigma_u [Pa] strictly
+// increasing, e_u), both loading branches. The uncemented e is interpolated linearly in
+// log10 sigma; cemented points with sigma >= sigma_y inside the uncemented range and
+// delta_e > 0 are fitted (at least 2). yield_stress [Pa] > 1 kPa (e.g. from
+// analyse_compression of the cemented line).
+DestructuringFit fit_destructuring(const std::vector<double>& sigma_c, const std::vector<double>& e_c,
+                                   const std::vector<double>& sigma_u, const std::vector<double>& e_u,
+                                   double yield_stress);
+
 }  // namespace demfe::dem

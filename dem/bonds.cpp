@@ -53,9 +53,10 @@ std::string to_string(BondBreakageMode mode) {
 
 double BondProperties::area() const { return kind == BondKind::parallel ? M_PI * radius * radius : 1.0; }
 double BondProperties::bending() const {
-  return kind == BondKind::parallel ? 0.25 * M_PI * std::pow(radius, 4) : 0.0;
+  const double r2 = radius * radius;
+  return kind == BondKind::parallel ? 0.25 * M_PI * r2 * r2 : 0.0;
 }
-double BondProperties::polar() const { return kind == BondKind::parallel ? 0.5 * M_PI * std::pow(radius, 4) : 0.0; }
+double BondProperties::polar() const { return 2.0 * bending(); }
 
 void BondRecipe::validate() const {
   const std::string unit_k = kind == BondKind::parallel ? " Pa/m" : " N/m";
@@ -287,7 +288,11 @@ std::size_t BondSet::compute(ParticleStore& p, double dt, double time) {
     }
     const double spin = 0.5 * (wa + wb).dot(n) * dt;
     if (spin != 0.0) {
-      const double cs = std::cos(spin), sn = std::sin(spin);
+      // Spins per step are tiny: the series to third order is exact to round-off below 1e-3 rad.
+      const double sp2 = spin * spin;
+      const bool small = std::abs(spin) < 1e-3;
+      const double cs = small ? 1.0 - 0.5 * sp2 : std::cos(spin);
+      const double sn = small ? spin * (1.0 - sp2 / 6.0) : std::sin(spin);
       b.shear_force = rotate(b.shear_force, n, cs, sn);
       b.bending_moment = rotate(b.bending_moment, n, cs, sn);
     }

@@ -42,12 +42,13 @@ struct VoxelCount {
 VoxelCount voxel_count(const ParticleStore& p, const CylinderRegion& region, double cell);
 
 // Average stress tensor of everything in volume V: sigma = (1/V) sum_c f_c (x) l_c over
-// grain–grain contacts (f on j, l = x_j - x_i) and grain–wall contacts (f on the particle,
-// l from the contact point to the centre); symmetrised.
+// grain–grain contacts (f on j, l = x_j - x_i), intact bonds (f on grain b, l = x_b - x_a) and
+// grain–wall contacts (f on the particle, l from the contact point to the centre); symmetrised.
 Mat3 average_stress(const System& s, double volume);
 
 // Stress in a measurement sphere (PFC3D): sigma = -((1 - n)/sum_p V_p) sum_p sum_c (x_c - x_p) (x) F_c
-// over the particles p whose centres lie in the sphere, n the porosity there (e.g. the
+// (contacts and intact bonds) over the particles p whose centres lie in the sphere, n the
+// porosity there (e.g. the
 // specimen's, e/(1+e)); symmetrised. The porosity weighting makes the estimate independent of
 // how many centres a small sphere happens to contain.
 Mat3 measurement_sphere_stress(const System& s, const Vec3& centre, double radius, double porosity);

@@ -522,13 +522,14 @@ void System::update_time_step_if_due() {
     update_time_step();
 }
 
-void System::compute_bond_forces() {
-  if (bonds_.empty() && bonds_.failed_count() == 0) return;
-  bonds_.compute(particles_, dt_, time_);
+std::size_t System::compute_bond_forces() {
+  if (bonds_.empty() && bonds_.failed_count() == 0) return 0;
+  const std::size_t failed = bonds_.compute(particles_, dt_, time_);
   if (settings_.track_energy) {
     energy_.strain += bonds_.strain_energy();
     energy_.bond_released = bonds_.released_energy();
   }
+  return failed;
 }
 
 void System::step() {

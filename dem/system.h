@@ -89,7 +89,7 @@ class System {
   void update_neighbours();
   void compute_forces();
   // Bond forces and moments (after compute_forces(), which resets the particle forces).
-  void compute_bond_forces();
+  std::size_t compute_bond_forces();  // returns the bonds that failed (real-time checks)
   void integrate();
   void move_walls();
   // One full step in the order above, for tests and simple drivers.

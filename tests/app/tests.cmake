@@ -11,7 +11,7 @@ demfe_cli_error_test(unknown_parameter ${_data}/unknown_parameter.prm "unknown_p
 demfe_cli_error_test(wrong_type ${_data}/wrong_type.prm "wrong_type.prm:2: .*two millimetres")
 demfe_cli_error_test(out_of_range ${_data}/out_of_range.prm "out_of_range.prm:2: .*1.5")
 demfe_cli_error_test(missing_file ${_data}/missing.prm "missing.prm: no such scene file")
-demfe_cli_error_test(unavailable_effect ${_data}/unavailable_effect.prm "Bonds/model = 'parallel': this effect is not available yet")
+demfe_cli_error_test(unavailable_effect ${_data}/unavailable_effect.prm "lateral boundary = 'bonded-ball membrane': this boundary is not available yet")
 
 # The shipped scenes must pass `demfe check`.
 file(GLOB _scenes ${PROJECT_SOURCE_DIR}/apps/scenes/*.prm)
@@ -37,6 +37,13 @@ demfe_app_test(creep_short ${_app}/creep_short.prm ${_app}/creep_short.expected.
   "step=0,0;particles=0,0;breakages=0,0;sigma_v_Pa=1e-6,1;e=1e-9,0"
   ${_app}/creep_short.stages.expected.csv
   "step=0,0;sigma_target_Pa=0,0;creep_time_s=1e-12,0;e=1e-9,0;particles=0,0;breakages=0,0")
+
+# Cementation: bonds installed for 5 per particle, checked at the breakage rounds, mode protect
+# (intact bonds, particles and breakages exact for a given build and thread count).
+demfe_app_test(oedometer_cemented_short ${_app}/oedometer_cemented_short.prm ${_app}/oedometer_cemented_short.expected.csv
+  "step=0,0;particles=0,0;breakages=0,0;intact_bonds=0,0;failed_bonds=0,0;sigma_v_Pa=1e-6,1;e=1e-9,0;eps_a=1e-6,1e-12"
+  ${_app}/oedometer_cemented_short.stages.expected.csv
+  "step=0,0;sigma_target_Pa=0,0;sigma_v_Pa=1e-6,1;K0=1e-6,1e-9;e=1e-9,0;particles=0,0;breakages=0,0;intact_bonds=0,0")
 
 # Coupled DEM–FE membrane: consolidation to 100 kPa (history incl. the membrane's measured sigma3).
 demfe_app_test(triaxial_hydrostatic_short ${_app}/triaxial_hydrostatic_short.prm

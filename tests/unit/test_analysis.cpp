@@ -474,3 +474,41 @@ TEST(Creep, RejectsBadInput) {
   EXPECT_INVALID(creep_slope({5.0, 5.0}, {0.5, 0.4}), "log10 t holds one distinct value",
                  "at least 2 distinct");
 }
+
+TEST(Destructuring, RecoversBetaAndTheStructureIndexOfAnExactLiuCarterLine) {
+  // Uncemented line e_u = 1.2 - 0.5 log10(sigma / 1 MPa); cemented line above it with
+  // delta_e = 0.15 (sigma_y / sigma)^0.8 from sigma_y = 4 MPa on, both on their own stresses
+  // (the cemented ones fall between the uncemented points: interpolation in log sigma is exact
+  // for this line).
+  const double sy = 4e6, beta = 0.8, dey = 0.15;
+  auto eu = [](double s) { return 1.2 - 0.5 * std::log10(s / 1e6); };
+  std::vector<double> su, e_u, sc, e_c;
+  for (int k = 0; k <= 20; ++k) {
+    su.push_back(1e6 * (1 + k));
+    e_u.push_back(eu(su.back()));
+  }
+  for (int k = 0; k < 30; ++k) {
+    const double s = 1.3e6 + 0.6e6 * k;
+    sc.push_back(s);
+    e_c.push_back(s < sy ? eu(sy) + dey : eu(s) + dey * std::pow(sy / s, beta));
+  }
+  const DestructuringFit f = fit_destructuring(sc, e_c, su, e_u, sy);
+  // Exact data: only the interpolation of the straight uncemented line (exact) and round-off.
+  EXPECT_NEAR(f.beta, beta, 1e-9);
+  EXPECT_NEAR(f.additional_voids_at_yield, dey, 1e-9);
+  EXPECT_NEAR(f.structure_index, dey / std::log10(4000.0), 1e-9);
+  // The points fitted: 4.3 .. 18.7 MPa, the 25 cemented points at or above the yield stress.
+  EXPECT_EQ(f.fit.points, 25u);
+  // Points beyond the uncemented range (up to 21 MPa) are left out, not extrapolated.
+  const std::vector<double> longer_c = {4e6, 8e6, 30e6}, longer_e = {eu(4e6) + 0.15, eu(8e6) + 0.1, 0.9};
+  EXPECT_EQ(fit_destructuring(longer_c, longer_e, su, e_u, sy).fit.points, 2u);
+}
+
+TEST(Destructuring, RejectsBadInput) {
+  const std::vector<double> s = {1e6, 2e6, 3e6}, e = {1.0, 0.9, 0.8};
+  EXPECT_INVALID(fit_destructuring(s, e, {1e6}, {1.0}, 1e6), "sigma_u has 1 points", "at least 2");
+  EXPECT_INVALID(fit_destructuring(s, e, {2e6, 1e6}, {1.0, 0.9}, 1e6), "sigma_u[1] = 1000000 Pa", "increasing");
+  EXPECT_INVALID(fit_destructuring(s, e, s, e, 10.0), "yield_stress = 10 Pa", "above 1 kPa");
+  // Identical lines: no additional voids anywhere.
+  EXPECT_INVALID(fit_destructuring(s, e, s, e, 1e6), "only 0 cemented points", "at least 2");
+}

@@ -86,7 +86,7 @@ TEST(Cli, UnavailableEffectIsRefusedNotIgnored) {
   const Result r = cli({"check", data("unavailable_effect.prm")});
   EXPECT_EQ(r.code, 2);
   EXPECT_EQ(lines(r.err), 1) << r.err;
-  EXPECT_NE(r.err.find("Bonds/model = 'parallel'"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("Container/lateral boundary = 'bonded-ball membrane'"), std::string::npos) << r.err;
   EXPECT_NE(r.err.find("not available yet"), std::string::npos) << r.err;
   const Result m = cli({"check", data("tiny.prm"), "--set", "Container/lateral boundary=fe membrane"});
   EXPECT_EQ(m.code, 2);
@@ -160,4 +160,52 @@ TEST(Cli, RunWritesTheRunDirectory) {
   EXPECT_NE(s.str().find("\"bond_forces\": 0"), std::string::npos);  // inactive phase costs 0
   // The resolved parameter file is itself a valid scene.
   EXPECT_EQ(cli({"check", (std::filesystem::path(dir) / "scene.prm").string()}).code, 0);
+}
+
+TEST(Cli, DestructuringFitsACementedRunAgainstAnUncementedOne) {
+  // Stage files of an exact Liu–Carter line (beta = 0.8 from a yield at 4 MPa), copied to a
+  // scratch run directory because the command writes destructuring.json there.
+  const auto dir = std::filesystem::temp_directory_path() / "demfe_cli_destructuring";
+  std::filesystem::remove_all(dir);
+  std::filesystem::create_directories(dir);
+  std::filesystem::copy_file(data("destructuring/cemented/stages.csv"), dir / "stages.csv");
+  const Result r = cli({"destructuring", dir.string(), data("destructuring/uncemented")});
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.out.find("beta"), std::string::npos) << r.out;
+  std::ifstream in(dir / "destructuring.json");
+  std::stringstream js;
+  js << in.rdbuf();
+  const std::string text = js.str();
+  const auto at = text.find("\"beta\": ");
+  ASSERT_NE(at, std::string::npos) << text;
+  // The yield stress comes from the bent-line fit of the cemented curve (not exactly the 4 MPa
+  // of the data: the post-yield curve is not straight in log e–log sigma), which moves beta a
+  // little from the 0.8 it would be at the exact yield.
+  const double beta = std::stod(text.substr(at + 8));
+  EXPECT_NEAR(beta, 0.8, 0.15);
+  const Result missing = cli({"destructuring", dir.string(), (dir / "nowhere").string()});
+  EXPECT_EQ(missing.code, 2);
+  EXPECT_NE(missing.err.find("stages.csv: cannot be read"), std::string::npos) << missing.err;
+  EXPECT_EQ(cli({"destructuring", dir.string()}).code, 2);
+  std::filesystem::remove_all(dir);
+}
+
+TEST(Cli, BondSettingsAreChecked) {
+  const Result ok = cli({"check", data("tiny.prm"), "--set", "Bonds/model=parallel"});
+  EXPECT_EQ(ok.code, 0) << ok.err;
+  EXPECT_NE(ok.out.find("parallel, diameter 0.002 m, k_n = 1.5e+13 Pa/m"), std::string::npos) << ok.out;
+  const Result rounds = cli({"check", data("tiny.prm"), "--set", "Bonds/model=parallel", "--set",
+                             "Bonds/check mode=breakage rounds"});
+  EXPECT_EQ(rounds.code, 2);
+  EXPECT_NE(rounds.err.find("Bonds/check mode = 'breakage rounds' needs the breakage rounds"), std::string::npos)
+      << rounds.err;
+  const Result proximity = cli({"check", data("tiny.prm"), "--set", "Bonds/model=contact", "--set",
+                                "Bonds/installation=proximity"});
+  EXPECT_EQ(proximity.code, 2);
+  EXPECT_NE(proximity.err.find("needs Bonds/bonds per particle > 0 or Bonds/gap > 0 m"), std::string::npos)
+      << proximity.err;
+  const Result zero = cli({"check", data("tiny.prm"), "--set", "Bonds/model=parallel", "--set",
+                           "Bonds/normal strength=0"});
+  EXPECT_EQ(zero.code, 2);
+  EXPECT_NE(zero.err.find("bond normal strength = 0 Pa: expected > 0"), std::string::npos) << zero.err;
 }
