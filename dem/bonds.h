@@ -167,6 +167,16 @@ class BondSet {
   // the force on grain b [N], from the last compute().
   Vec3 contact_point(const ParticleStore& p, std::size_t k) const;
   Vec3 force_on_b(std::size_t k) const;
+  // Calls f(ia, ib, contact point, force on b) for every intact bond whose grains exist, with
+  // the local indices of its grains (the loads other measurements add up).
+  template <class F>
+  void for_each_load(const ParticleStore& p, F&& f) const {
+    for (std::size_t k = 0; k < bonds_.size(); ++k) {
+      const std::size_t ia = p.index_of(bonds_[k].a), ib = p.index_of(bonds_[k].b);
+      if (ia == ParticleStore::npos || ib == ParticleStore::npos) continue;
+      f(ia, ib, contact_point(p, k), force_out_[k]);
+    }
+  }
 
   // Refreshes the cached local indices after particles were added, removed or reordered;
   // bonds whose grains no longer exist fail as grain_breakage. compute() does this itself.

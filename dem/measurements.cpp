@@ -83,13 +83,9 @@ Mat3 average_stress(const System& s, double volume) {
     if (wc.force_on_particle.squaredNorm() == 0.0) continue;
     sum += wc.force_on_particle * (-wc.arm).transpose();
   }
-  const BondSet& bonds = s.bonds();
-  for (std::size_t k = 0; k < bonds.size(); ++k) {
-    const Bond& b = bonds.bonds()[k];
-    const std::size_t ia = p.index_of(b.a), ib = p.index_of(b.b);
-    if (ia == ParticleStore::npos || ib == ParticleStore::npos) continue;
-    sum += bonds.force_on_b(k) * (p.position[ib] - p.position[ia]).transpose();
-  }
+  s.bonds().for_each_load(p, [&](std::size_t ia, std::size_t ib, const Vec3&, const Vec3& f) {
+    sum += f * (p.position[ib] - p.position[ia]).transpose();
+  });
   return symmetric(sum / volume);
 }
 
@@ -119,16 +115,10 @@ Mat3 measurement_sphere_stress(const System& s, const Vec3& centre, double radiu
   for (const auto& wc : s.wall_contacts())
     if (wc.force_on_particle.squaredNorm() > 0.0 && inside(wc.particle))
       sum += wc.arm * wc.force_on_particle.transpose();
-  const BondSet& bonds = s.bonds();
-  for (std::size_t k = 0; k < bonds.size(); ++k) {
-    const Bond& b = bonds.bonds()[k];
-    const std::size_t ia = p.index_of(b.a), ib = p.index_of(b.b);
-    if (ia == ParticleStore::npos || ib == ParticleStore::npos) continue;
-    const Vec3 f = bonds.force_on_b(k);
-    const Vec3 xc = bonds.contact_point(p, k);
+  s.bonds().for_each_load(p, [&](std::size_t ia, std::size_t ib, const Vec3& xc, const Vec3& f) {
     if (inside(static_cast<std::uint32_t>(ia))) sum += (xc - p.position[ia]) * (-f).transpose();
     if (inside(static_cast<std::uint32_t>(ib))) sum += (xc - p.position[ib]) * f.transpose();
-  }
+  });
   if (solid == 0.0) return Mat3::Zero();
   return symmetric(-(1.0 - porosity) / solid * sum);
 }

@@ -35,17 +35,10 @@ void particle_stresses(const System& system, std::vector<Mat3>& stress) {
     if (wc.force_on_particle.squaredNorm() > 0.0)
       add_contact_stress(stress[wc.particle], wc.arm, wc.force_on_particle, p.radius[wc.particle]);
   // Intact bonds act at their contact point (middle of the gap or overlap).
-  const BondSet& bonds = system.bonds();
-  for (std::size_t k = 0; k < bonds.size(); ++k) {
-    const Bond& b = bonds.bonds()[k];
-    const std::size_t ia = p.index_of(b.a), ib = p.index_of(b.b);
-    if (ia == ParticleStore::npos || ib == ParticleStore::npos) continue;
-    const Vec3 f = bonds.force_on_b(k);
-    if (f.squaredNorm() == 0.0) continue;
-    const Vec3 xc = bonds.contact_point(p, k);
+  system.bonds().for_each_load(p, [&](std::size_t ia, std::size_t ib, const Vec3& xc, const Vec3& f) {
     add_contact_stress(stress[ia], xc - p.position[ia], -f, p.radius[ia]);
     add_contact_stress(stress[ib], xc - p.position[ib], f, p.radius[ib]);
-  }
+  });
 }
 
 PrincipalStresses principal_stresses(const Mat3& stress) {

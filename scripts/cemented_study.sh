@@ -11,7 +11,7 @@
 # see docs/validation/cemented_compression.md for the results measured.
 set -euo pipefail
 root="$(cd "$(dirname "$0")/.." && pwd)"
-demfe="$root/build/apps/demfe"
+demfe="${DEMFE:-$root/build/apps/demfe}"  # DEMFE=path runs another build
 out="$root/runs/cemented_study"
 common=()
 while [ $# -gt 0 ]; do

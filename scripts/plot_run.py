@@ -6,6 +6,7 @@ stages.csv (oedometer equilibrium points, when present) -> e-log10(sigma_v) (e_l
 log e-log sigma (log_e_log_sigma.png), K0-sigma_v (K0_sigma.png); with analysis.json the fitted
 post-yield lines are drawn over the points. Creep stages (creep_time_s) -> log e-log t
 (creep_log_e_log_t.png) and e-log t (creep_e_log_t.png).
+stages.csv with intact_bonds (bonds) -> intact bonds against sigma_v (intact_bonds.png).
 packing_*MPa.csv and packing_final.csv (breakage) -> grading curves by mass (grading.png) and
 the number-based N(L>d) against d on log-log axes (fractal.png).
 """
@@ -105,6 +106,14 @@ def main(run_dir):
         ax.set_ylabel("K0 = sigma_h / sigma_v [-]")
         ax.grid(True)
         save(fig, os.path.join(run_dir, "K0_sigma.png"))
+
+        if "intact_bonds" in stages[0]:
+            fig, ax = plt.subplots()
+            ax.plot(sigma, column(stages, "intact_bonds"), "o-")
+            ax.set_xlabel("sigma_v [MPa]")
+            ax.set_ylabel("intact bonds [-]")
+            ax.grid(True)
+            save(fig, os.path.join(run_dir, "intact_bonds.png"))
 
     if creep:
         t = column(creep, "creep_time_s")

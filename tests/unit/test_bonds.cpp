@@ -7,6 +7,8 @@
 
 #include "dem/bonds.h"
 #include "dem/breakage.h"
+#include "dem/measurements.h"
+#include "dem/particle_stress.h"
 #include "dem/system.h"
 
 using namespace demfe::dem;
@@ -434,4 +436,38 @@ TEST(BondBreakageModes, DurableRebondsTheNearestFragmentWithTheSameProperties) {
   EXPECT_EQ(b.properties.normal_strength, props.normal_strength);
   EXPECT_EQ(b.properties.radius, props.radius);
   EXPECT_EQ(b.normal_force, 0.0);
+}
+
+TEST(BondLoads, EnterTheGrainStressAndTheAverageStress) {
+  // Two grains held 10 um apart by a bond in tension F: the average stress of the pair is
+  // -F L / V along the bond (tension negative, L = centre distance) and each grain's stress is
+  // -F (R + gap/2) / V_grain along it, both exact.
+  Material g;
+  KernelSettings s;
+  s.local_damping = 0.0;
+  System sys({g}, LinearSpring{}, s);
+  const double gap = 1e-5;
+  sys.add_particle(Vec3::Zero(), kR, 0);
+  sys.add_particle(Vec3(0, 0, 2 * kR + gap), kR, 0);
+  auto& p = sys.particles();
+  sys.bonds().add(p, p.global_id[0], p.global_id[1], parallel_bond(2e-3, 1e12, 1e12));
+  p.velocity[1] = Vec3(0, 0, 0.1);
+  sys.set_time_step(1e-8);
+  for (int k = 0; k < 10; ++k) {
+    sys.compute_forces();
+    sys.compute_bond_forces();
+    p.position[1] += 1e-8 * p.velocity[1];
+  }
+  p.position[1] -= 1e-8 * p.velocity[1];  // positions of the last force evaluation
+  const double F = sys.bonds().bonds()[0].normal_force;
+  ASSERT_GT(F, 0.0);
+  const double L = (p.position[1] - p.position[0]).norm();
+  const double V = 1e-6;
+  const Mat3 avg = average_stress(sys, V);
+  EXPECT_NEAR(avg(2, 2), -F * L / V, 1e-9 * F * L / V);
+  std::vector<Mat3> st;
+  particle_stresses(sys, st);
+  const double arm = kR + 0.5 * (L - 2 * kR), vg = 4.0 / 3.0 * M_PI * kR * kR * kR;
+  EXPECT_NEAR(st[0](2, 2), -F * arm / vg, 1e-9 * F * arm / vg);
+  EXPECT_NEAR(st[1](2, 2), -F * arm / vg, 1e-9 * F * arm / vg);
 }
