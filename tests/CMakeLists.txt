@@ -40,8 +40,8 @@ demfe_use_dealii(membrane_unit_tests)
 gtest_discover_tests(membrane_unit_tests PROPERTIES LABELS unit TIMEOUT ${DEMFE_UNIT_TIMEOUT} ENVIRONMENT OMP_NUM_THREADS=1
                      DISCOVERY_TIMEOUT 60)
 
-add_executable(cli_unit_tests unit/test_cli.cpp unit/test_run_output.cpp)
-target_link_libraries(cli_unit_tests PRIVATE demfe_cli GTest::gtest)
+add_executable(cli_unit_tests unit/test_cli.cpp unit/test_run_output.cpp unit/test_vtu_output.cpp)
+target_link_libraries(cli_unit_tests PRIVATE demfe_cli GTest::gtest ${VTK_LIBRARIES})
 demfe_target_options(cli_unit_tests)
 demfe_use_dealii(cli_unit_tests)
 target_link_libraries(cli_unit_tests PRIVATE GTest::gtest_main)
