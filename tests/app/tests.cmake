@@ -45,6 +45,18 @@ demfe_app_test(oedometer_cemented_short ${_app}/oedometer_cemented_short.prm ${_
   ${_app}/oedometer_cemented_short.stages.expected.csv
   "step=0,0;sigma_target_Pa=0,0;sigma_v_Pa=1e-6,1;K0=1e-6,1e-9;e=1e-9,0;particles=0,0;breakages=0,0;intact_bonds=0,0")
 
+# Physics of the pair (same specimen, same grains): the cemented line lies above the uncemented
+# one at every stage. Before any crushing the bonded skeleton is stiffer (the smallest margin,
+# at the first stage, is 0.0057); after the uncemented grains crush the margin grows to ~0.1.
+# 0.003 leaves room for round-off between machines and fails if the bonds stop carrying load.
+set_tests_properties(app.oedometer_crushing_short app.oedometer_cemented_short PROPERTIES FIXTURES_SETUP cemented_pair)
+add_test(NAME app.cemented_line_above_uncemented
+  COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/tools/check_line_above.py
+    ${CMAKE_CURRENT_BINARY_DIR}/app_runs/oedometer_cemented_short/stages.csv
+    ${CMAKE_CURRENT_BINARY_DIR}/app_runs/oedometer_crushing_short/stages.csv 0.003)
+set_tests_properties(app.cemented_line_above_uncemented PROPERTIES LABELS app TIMEOUT 60
+  FIXTURES_REQUIRED cemented_pair)
+
 # Coupled DEM–FE membrane: consolidation to 100 kPa (history incl. the membrane's measured sigma3).
 demfe_app_test(triaxial_hydrostatic_short ${_app}/triaxial_hydrostatic_short.prm
   ${_app}/triaxial_hydrostatic_short.expected.csv
