@@ -22,6 +22,8 @@ while [ $# -gt 0 ]; do
   esac
 done
 [ -x "$demfe" ] || "$root/scripts/build.sh"
+# shellcheck source=study_case.sh
+source "$root/scripts/study_case.sh"
 
 declare -A sets
 strength() { echo "Bonds/normal strength=$1;Bonds/shear strength=$1"; }
@@ -54,13 +56,7 @@ done
 
 mkdir -p "$out"
 for c in "${cases[@]}"; do
-  args=()
-  IFS=';' read -ra overrides <<< "${sets[$c]}"
-  for o in "${overrides[@]}"; do [ -n "$o" ] && args+=(--set "$o"); done
-  args+=("${common[@]}" --set "Scene/name=$c")
-  echo "== $c: ${sets[$c]:-(as shipped)} ${common[*]}"
-  "$demfe" run "$root/apps/scenes/oedometer_cemented.prm" --output "$out/$c" "${args[@]}" > "$out/$c.out" 2>&1 ||
-    echo "   failed: see $out/$c.out"
+  run_case "$demfe" "$root/apps/scenes/oedometer_cemented.prm" "$out" "$c" "${sets[$c]}" "${common[@]}"
 done
 if [ -f "$out/uncemented/stages.csv" ]; then
   for c in "${order[@]}"; do

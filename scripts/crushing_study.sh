@@ -12,6 +12,8 @@ demfe="$root/build/apps/demfe"
 out="$root/runs/crushing_study"
 if [ "${1:-}" = "--out" ]; then out="$2"; shift 2; fi
 [ -x "$demfe" ] || "$root/scripts/build.sh"
+# shellcheck source=study_case.sh
+source "$root/scripts/study_case.sh"
 
 oed="$root/apps/scenes/oedometer_silica.prm"
 creep="$root/apps/scenes/creep_silica.prm"
@@ -45,14 +47,7 @@ for c in "${cases[@]}"; do
 done
 
 mkdir -p "$out"
-for c in "${cases[@]}"; do
-  args=()
-  IFS=';' read -ra overrides <<< "${sets[$c]}"
-  for o in "${overrides[@]}"; do [ -n "$o" ] && args+=(--set "$o"); done
-  args+=(--set "Scene/name=$c")
-  echo "== $c: ${sets[$c]:-(as shipped)}"
-  "$demfe" run "${scene[$c]}" --output "$out/$c" "${args[@]}" > "$out/$c.out" 2>&1 || echo "   failed: see $out/$c.out"
-done
+for c in "${cases[@]}"; do run_case "$demfe" "${scene[$c]}" "$out" "$c" "${sets[$c]}"; done
 
 /usr/bin/python3 - "$out" "${cases[@]}" <<'PY'
 import json, os, sys
