@@ -165,12 +165,19 @@ double BondSet::gap_for_mean_bonds(const ParticleStore& p, double target, double
   return gaps[wanted - 1];
 }
 
+bool BondSet::grain_indices(const ParticleStore& p, const Bond& b, std::size_t& ia, std::size_t& ib) {
+  ia = b.ia < p.size() && p.global_id[b.ia] == b.a ? b.ia : p.index_of(b.a);
+  ib = b.ib < p.size() && p.global_id[b.ib] == b.b ? b.ib : p.index_of(b.b);
+  return ia != ParticleStore::npos && ib != ParticleStore::npos;
+}
+
 std::vector<std::uint32_t> BondSet::bonds_per_particle(const ParticleStore& p) const {
   std::vector<std::uint32_t> n(p.size(), 0);
   for (const auto& b : bonds_) {
-    const std::size_t ia = p.index_of(b.a), ib = p.index_of(b.b);
-    if (ia != ParticleStore::npos) ++n[ia];
-    if (ib != ParticleStore::npos) ++n[ib];
+    std::size_t ia, ib;
+    if (!grain_indices(p, b, ia, ib)) continue;
+    ++n[ia];
+    ++n[ib];
   }
   return n;
 }
@@ -184,15 +191,17 @@ std::vector<std::size_t> BondSet::bonds_of(GlobalId id) const {
 
 void BondSet::resolve_indices(const ParticleStore& p, double time) {
   bool lost = false;
-  marks_.assign(bonds_.size(), BondFailure::intact);
   for (std::size_t k = 0; k < bonds_.size(); ++k) {
     Bond& b = bonds_[k];
-    if (b.ia >= p.size() || p.global_id[b.ia] != b.a) b.ia = static_cast<std::uint32_t>(p.index_of(b.a));
-    if (b.ib >= p.size() || p.global_id[b.ib] != b.b) b.ib = static_cast<std::uint32_t>(p.index_of(b.b));
-    if (b.ia >= p.size() || b.ib >= p.size()) {
-      marks_[k] = BondFailure::grain_breakage;
-      lost = true;
+    std::size_t ia, ib;
+    if (grain_indices(p, b, ia, ib)) {
+      b.ia = static_cast<std::uint32_t>(ia);
+      b.ib = static_cast<std::uint32_t>(ib);
+      continue;
     }
+    if (!lost) marks_.assign(bonds_.size(), BondFailure::intact);  // only when a bond is lost
+    marks_[k] = BondFailure::grain_breakage;
+    lost = true;
   }
   if (lost) fail_marked(p, time, marks_);
 }
@@ -244,7 +253,7 @@ void BondSet::fail_marked(const ParticleStore& p, double time, std::vector<BondF
     out.bond = bonds_[k];
     out.failure = marks[k];
     out.time = time;
-    const std::size_t ia = p.index_of(bonds_[k].a), ib = p.index_of(bonds_[k].b);
+    const std::size_t ia = p.index_of(bonds_[k].a), ib = p.index_of(bonds_[k].b);  // one may be gone
     if (ia != ParticleStore::npos) out.xa = p.position[ia];
     if (ib != ParticleStore::npos) out.xb = p.position[ib];
     released_energy_ += stored_energy(bonds_[k]);
@@ -394,7 +403,9 @@ double BondSet::rotational_stiffness(const Bond& b, double grain_radius) {
 
 Vec3 BondSet::contact_point(const ParticleStore& p, std::size_t k) const {
   const Bond& b = bonds_.at(k);
-  const std::size_t ia = p.index_of(b.a), ib = p.index_of(b.b);
+  std::size_t ia, ib;
+  if (!grain_indices(p, b, ia, ib))
+    throw std::out_of_range("BondSet::contact_point: a grain of bond " + std::to_string(k) + " no longer exists");
   const Vec3 d = p.position[ib] - p.position[ia];
   const double dist = d.norm();
   const Vec3 n = dist > 0.0 ? Vec3(d / dist) : b.normal;

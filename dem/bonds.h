@@ -172,11 +172,14 @@ class BondSet {
   template <class F>
   void for_each_load(const ParticleStore& p, F&& f) const {
     for (std::size_t k = 0; k < bonds_.size(); ++k) {
-      const std::size_t ia = p.index_of(bonds_[k].a), ib = p.index_of(bonds_[k].b);
-      if (ia == ParticleStore::npos || ib == ParticleStore::npos) continue;
+      std::size_t ia, ib;
+      if (!grain_indices(p, bonds_[k], ia, ib)) continue;
       f(ia, ib, contact_point(p, k), force_out_[k]);
     }
   }
+  // Local indices of a bond's grains: the cached ones while they still hold its global ids,
+  // else looked up. False when a grain no longer exists.
+  static bool grain_indices(const ParticleStore& p, const Bond& b, std::size_t& ia, std::size_t& ib);
 
   // Refreshes the cached local indices after particles were added, removed or reordered;
   // bonds whose grains no longer exist fail as grain_breakage. compute() does this itself.

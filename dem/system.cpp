@@ -612,8 +612,8 @@ std::vector<double> System::critical_steps(std::vector<char>& touching) const {
     bond_tran.assign(n, 0.0);
     bond_rot.assign(n, 0.0);
     for (const Bond& b : bonds_.bonds()) {
-      const std::size_t ia = p.index_of(b.a), ib = p.index_of(b.b);
-      if (ia == ParticleStore::npos || ib == ParticleStore::npos) continue;
+      std::size_t ia, ib;
+      if (!BondSet::grain_indices(p, b, ia, ib)) continue;
       const double kt = BondSet::translational_stiffness(b);
       bond_tran[ia] += kt;
       bond_tran[ib] += kt;

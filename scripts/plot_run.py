@@ -100,20 +100,16 @@ def main(run_dir):
         ax.grid(True, which="both")
         save(fig, os.path.join(run_dir, "log_e_log_sigma.png"))
 
-        fig, ax = plt.subplots()
-        ax.plot(sigma, column(stages, "K0"), "o-")
-        ax.set_xlabel("sigma_v [MPa]")
-        ax.set_ylabel("K0 = sigma_h / sigma_v [-]")
-        ax.grid(True)
-        save(fig, os.path.join(run_dir, "K0_sigma.png"))
-
+        against_sigma = [("K0", "K0 = sigma_h / sigma_v [-]", "K0_sigma.png")]
         if "intact_bonds" in stages[0]:
+            against_sigma.append(("intact_bonds", "intact bonds [-]", "intact_bonds.png"))
+        for name, label, png in against_sigma:
             fig, ax = plt.subplots()
-            ax.plot(sigma, column(stages, "intact_bonds"), "o-")
+            ax.plot(sigma, column(stages, name), "o-")
             ax.set_xlabel("sigma_v [MPa]")
-            ax.set_ylabel("intact bonds [-]")
+            ax.set_ylabel(label)
             ax.grid(True)
-            save(fig, os.path.join(run_dir, "intact_bonds.png"))
+            save(fig, os.path.join(run_dir, png))
 
     if creep:
         t = column(creep, "creep_time_s")

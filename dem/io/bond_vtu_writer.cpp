@@ -34,9 +34,10 @@ void write_bonds_vtu(const std::string& path, const ParticleStore& p, const Bond
   };
   for (std::size_t k = 0; k < intact; ++k) {
     const Bond& b = bonds.bonds()[k];
-    const std::size_t ia = p.index_of(b.a), ib = p.index_of(b.b);
-    const Vec3 xa = ia == ParticleStore::npos ? Vec3::Zero() : p.position[ia];
-    const Vec3 xb = ib == ParticleStore::npos ? Vec3::Zero() : p.position[ib];
+    std::size_t ia, ib;
+    const bool present = BondSet::grain_indices(p, b, ia, ib);
+    const Vec3 xa = present ? p.position[ia] : Vec3::Zero();
+    const Vec3 xb = present ? p.position[ib] : Vec3::Zero();
     fill(k, b, xa, xb, bonds.force_on_b(k));
     flag[k] = 1.0;
     failure[k] = 0.0;
