@@ -22,6 +22,7 @@ using dealii::ParameterHandler;
 const char* kUsage =
     "usage: demfe run SCENE.prm [--output DIR] [--set \"Section/Sub/name=value\" ...]\n"
     "       demfe check SCENE.prm [--set \"Section/Sub/name=value\" ...]\n"
+    "       demfe resume RUN_DIR\n"
     "       demfe destructuring CEMENTED_RUN_DIR UNCEMENTED_RUN_DIR\n"
     "       demfe --print-parameters\n"
     "       demfe --help\n";
@@ -147,10 +148,65 @@ void apply_override(ParameterHandler& prm, const std::string& text) {
   for (; entered > 0; --entered) prm.leave_subsection();
 }
 
-std::string resolved_parameters(const ParameterHandler& prm) {
+// First line of a run directory's scene.prm: where the scene came from, so that `demfe resume`
+// resolves the scene's relative file names (packing file) as the first run did.
+const char* kSceneFileComment = "# demfe scene file: ";
+
+std::string resolved_parameters(const ParameterHandler& prm, const std::string& scene_file) {
   std::ostringstream s;
+  s << kSceneFileComment << std::filesystem::absolute(scene_file).string() << '\n';
   prm.print_parameters(s, ParameterHandler::PRM);
   return s.str();
+}
+
+// Loads scene.prm of a run directory (the resolved parameters of its first run).
+coupling::SceneParameters parameters_of_run(const std::string& run_dir, std::string& scene_file) {
+  const std::string file = (std::filesystem::path(run_dir) / "scene.prm").string();
+  if (!std::filesystem::is_regular_file(file))
+    throw InputError{run_dir + ": not a run directory (no scene.prm)"};
+  {
+    std::ifstream in(file);
+    std::string first;
+    std::getline(in, first);
+    scene_file = first.rfind(kSceneFileComment, 0) == 0 ? first.substr(std::string(kSceneFileComment).size()) : file;
+  }
+  ParameterHandler prm;
+  coupling::SceneParameters::declare(prm);
+  try {
+    prm.parse_input(file, "", /*skip_undefined=*/false, /*assert_mandatory=*/false);
+  } catch (const dealii::ExceptionBase& e) {
+    throw InputError{describe(e, file)};
+  }
+  coupling::SceneParameters parameters;
+  try {
+    parameters.parse(prm);
+  } catch (const std::invalid_argument& e) {
+    throw InputError{file + ": " + e.what()};
+  }
+  return parameters;
+}
+
+int resume(const std::string& run_dir, std::ostream& err) {
+  std::string scene_file;
+  try {
+    coupling::SceneParameters parameters = parameters_of_run(run_dir, scene_file);
+    coupling::Scene scene(parameters, std::filesystem::path(scene_file).parent_path().string());
+    coupling::RunOptions options;
+    options.scene_file = scene_file;
+    options.output_directory = run_dir;
+    options.resume = true;
+    const auto status = scene.run(options);
+    return status == coupling::RunStatus::completed ? 0 : 130;
+  } catch (const InputError& e) {
+    err << "demfe: error: " << e.message << '\n';
+    return 2;
+  } catch (const SceneError& e) {
+    err << "demfe: error: " << run_dir << ": " << e.what() << '\n';
+    return 2;
+  } catch (const std::exception& e) {
+    err << "demfe: run failed: " << e.what() << '\n';
+    return 1;
+  }
 }
 
 }  // namespace
@@ -182,6 +238,13 @@ int run_cli(const std::vector<std::string>& args, std::ostream& out, std::ostrea
       err << "demfe: error: destructuring: " << e.what() << '\n';
       return 2;
     }
+  }
+  if (!args.empty() && args[0] == "resume") {
+    if (args.size() != 2) {
+      err << "demfe: error: resume needs one run directory\n" << kUsage;
+      return 2;
+    }
+    return resume(args[1], err);
   }
   Command cmd;
   try {
@@ -221,7 +284,7 @@ int run_cli(const std::vector<std::string>& args, std::ostream& out, std::ostrea
     options.scene_file = cmd.scene;
     const std::string name = parameters.scene.name.empty() ? scene_path.stem().string() : parameters.scene.name;
     options.output_directory = cmd.output.empty() ? (std::filesystem::path("runs") / name).string() : cmd.output;
-    options.resolved_parameters = resolved_parameters(prm);
+    options.resolved_parameters = resolved_parameters(prm, cmd.scene);
     const auto status = scene.run(options);
     return status == coupling::RunStatus::completed ? 0 : 130;
   } catch (const InputError& e) {

@@ -85,8 +85,80 @@ void FeMembraneBoundary::write_output(const std::string& directory, double time)
   if (!output_ || output_directory_ != directory) {
     output_ = std::make_unique<membrane_fe::MembraneOutput>(*membrane_, directory, "membrane");
     output_directory_ = directory;
+    output_->set_records(resumed_records_);
   }
   output_->write(time);
 }
 
+
+namespace {
+// Tensors as flat doubles (x, y, z per node): deal.II types stay out of the archive format.
+template <class T>
+std::vector<double> flatten(const std::vector<T>& v) {
+  std::vector<double> out;
+  out.reserve(3 * v.size());
+  for (const auto& t : v)
+    for (unsigned c = 0; c < 3; ++c) out.push_back(t[c]);
+  return out;
+}
+template <class T>
+std::vector<T> unflatten(const std::vector<double>& d) {
+  if (d.size() % 3 != 0) throw dem::StateError("checkpoint membrane vector is not a list of 3-vectors");
+  std::vector<T> out(d.size() / 3);
+  for (std::size_t n = 0; n < out.size(); ++n)
+    for (unsigned c = 0; c < 3; ++c) out[n][c] = d[3 * n + c];
+  return out;
+}
+}  // namespace
+
+void FeMembraneBoundary::save(dem::StateWriter& out) const {
+  out.section("fe membrane");
+  const membrane_fe::MembraneRunState s = membrane_->state();
+  for (const auto* v : {&s.velocities, &s.forces, &s.pressure_forces, &s.external_forces, &s.prescribed_velocities,
+                        &s.last_pressure_forces, &s.last_external_forces, &s.last_increment})
+    out.put(flatten(*v));
+  out.put(flatten(s.positions));
+  out.put(s.have_last_step);
+  out.put(s.energy);
+  out.put(s.min_area_ratio);
+  out.put(s.inverted_triangles);
+  out.put(positions_);
+  out.put(velocities_);
+  out.put(nodal_forces_);
+  contact_.save(out);
+  const auto records = output_ ? output_->records() : resumed_records_;
+  out.put<std::uint64_t>(records.size());
+  for (const auto& [t, name] : records) {
+    out.put(t);
+    out.put(name);
+  }
+}
+
+void FeMembraneBoundary::load(dem::StateReader& in) {
+  in.section("fe membrane");
+  membrane_fe::MembraneRunState s;
+  for (auto* v : {&s.velocities, &s.forces, &s.pressure_forces, &s.external_forces, &s.prescribed_velocities,
+                  &s.last_pressure_forces, &s.last_external_forces, &s.last_increment})
+    *v = unflatten<dealii::Tensor<1, 3>>(in.get<std::vector<double>>());
+  s.positions = unflatten<dealii::Point<3>>(in.get<std::vector<double>>());
+  in.get(s.have_last_step);
+  in.get(s.energy);
+  in.get(s.min_area_ratio);
+  in.get(s.inverted_triangles);
+  try {
+    membrane_->set_state(s);
+  } catch (const std::invalid_argument& e) {
+    throw dem::StateError(std::string("checkpoint membrane does not fit the scene's mesh: ") + e.what());
+  }
+  in.get(positions_);
+  in.get(velocities_);
+  in.get(nodal_forces_);
+  contact_.load(in);
+  resumed_records_.resize(in.get<std::uint64_t>());
+  for (auto& [t, name] : resumed_records_) {
+    in.get(t);
+    in.get(name);
+  }
+  output_.reset();
+}
 }  // namespace demfe::coupling

@@ -47,11 +47,16 @@ class FeMembraneBoundary {
   double measured_radial_stress(double height) const;
   std::size_t contact_count() const { return contact_.contact_count(); }
   double min_area_ratio() const { return membrane_->min_area_ratio(); }
+  unsigned int inverted_triangles() const { return membrane_->inverted_triangles(); }
   unsigned int node_count() const { return membrane_->n_nodes(); }
   std::size_t triangle_count() const { return membrane_->triangles().size(); }
 
   // Writes the next file of the membrane series (membrane.pvd in `directory`).
   void write_output(const std::string& directory, double time);
+
+  // Checkpoint of the membrane's running state, the contact histories and the output series.
+  void save(dem::StateWriter& out) const;
+  void load(dem::StateReader& in);
 
  private:
   std::unique_ptr<membrane_fe::Membrane> membrane_;
@@ -62,6 +67,7 @@ class FeMembraneBoundary {
   std::vector<std::array<unsigned, 3>> triangles_;
   std::unique_ptr<membrane_fe::MembraneOutput> output_;
   std::string output_directory_;
+  std::vector<std::pair<double, std::string>> resumed_records_;  // series of a resumed run
 };
 
 }  // namespace demfe::coupling

@@ -244,4 +244,69 @@ double TriaxialProgram::progress() const {
   return std::clamp(strain_ / settings_.target_strain, 0.0, 1.0);
 }
 
+
+void PlatenCompression::save(dem::StateWriter& out) const {
+  out.section("platen compression");
+  out.put(h0_);
+  out.put(steps_);
+  out.put(strain_);
+  out.put(finished_);
+}
+
+void PlatenCompression::load(dem::StateReader& in) {
+  in.section("platen compression");
+  in.get(h0_);
+  in.get(steps_);
+  in.get(strain_);
+  in.get(finished_);
+}
+
+void OedometerProgram::save(dem::StateWriter& out) const {
+  out.section("oedometer program");
+  out.put(servo_);
+  out.put<std::uint64_t>(stage_);
+  out.put(hold_);
+  out.put(steps_in_stage_);
+  out.put(completed_);
+}
+
+void OedometerProgram::load(dem::StateReader& in) {
+  in.section("oedometer program");
+  in.get(servo_);
+  stage_ = in.get<std::uint64_t>();
+  in.get(hold_);
+  in.get(steps_in_stage_);
+  in.get(completed_);
+  if (stage_ > targets_.size()) throw dem::StateError("checkpoint oedometer stage beyond the scene's stages");
+}
+
+void TriaxialProgram::save(dem::StateWriter& out) const {
+  out.section("triaxial program");
+  out.put(servo_);
+  out.put(h_ref_);
+  out.put(v_ref_);
+  out.put(steps_);
+  out.put(shear_steps_);
+  out.put(hold_);
+  out.put(pressure_);
+  out.put(strain_);
+  out.put(consolidated_);
+  out.put(finished_);
+  out.put(completed_);
+}
+
+void TriaxialProgram::load(dem::StateReader& in) {
+  in.section("triaxial program");
+  in.get(servo_);
+  in.get(h_ref_);
+  in.get(v_ref_);
+  in.get(steps_);
+  in.get(shear_steps_);
+  in.get(hold_);
+  in.get(pressure_);
+  in.get(strain_);
+  in.get(consolidated_);
+  in.get(finished_);
+  in.get(completed_);
+}
 }  // namespace demfe::coupling

@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "dem/servo.h"
+#include "dem/state_archive.h"
 #include "dem/system.h"
 
 namespace demfe::coupling {
@@ -28,6 +29,9 @@ class LoadProgram {
   virtual double target_stress() const;
   // True in the step in which a stage reached equilibrium (the scene records the point).
   virtual bool stage_completed() const { return false; }
+  // Checkpoint of the program's progress (stage, counters, servo state).
+  virtual void save(dem::StateWriter& out) const = 0;
+  virtual void load(dem::StateReader& in) = 0;
 };
 
 // The top platen (plane wall `top_wall`) moves down with a speed that ramps linearly from zero
@@ -46,6 +50,8 @@ class PlatenCompression : public LoadProgram {
   std::string stage() const override;
   double axial_strain(const dem::System& system) const;
   double reference_height() const override { return h0_; }
+  void save(dem::StateWriter& out) const override;
+  void load(dem::StateReader& in) override;
 
  private:
   std::size_t top_, bottom_;
@@ -86,6 +92,8 @@ class OedometerProgram : public LoadProgram {
   double reference_height() const override { return h0_; }
   double target_stress() const override;
   bool stage_completed() const override { return completed_; }
+  void save(dem::StateWriter& out) const override;
+  void load(dem::StateReader& in) override;
   const std::vector<double>& targets() const { return targets_; }
   // Called when a stage has held its target for hold_steps: returning false keeps the stage
   // going (breakage: grains broke in the check at equilibrium, so cycle on until none does).
@@ -141,6 +149,8 @@ class TriaxialProgram : public LoadProgram {
   double reference_height() const override { return h_ref_; }
   double target_stress() const override { return settings_.cell_pressure; }
   bool stage_completed() const override { return completed_; }
+  void save(dem::StateWriter& out) const override;
+  void load(dem::StateReader& in) override;
   // Applied cell pressure at the current step [Pa].
   double applied_pressure() const { return pressure_; }
   bool consolidated() const { return consolidated_; }

@@ -52,7 +52,7 @@ std::string json_string(const std::string& s) {
   return out + "\"";
 }
 
-RunLog::RunLog(const std::string& path) : file_(path, std::ios::trunc) {
+RunLog::RunLog(const std::string& path, bool append) : file_(path, append ? std::ios::app : std::ios::trunc) {
   if (!file_) throw std::runtime_error("cannot open log file '" + path + "'");
 }
 
@@ -103,6 +103,42 @@ void VtuSeries::commit(double time) {
   std::ostringstream pvd;
   dealii::DataOutBase::write_pvd_record(pvd, entries_);
   write_file_atomically((std::filesystem::path(directory_) / (base_ + ".pvd")).string(), pvd.str());
+}
+
+void HistoryWriter::save(dem::StateWriter& out) const {
+  out.section("history " + std::filesystem::path(path_).filename().string());
+  out.put(columns_);
+  out.put(rows_);
+  out.put(last_);
+}
+
+void HistoryWriter::load(dem::StateReader& in) {
+  in.section("history " + std::filesystem::path(path_).filename().string());
+  std::vector<std::string> columns;
+  in.get(columns);
+  if (columns != columns_)
+    throw dem::StateError("checkpoint has other columns for " + path_ + " than the scene (" +
+                          std::to_string(columns.size()) + " against " + std::to_string(columns_.size()) + ")");
+  in.get(rows_);
+  in.get(last_);
+}
+
+void VtuSeries::save(dem::StateWriter& out) const {
+  out.section("series " + base_);
+  out.put<std::uint64_t>(entries_.size());
+  for (const auto& [t, name] : entries_) {
+    out.put(t);
+    out.put(name);
+  }
+}
+
+void VtuSeries::load(dem::StateReader& in) {
+  in.section("series " + base_);
+  entries_.resize(in.get<std::uint64_t>());
+  for (auto& [t, name] : entries_) {
+    in.get(t);
+    in.get(name);
+  }
 }
 
 }  // namespace demfe::coupling

@@ -13,6 +13,8 @@
 #include <utility>
 #include <vector>
 
+#include "dem/state_archive.h"
+
 namespace demfe::coupling {
 
 // Writes `content` to `path` atomically (temporary file in the same directory, then rename).
@@ -24,7 +26,8 @@ std::string json_string(const std::string& s);
 
 class RunLog {
  public:
-  explicit RunLog(const std::string& path);
+  // append: a resumed run continues the log of the interrupted one.
+  explicit RunLog(const std::string& path, bool append = false);
   // Prints to stdout and appends to the log file, flushing each line.
   void line(const std::string& text);
 
@@ -42,6 +45,10 @@ class HistoryWriter {
   const std::vector<std::string>& columns() const { return columns_; }
   std::size_t rows() const { return rows_.size(); }
   const std::vector<double>& last_row() const { return last_; }
+  // Checkpoint of the rows so far (a resumed run rewrites the file from them, so rows written
+  // after the checkpoint by the interrupted run are replaced, never duplicated).
+  void save(dem::StateWriter& out) const;
+  void load(dem::StateReader& in);  // throws dem::StateError when the columns differ
 
  private:
   std::string path_;
@@ -59,6 +66,9 @@ class VtuSeries {
   // Records the file written at next_path() for simulated time t and rewrites the index.
   void commit(double time);
   std::size_t size() const { return entries_.size(); }
+  // Checkpoint of the files written so far; a resumed series continues with the next index.
+  void save(dem::StateWriter& out) const;
+  void load(dem::StateReader& in);
 
  private:
   std::string directory_, base_;

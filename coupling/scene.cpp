@@ -9,6 +9,7 @@
 #include <fstream>
 #include <iomanip>
 #include <limits>
+#include <optional>
 #include <random>
 #include <sstream>
 
@@ -18,6 +19,7 @@
 
 #include "coupling/run_output.h"
 #include "dem/analysis.h"
+#include "dem/guards.h"
 #include "dem/io/bond_vtu_writer.h"
 #include "dem/io/particle_vtu_writer.h"
 #include "dem/measurements.h"
@@ -35,6 +37,38 @@ std::string fmt(double v, int precision = 4) {
   s << std::setprecision(precision) << v;
   return s.str();
 }
+
+// The bookkeeping of Scene::run between steps (saved in checkpoints with the model state).
+struct RunProgress {
+  double total_mass = 0.0;                  // of the initial specimen [kg]
+  double last_eps_q = 0.0, last_eps_v = 0.0;  // previous history row (dilatancy)
+  std::vector<double> line_sigma, line_e, line_target;  // loading-stage points
+  std::vector<double> creep_t, creep_e;                 // creep-stage points
+  std::uint64_t bonds_logged = 0;           // failed bonds written to broken_bonds.csv
+  std::uint64_t membrane_step_check = 0;    // steps since the membrane step limit was renewed
+  std::uint64_t last_check_step = 0;        // breakage checks
+  double last_check_time = -std::numeric_limits<double>::infinity();
+  double last_break_time = -std::numeric_limits<double>::infinity();
+  double current_creep_time = std::numeric_limits<double>::quiet_NaN();
+  double wall_before = 0.0;  // wall seconds of the earlier parts of a resumed run [s]
+
+  void save(dem::StateWriter& out) const {
+    out.section("run progress");
+    for (const double v : {total_mass, last_eps_q, last_eps_v, last_check_time, last_break_time, current_creep_time,
+                           wall_before})
+      out.put(v);
+    for (const auto* v : {&line_sigma, &line_e, &line_target, &creep_t, &creep_e}) out.put(*v);
+    for (const auto v : {bonds_logged, membrane_step_check, last_check_step}) out.put(v);
+  }
+  void load(dem::StateReader& in) {
+    in.section("run progress");
+    for (double* v : {&total_mass, &last_eps_q, &last_eps_v, &last_check_time, &last_break_time, &current_creep_time,
+                      &wall_before})
+      in.get(*v);
+    for (auto* v : {&line_sigma, &line_e, &line_target, &creep_t, &creep_e}) in.get(*v);
+    for (auto* v : {&bonds_logged, &membrane_step_check, &last_check_step}) in.get(*v);
+  }
+};
 
 std::string row(const std::string& key, const std::string& value) {
   std::ostringstream s;
@@ -56,6 +90,7 @@ const std::vector<std::string>& step_phase_names() {
       "membrane_integration",
       "boundary_motion",  // load program: platens, servo walls
       "breakage",         // breakage checks and splitting
+      "guards",           // stability guards (every Numerics/guard interval steps)
       "output",           // measurements, history, VTU, progress
   };
   return names;
@@ -807,22 +842,86 @@ void Scene::make_plots(const std::string& dir, RunLog& log) const {
   log.line(rc == 0 ? "plots written (see *.png)" : "plots failed, see plots.log");
 }
 
+void Scene::save_model_state(dem::StateWriter& out) const {
+  out.section("scene");
+  out.put(has_cylinder_);
+  out.put(area_);
+  out.put(initial_height_);
+  out.put(solid_volume_);
+  out.put(voxel_cell_);
+  system_->save(out);
+  if (breakage_) breakage_->save(out);
+  program_->save(out);
+  if (membrane_) membrane_->save(out);
+}
+
+void Scene::load_model_state(dem::StateReader& in) {
+  try {
+    in.section("scene");
+    in.get(has_cylinder_);
+    in.get(area_);
+    in.get(initial_height_);
+    in.get(solid_volume_);
+    in.get(voxel_cell_);
+    system_->load(in);
+    if (breakage_) breakage_->load(in);
+    program_->load(in);
+    if (membrane_) membrane_->load(in);
+  } catch (const dem::StateError& e) {
+    throw RunFailure(std::string("the checkpoint does not fit this scene: ") + e.what());
+  }
+}
+
+void Scene::check_free_space(const std::string& dir) const {
+  // A checkpoint holds about 1.5 kB per particle (store, contacts with history and outputs);
+  // the new one is written beside the old one, and the outputs need room too: ask for twice a
+  // checkpoint plus 16 MB before any work is done, so a full disk is reported now, not hours in.
+  const std::size_t particles = std::max(system_->particles().size(), planned_diameters_.size());
+  const double needed = 2.0 * 1536.0 * static_cast<double>(particles) + 16.0 * 1024.0 * 1024.0;
+  std::error_code ec;
+  const auto space = std::filesystem::space(dir, ec);
+  if (ec) return;  // the file system does not report its space: the writes themselves will tell
+  if (static_cast<double>(space.available) < needed)
+    throw RunFailure("the run directory '" + dir + "' has " + fmt(space.available / 1048576.0, 3) +
+                     " MB free; this run needs about " + fmt(needed / 1048576.0, 3) +
+                     " MB for its checkpoints and outputs (free space, or choose another --output)");
+}
+
 RunStatus Scene::run(const RunOptions& options) {
   namespace fs = std::filesystem;
   using clock = std::chrono::steady_clock;
   const auto t_start = clock::now();
-  auto elapsed = [&] { return std::chrono::duration<double>(clock::now() - t_start).count(); };
+  RunProgress rp;
+  auto elapsed = [&] { return rp.wall_before + std::chrono::duration<double>(clock::now() - t_start).count(); };
 
   const fs::path dir(options.output_directory);
   std::error_code ec;
   fs::create_directories(dir, ec);
   if (ec) throw RunFailure("cannot create the run directory '" + dir.string() + "': " + ec.message());
-  write_file_atomically((dir / "scene.prm").string(), options.resolved_parameters);
-  RunLog log((dir / "log.txt").string());
-  log.line("demfe run of " + options.scene_file + " into " + dir.string());
+  const fs::path checkpoint_path = dir / "checkpoint.bin";
+  std::optional<dem::StateReader> checkpoint;
+  if (options.resume && fs::exists(checkpoint_path)) {
+    try {
+      checkpoint.emplace(dem::state_file::read(checkpoint_path.string()));
+    } catch (const dem::StateError& e) {
+      throw RunFailure(std::string("cannot resume ") + dir.string() + ": " + e.what());
+    }
+  }
+  check_free_space(dir.string());
+  if (!options.resume) write_file_atomically((dir / "scene.prm").string(), options.resolved_parameters);
+  RunLog log((dir / "log.txt").string(), options.resume);
+  if (!options.resume)
+    log.line("demfe run of " + options.scene_file + " into " + dir.string());
+  else if (checkpoint)
+    log.line("demfe resume of " + dir.string() + " from " + checkpoint_path.string());
+  else
+    log.line("demfe resume of " + dir.string() + ": no checkpoint was written, the run starts again from the beginning");
   for (const auto& l : effects_table()) log.line(l);
   auto& sys = *system_;
-  if (sys.particles().empty() && !planned_diameters_.empty()) {
+  if (checkpoint) load_model_state(*checkpoint);
+  if (checkpoint) {
+    // Everything below up to the step loop was done before the checkpoint was written.
+  } else if (sys.particles().empty() && !planned_diameters_.empty()) {
     try {
       generate_by_radius_expansion(log);
     } catch (const SceneError& e) {
@@ -831,8 +930,8 @@ RunStatus Scene::run(const RunOptions& options) {
     }
     sys.update_time_step();
   }
-  if (breakage_) breakage_->assign_strengths(sys);
-  if (bond_recipe_) {
+  if (breakage_ && !checkpoint) breakage_->assign_strengths(sys);
+  if (bond_recipe_ && !checkpoint) {
     try {
       install_bonds(log);
     } catch (const SceneError& e) {
@@ -841,8 +940,8 @@ RunStatus Scene::run(const RunOptions& options) {
     }
   }
   // Voxel cells follow the initial smallest grain: fragments must not make the count explode.
-  voxel_cell_ = prm_.output.voxel_cell_fraction * 2.0 * sys.particles().min_radius();
-  if (membrane_) {
+  if (!checkpoint) voxel_cell_ = prm_.output.voxel_cell_fraction * 2.0 * sys.particles().min_radius();
+  if (membrane_ && !checkpoint) {
     // The specimen was made in the rigid cylinder; the FE membrane takes its place.
     sys.walls().cylinders.clear();
     has_cylinder_ = false;
@@ -857,13 +956,16 @@ RunStatus Scene::run(const RunOptions& options) {
     sys.settings().max_time_step = prm_.numerics.time_step_safety *
                                    std::min(membrane_->stable_time_step(), membrane_->contact_time_step());
   };
-  limit_time_step();
-  sys.update_time_step();
+  if (!checkpoint) {
+    limit_time_step();
+    sys.update_time_step();
+  }
   for (const auto& l : numerical_checks()) log.line(l);
   if (membrane_)
     log.line(row("membrane steps", "stable " + fmt(membrane_->stable_time_step()) + " s, contact " +
                                        fmt(membrane_->contact_time_step()) + " s (dt = " + fmt(sys.time_step()) + " s)"));
-  if (prm_.output.export_packing) dem::write_packing((dir / "packing_initial.csv").string(), sys.particles());
+  if (prm_.output.export_packing && !checkpoint)
+    dem::write_packing((dir / "packing_initial.csv").string(), sys.particles());
   const bool oedometer = oedometer_ != nullptr;
   const bool creep = !creep_times_.empty();
   const bool voxel = has_cylinder_ && prm_.output.voxel_cell_fraction > 0.0;
@@ -895,17 +997,30 @@ RunStatus Scene::run(const RunOptions& options) {
   if (bonded) bonds_series = std::make_unique<VtuSeries>(dir.string(), "bonds");
 
   const double nan = std::numeric_limits<double>::quiet_NaN();
-  double total_mass = 0.0;
-  for (const double mass : sys.particles().mass) total_mass += mass;
-  double last_eps_q = 0.0, last_eps_v = 0.0;
+  if (!checkpoint)
+    for (const double mass : sys.particles().mass) rp.total_mass += mass;
+  // Stability guards (dem/guards.h, and the membrane's inverted triangles): a failure stops the
+  // run naming the step, what, where and the knob, and the last checkpoint stays as it was.
+  std::uint64_t last_checkpoint_step = checkpoint ? sys.step_count() : 0;
+  bool have_checkpoint = checkpoint.has_value();
+  const dem::GuardLimits guard_limits{prm_.numerics.guard_step_travel, prm_.numerics.guard_overlap};
+  auto run_guards = [&] {
+    std::string what;
+    if (const auto report = dem::check_guards(sys, guard_limits))
+      what = report->message(sys.step_count());
+    else if (membrane_ && membrane_->inverted_triangles() > 0)
+      what = "inverted membrane at step " + std::to_string(sys.step_count()) + ": " +
+             std::to_string(membrane_->inverted_triangles()) + " triangles folded over (smallest area ratio " +
+             fmt(membrane_->min_area_ratio()) + ") (lower FE membrane/element size or Numerics/time step "
+             "safety, raise FE membrane/damping, or use FE membrane/wrinkling = tension field)";
+    if (what.empty()) return;
+    throw RunFailure("stability guard: " + what + "; " +
+                     (have_checkpoint ? "the last good checkpoint (step " + std::to_string(last_checkpoint_step) +
+                                            ") is kept in " + checkpoint_path.string()
+                                      : std::string("no checkpoint was written before")));
+  };
   auto record = [&] {
-    const auto& pp = sys.particles();
-    for (std::size_t i = 0; i < pp.size(); ++i)
-      if (!pp.position[i].allFinite() || !pp.velocity[i].allFinite())
-        throw RunFailure("particle " + std::to_string(pp.global_id[i]) + " (radius " + fmt(pp.radius[i]) +
-                         " m) has a non-finite position or velocity at step " + std::to_string(sys.step_count()) +
-                         ": the run became unstable (try a smaller Numerics/time step safety, or a smaller "
-                         "Numerics/time step update interval)");
+    run_guards();
     const Measurements m = measure();
     std::vector<double> v = {static_cast<double>(sys.step_count()), sys.time(), elapsed(),
                              sys.time_step(), static_cast<double>(sys.particles().size()),
@@ -918,16 +1033,16 @@ RunStatus Scene::run(const RunOptions& options) {
     if (has_cylinder_) v.insert(v.end(), {m.sphere_zz, m.sphere_rr});
     if (oedometer) v.push_back(program_->target_stress());
     if (breakage_) v.insert(v.end(), {static_cast<double>(breakage_->total_breakages()), 2.0 * sys.particles().min_radius(),
-                                      100.0 * breakage_->original_mass_broken() / total_mass});
+                                      100.0 * breakage_->original_mass_broken() / rp.total_mass});
     if (creep) v.push_back(oedometer_->creep_time());
     if (bonded)
       v.insert(v.end(), {static_cast<double>(sys.bonds().size()), static_cast<double>(sys.bonds().failed_count())});
     if (membrane_) {
       // Dilatancy D = -d eps_v / d eps_q between successive rows.
-      const double deq = m.eps_q - last_eps_q;
-      const double dilatancy = std::abs(deq) > 1e-12 ? -(m.eps_v - last_eps_v) / deq : nan;
-      last_eps_q = m.eps_q;
-      last_eps_v = m.eps_v;
+      const double deq = m.eps_q - rp.last_eps_q;
+      const double dilatancy = std::abs(deq) > 1e-12 ? -(m.eps_v - rp.last_eps_v) / deq : nan;
+      rp.last_eps_q = m.eps_q;
+      rp.last_eps_v = m.eps_v;
       v.insert(v.end(), {m.sigma1, m.sigma1_platen, m.sigma3, m.sigma3_membrane, m.q, m.p, m.eta, m.eps_v,
                          m.eps_r, m.eps_q, dilatancy, m.volume, static_cast<double>(membrane_->contact_count()),
                          membrane_->min_area_ratio()});
@@ -953,8 +1068,6 @@ RunStatus Scene::run(const RunOptions& options) {
   if (bonded) stage_columns.push_back("intact_bonds");
   HistoryWriter stages((dir / "stages.csv").string(), stage_columns);
   // Loading-stage points of the compression line (for the analysis at the end).
-  std::vector<double> line_sigma, line_e, line_target;
-  std::vector<double> creep_t, creep_e;
   auto record_stage = [&](double target, double creep_time) {
     const Measurements m = measure();
     std::vector<double> row_values = {static_cast<double>(stages.rows() + 1), static_cast<double>(sys.step_count()),
@@ -965,7 +1078,7 @@ RunStatus Scene::run(const RunOptions& options) {
     if (breakage_) {
       row_values.insert(row_values.end(), {static_cast<double>(breakage_->total_breakages()),
                                            2.0 * sys.particles().min_radius(),
-                                           100.0 * breakage_->original_mass_broken() / total_mass});
+                                           100.0 * breakage_->original_mass_broken() / rp.total_mass});
       extra = ", " + std::to_string(sys.particles().size()) + " particles, " +
               std::to_string(breakage_->total_breakages()) + " breakages";
     }
@@ -976,15 +1089,15 @@ RunStatus Scene::run(const RunOptions& options) {
     }
     stages.add_row(row_values);
     stages.flush();
-    const bool loading = std::isnan(creep_time) && (line_target.empty() || target > line_target.back());
+    const bool loading = std::isnan(creep_time) && (rp.line_target.empty() || target > rp.line_target.back());
     if (std::isfinite(creep_time)) {
-      creep_t.push_back(creep_time);
-      creep_e.push_back(m.e);
+      rp.creep_t.push_back(creep_time);
+      rp.creep_e.push_back(m.e);
       extra += ", creep time " + fmt(creep_time) + " s";
     } else if (loading) {
-      line_target.push_back(target);
-      line_sigma.push_back(m.sigma_v);
-      line_e.push_back(m.e);
+      rp.line_target.push_back(target);
+      rp.line_sigma.push_back(m.sigma_v);
+      rp.line_e.push_back(m.e);
       // Packings at the grading stresses (grading curves, fractal dimension).
       for (const double gs : prm_.breakage.grading_stresses)
         if (breakage_ && std::abs(gs - target) <= 1e-9 * gs)
@@ -1005,11 +1118,10 @@ RunStatus Scene::run(const RunOptions& options) {
   };
 
   dem::StepLoop loop(step_phase_names());
-  std::uint64_t membrane_step_check = 0;
   loop.attach("time_step", [&] {
     // The membrane's own limit changes slowly with its deformation and costs an element
     // eigenvalue bound per triangle: re-evaluated 20 times less often than the DEM step.
-    if (membrane_ && ++membrane_step_check % (20 * prm_.numerics.time_step_update_interval) == 0) limit_time_step();
+    if (membrane_ && ++rp.membrane_step_check % (20 * prm_.numerics.time_step_update_interval) == 0) limit_time_step();
     sys.update_time_step_if_due();
   });
   loop.attach("neighbour_search", [&] { sys.update_neighbours(); });
@@ -1048,11 +1160,10 @@ RunStatus Scene::run(const RunOptions& options) {
         (dir / "broken_bonds.csv").string(),
         std::vector<std::string>{"time_s", "grain_a", "grain_b", "failure", "normal_force_N", "shear_force_N",
                                  "sigma_max", "tau_max", "normal_strength", "shear_strength", "x_m", "y_m", "z_m"});
-  std::size_t bonds_logged = 0;
   auto log_failed_bonds = [&] {
     const auto& broken = sys.bonds().broken();
-    for (; bonds_logged < broken.size(); ++bonds_logged) {
-      const auto& bb = broken[bonds_logged];
+    for (; rp.bonds_logged < broken.size(); ++rp.bonds_logged) {
+      const auto& bb = broken[rp.bonds_logged];
       const dem::Vec3 mid = 0.5 * (bb.xa + bb.xb);
       bond_log->add_row({bb.time, static_cast<double>(bb.bond.a), static_cast<double>(bb.bond.b),
                          static_cast<double>(bb.failure), bb.bond.normal_force, bb.bond.shear_force.norm(),
@@ -1060,12 +1171,8 @@ RunStatus Scene::run(const RunOptions& options) {
                          bb.bond.properties.shear_strength, mid.x(), mid.y(), mid.z()});
     }
   };
-  double last_check_time = -std::numeric_limits<double>::infinity();
-  double last_break_time = -std::numeric_limits<double>::infinity();
-  std::uint64_t last_check_step = 0;
-  double current_creep_time = nan;
   auto breakage_check = [&] {
-    const double clock_time = creep && std::isfinite(current_creep_time) ? current_creep_time : sys.time();
+    const double clock_time = creep && std::isfinite(rp.current_creep_time) ? rp.current_creep_time : sys.time();
     // Bonds first, then grains (reference study): a grain freed of its last bond may break in
     // the same round.
     std::size_t broken = bonded && !sys.bonds().real_time_checks ? sys.bonds().check(sys.particles(), clock_time) : 0;
@@ -1073,9 +1180,9 @@ RunStatus Scene::run(const RunOptions& options) {
     for (const auto& ev : breakage_->take_events())
       breakage_log.add_row({ev.time, static_cast<double>(ev.parent), static_cast<double>(ev.origin), ev.diameter,
                             ev.q, ev.strength, static_cast<double>(ev.generation)});
-    last_check_time = sys.time();
-    last_check_step = sys.step_count();
-    if (broken > 0) last_break_time = sys.time();
+    rp.last_check_time = sys.time();
+    rp.last_check_step = sys.step_count();
+    if (broken > 0) rp.last_break_time = sys.time();
     return broken;
   };
   if (breakage_) {
@@ -1085,15 +1192,15 @@ RunStatus Scene::run(const RunOptions& options) {
       if (program_->stage_completed()) return;
       if (creep) {
         const double tc = oedometer_->creep_time();
-        if (std::isfinite(tc) && tc != current_creep_time) {
+        if (std::isfinite(tc) && tc != rp.current_creep_time) {
           // A new creep stage: strengths degrade to its time, checked at once.
-          current_creep_time = tc;
+          rp.current_creep_time = tc;
           breakage_->set_strength_factor(std::pow(prm_.creep.reference_time / tc, 1.0 / prm_.creep.exponent));
-          last_check_time = -std::numeric_limits<double>::infinity();
+          rp.last_check_time = -std::numeric_limits<double>::infinity();
         }
       }
-      const double since = sys.time() - last_check_time;
-      const bool due = relaxation ? sys.step_count() - last_check_step >= prm_.breakage.minimum_check_steps &&
+      const double since = sys.time() - rp.last_check_time;
+      const bool due = relaxation ? sys.step_count() - rp.last_check_step >= prm_.breakage.minimum_check_steps &&
                                         (since >= prm_.breakage.check_interval ||
                                          sys.unbalanced_force_ratio() <= prm_.breakage.relaxation_ratio)
                                   : since >= prm_.breakage.check_interval;
@@ -1104,7 +1211,7 @@ RunStatus Scene::run(const RunOptions& options) {
         // A stage ends when a check at equilibrium breaks nothing and the fragments of the last
         // breakage have had a check interval to relax (the reference study cycled 0.003 s
         // between checks); in relaxation mode the sample must also be below the ratio.
-        if (sys.time() - last_break_time < prm_.breakage.check_interval) return false;
+        if (sys.time() - rp.last_break_time < prm_.breakage.check_interval) return false;
         if (relaxation && sys.unbalanced_force_ratio() > prm_.breakage.relaxation_ratio) return false;
         const auto t0 = clock::now();
         const bool none = breakage_check() == 0;
@@ -1112,6 +1219,45 @@ RunStatus Scene::run(const RunOptions& options) {
         return none;
       });
   }
+  // Checkpoints (the guards run first: a bad state is never saved). The sections are read back
+  // in the same order by load_model_state() and the resume branch below.
+  auto flush_outputs = [&] {
+    history.flush();
+    if (stages.rows() > 0) stages.flush();
+    if (breakage_) breakage_log.flush();
+    if (bond_log) bond_log->flush();
+  };
+  double last_checkpoint_wall = elapsed();
+  auto write_checkpoint = [&] {
+    run_guards();
+    flush_outputs();
+    dem::StateWriter out;
+    save_model_state(out);
+    const double wall_before = rp.wall_before;
+    rp.wall_before = elapsed();  // the run's wall time so far, continued by a resumed run
+    rp.save(out);
+    history.save(out);
+    stages.save(out);
+    breakage_log.save(out);
+    if (bond_log) bond_log->save(out);
+    particles_series.save(out);
+    if (bonds_series) bonds_series->save(out);
+    out.put(loop.timings());
+    rp.wall_before = wall_before;
+    try {
+      dem::state_file::write(checkpoint_path.string(), out);
+      last_checkpoint_step = sys.step_count();
+      have_checkpoint = true;
+    } catch (const dem::StateError& e) {
+      // The run goes on (its state is in memory); the previous checkpoint is intact.
+      log.line(std::string("warning: checkpoint not written: ") + e.what());
+    }
+    last_checkpoint_wall = elapsed();
+  };
+  if (prm_.numerics.guard_interval > 0)
+    loop.attach("guards", [&] {
+      if (sys.step_count() % prm_.numerics.guard_interval == 0) run_guards();
+    });
   double last_progress = 0.0, last_flush = 0.0;
   loop.attach("output", [&] {
     const auto step = sys.step_count();
@@ -1140,6 +1286,15 @@ RunStatus Scene::run(const RunOptions& options) {
       if (breakage_) breakage_log.flush();
       if (bond_log) bond_log->flush();
     }
+    const bool checkpoint_by_steps =
+        prm_.output.checkpoint_interval > 0 && step % prm_.output.checkpoint_interval == 0;
+    const bool checkpoint_by_time =
+        prm_.output.checkpoint_minutes > 0.0 && now - last_checkpoint_wall >= 60.0 * prm_.output.checkpoint_minutes;
+    if (checkpoint_by_steps || checkpoint_by_time) {
+      const auto t0 = clock::now();
+      write_checkpoint();
+      loop.add_time("output", std::chrono::duration<double>(clock::now() - t0).count());
+    }
   });
 
   g_stop_signal = 0;
@@ -1148,13 +1303,33 @@ RunStatus Scene::run(const RunOptions& options) {
   RunStatus status = RunStatus::completed;
   std::string failure;
   try {
-    sys.compute_forces();  // contact state of the initial configuration
-    sys.compute_bond_forces();
-    record();
-    write_particles();
+    if (checkpoint) {
+      rp.load(*checkpoint);
+      history.load(*checkpoint);
+      stages.load(*checkpoint);
+      breakage_log.load(*checkpoint);
+      if (bond_log) bond_log->load(*checkpoint);
+      particles_series.load(*checkpoint);
+      if (bonds_series) bonds_series->load(*checkpoint);
+      loop.set_timings(checkpoint->get<std::vector<std::pair<double, std::uint64_t>>>());
+      if (!checkpoint->at_end()) throw dem::StateError("checkpoint has data beyond its last section");
+      checkpoint.reset();
+      last_progress = last_flush = last_checkpoint_wall = elapsed();
+      log.line("resumed at step " + std::to_string(sys.step_count()) + ", simulated time " + fmt(sys.time()) +
+               " s, stage: " + program_->stage());
+    } else {
+      sys.compute_forces();  // contact state of the initial configuration
+      sys.compute_bond_forces();
+      record();
+      write_particles();
+    }
     while (!program_->finished()) {
       if (g_stop_signal != 0) {
+        // Interrupted (SIGINT, SIGTERM): the state is saved, `demfe resume` continues from it.
         status = RunStatus::interrupted;
+        write_checkpoint();
+        log.line("interrupted at step " + std::to_string(sys.step_count()) + "; checkpoint written: demfe resume " +
+                 dir.string() + " continues the run");
         break;
       }
       loop.step();
@@ -1179,7 +1354,7 @@ RunStatus Scene::run(const RunOptions& options) {
                fmt(100.0 * use, 3) + " % of its strength");
     }
     if (prm_.output.export_packing) dem::write_packing((dir / "packing_final.csv").string(), sys.particles());
-    if (breakage_) write_crushing_analysis(dir.string(), line_sigma, line_e, creep_t, creep_e, log);
+    if (breakage_) write_crushing_analysis(dir.string(), rp.line_sigma, rp.line_e, rp.creep_t, rp.creep_e, log);
     if (prm_.output.plots) make_plots(dir.string(), log);
     loop.add_time("output", std::chrono::duration<double>(clock::now() - t0).count());
   } catch (const std::exception& e) {

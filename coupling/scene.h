@@ -42,6 +42,9 @@ struct RunOptions {
   std::string output_directory;  // the run directory (created if missing)
   std::string resolved_parameters;  // text of scene.prm to store in the run directory
   std::string scene_file;
+  // Continue the run in output_directory from its checkpoint (demfe resume): the outputs go
+  // on without gaps or duplicates; without a checkpoint the run starts again from the beginning.
+  bool resume = false;
 };
 
 enum class RunStatus { completed, interrupted };
@@ -74,6 +77,10 @@ class Scene {
                                const std::vector<double>& creep_e, RunLog& log) const;
   struct Measurements;
   Measurements measure() const;
+  // Checkpoint sections of the model (scene geometry, system, breakage, program, membrane).
+  void save_model_state(dem::StateWriter& out) const;
+  void load_model_state(dem::StateReader& in);  // throws RunFailure when it does not fit
+  void check_free_space(const std::string& dir) const;  // throws RunFailure naming the shortfall
 
   SceneParameters prm_;
   std::unique_ptr<dem::System> system_;

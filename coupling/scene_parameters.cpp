@@ -221,6 +221,17 @@ void NumericsSection::declare(ParameterHandler& prm) {
                     "lists are rebuilt when a particle has moved half the skin.");
   prm.declare_entry("gravity", "0", Double(0.0, 1e4),
                     "Gravitational acceleration acting along -z [m/s^2].");
+  prm.declare_entry("guard interval", "10", Integer(1),
+                    "Steps between the stability guards (non-finite values, runaway motion, deep "
+                    "overlaps, escaped particles, inverted membrane triangles) [-]; they also run "
+                    "before every checkpoint, so a bad state is never saved.");
+  prm.declare_entry("guard step travel", "0.1", Double(1e-6),
+                    "Runaway-motion guard: the largest distance a particle may travel in one step "
+                    "as a fraction of its radius, |v| dt / r [-] (quasi-static tests: ~1e-6).");
+  prm.declare_entry("guard overlap", "0.5", Double(1e-3),
+                    "Deep-overlap guard: the largest overlap of two grains (or a grain and a wall) "
+                    "as a fraction of the smaller radius [-] (fragments inside their parent are "
+                    "exempt).");
   prm.leave_subsection();
 }
 
@@ -234,6 +245,9 @@ void NumericsSection::parse(ParameterHandler& prm) {
   density_scaling_step = prm.get_double("density scaling step");
   skin_fraction = prm.get_double("skin fraction");
   gravity = prm.get_double("gravity");
+  guard_interval = static_cast<unsigned int>(prm.get_integer("guard interval"));
+  guard_step_travel = prm.get_double("guard step travel");
+  guard_overlap = prm.get_double("guard overlap");
   prm.leave_subsection();
 }
 
@@ -562,6 +576,12 @@ void OutputSection::declare(ParameterHandler& prm) {
   prm.declare_entry("energy accounting", "false", Bool(),
                     "Track kinetic, strain, dissipated energy and boundary work (adds a serial "
                     "pass over contacts per step) and write them to history.csv.");
+  prm.declare_entry("checkpoint interval", "0", Integer(0),
+                    "Steps between checkpoints (checkpoint.bin in the run directory, the whole "
+                    "state; `demfe resume RUN_DIR` continues from it) [-]; 0 = by wall time only.");
+  prm.declare_entry("checkpoint minutes", "10", Double(0.0),
+                    "Wall-clock minutes between checkpoints [min]; 0 = by steps only (both 0: "
+                    "no checkpoints).");
   prm.leave_subsection();
 }
 
@@ -575,6 +595,8 @@ void OutputSection::parse(ParameterHandler& prm) {
   voxel_cell_fraction = prm.get_double("voxel cell fraction");
   export_packing = prm.get_bool("export packing");
   plots = prm.get_bool("plots");
+  checkpoint_interval = static_cast<unsigned int>(prm.get_integer("checkpoint interval"));
+  checkpoint_minutes = prm.get_double("checkpoint minutes");
   prm.leave_subsection();
 }
 

@@ -86,6 +86,9 @@ struct NumericsSection {
   double density_scaling_step = 0.0;  // [s]
   double skin_fraction = 0.0;
   double gravity = 0.0;  // [m/s^2], acting along -z
+  unsigned int guard_interval = 10;  // [steps]
+  double guard_step_travel = 0.1;    // |v| dt / r [-]
+  double guard_overlap = 0.5;        // U / min(r) [-]
   static void declare(ParameterHandler& prm);
   void parse(ParameterHandler& prm);
 };
@@ -202,6 +205,8 @@ struct OutputSection {
   bool export_packing = false;
   bool plots = false;
   bool energy_accounting = false;
+  unsigned int checkpoint_interval = 0;  // [steps], 0 = by wall time only
+  double checkpoint_minutes = 10.0;      // [min] of wall time, 0 = by steps only
   static void declare(ParameterHandler& prm);
   void parse(ParameterHandler& prm);
 };

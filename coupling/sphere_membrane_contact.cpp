@@ -377,4 +377,32 @@ void SphereMembraneContact::compute(dem::ParticleStore& p, const MembraneSurface
     it = it->second.step == step_ ? std::next(it) : history_.erase(it);
 }
 
+
+void SphereMembraneContact::save(dem::StateWriter& out) const {
+  out.section("membrane contact");
+  // Histories in id order, so that the file does not depend on the hash map's layout.
+  std::vector<std::pair<dem::GlobalId, History>> history(history_.begin(), history_.end());
+  std::sort(history.begin(), history.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
+  out.put(history);
+  out.put(step_);
+  out.put<std::uint64_t>(contact_count_);
+  out.put(normal_force_sum_);
+  out.put(strain_energy_);
+  out.put(slip_dissipation_);
+  out.put(nodal_normal_forces_);
+}
+
+void SphereMembraneContact::load(dem::StateReader& in) {
+  in.section("membrane contact");
+  std::vector<std::pair<dem::GlobalId, History>> history;
+  in.get(history);
+  history_.clear();
+  for (const auto& [id, h] : history) history_.emplace(id, h);
+  in.get(step_);
+  contact_count_ = in.get<std::uint64_t>();
+  in.get(normal_force_sum_);
+  in.get(strain_energy_);
+  in.get(slip_dissipation_);
+  in.get(nodal_normal_forces_);
+}
 }  // namespace demfe::coupling

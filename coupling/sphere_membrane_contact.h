@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "dem/particle_store.h"
+#include "dem/state_archive.h"
 
 namespace demfe::coupling {
 
@@ -67,6 +68,10 @@ class SphereMembraneContact {
   // Per-node sum of contact normal force magnitudes lambda_i |F_n| of the last compute [N]
   // (for the contact-pressure output: divide by the node's tributary area).
   const std::vector<double>& nodal_normal_forces() const { return nodal_normal_forces_; }
+
+  // Checkpoint of the friction histories and the outputs of the last compute.
+  void save(dem::StateWriter& out) const;
+  void load(dem::StateReader& in);
 
  private:
   // Hashed uniform grid over the triangle boxes inflated by the largest particle radius, stored

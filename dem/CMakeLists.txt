@@ -11,6 +11,8 @@ add_library(dem
   breakage.cpp
   bonds.cpp
   analysis.cpp
+  state_archive.cpp
+  guards.cpp
 )
 target_include_directories(dem PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(dem PUBLIC Eigen3::Eigen OpenMP::OpenMP_CXX)

@@ -1,5 +1,7 @@
 #include "dem/bonds.h"
 
+#include "dem/state_archive.h"
+
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -414,4 +416,31 @@ Vec3 BondSet::contact_point(const ParticleStore& p, std::size_t k) const {
 
 Vec3 BondSet::force_on_b(std::size_t k) const { return force_out_.at(k); }
 
+
+void BondSet::save(StateWriter& out) const {
+  out.section("bonds");
+  out.put(real_time_checks);
+  out.put(breakage_mode);
+  out.put(bonds_);
+  out.put(broken_);
+  out.put(installed_strengths_);
+  out.put(force_out_);
+  out.put(torque_a_);
+  out.put(torque_b_);
+  out.put(released_energy_);
+}
+
+void BondSet::load(StateReader& in) {
+  in.section("bonds");
+  in.get(real_time_checks);
+  in.get(breakage_mode);
+  in.get(bonds_);
+  in.get(broken_);
+  in.get(installed_strengths_);
+  in.get(force_out_);
+  in.get(torque_a_);
+  in.get(torque_b_);
+  in.get(released_energy_);
+  marks_.clear();
+}
 }  // namespace demfe::dem

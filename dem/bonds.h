@@ -187,6 +187,10 @@ class BondSet {
 
   std::size_t failed_count() const { return broken_.size(); }
 
+  // Checkpoint of the bonds, the failed bonds and the last outputs (bit-exact).
+  void save(StateWriter& out) const;
+  void load(StateReader& in);
+
  private:
   double stored_energy(const Bond& b) const;
   bool over_strength(const Bond& b) const;

@@ -1,5 +1,7 @@
 #include "dem/breakage.h"
 
+#include "dem/state_archive.h"
+
 #include <cmath>
 #include <limits>
 #include <stdexcept>
@@ -174,4 +176,24 @@ std::size_t BreakageModel::check(System& system, double time) {
   return broken.size();
 }
 
+
+void BreakageModel::save(StateWriter& out) const {
+  out.section("breakage");
+  out.put_rng(rng_);
+  out.put(strength_factor_);
+  out.put(events_);
+  out.put<std::uint64_t>(total_);
+  out.put<std::uint64_t>(originals_broken_);
+  out.put(original_mass_broken_);
+}
+
+void BreakageModel::load(StateReader& in) {
+  in.section("breakage");
+  in.get_rng(rng_);
+  in.get(strength_factor_);
+  in.get(events_);
+  total_ = in.get<std::uint64_t>();
+  originals_broken_ = in.get<std::uint64_t>();
+  in.get(original_mass_broken_);
+}
 }  // namespace demfe::dem

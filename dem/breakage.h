@@ -87,6 +87,10 @@ class BreakageModel {
 
   Rng& rng() { return rng_; }
 
+  // Checkpoint of the random engine, the creep factor, pending events and the totals.
+  void save(StateWriter& out) const;
+  void load(StateReader& in);
+
  private:
   BreakageSettings settings_;
   Rng rng_;

@@ -1,5 +1,7 @@
 #include "dem/particle_store.h"
 
+#include "dem/state_archive.h"
+
 #include <algorithm>
 #include <cmath>
 #include <stdexcept>
@@ -130,6 +132,68 @@ double ParticleStore::min_radius() const {
 
 double ParticleStore::max_radius() const {
   return empty() ? 0.0 : *std::max_element(radius.begin(), radius.end());
+}
+
+void ParticleStore::save(StateWriter& out) const {
+  out.section("particles");
+  out.put(position);
+  out.put(velocity);
+  out.put(angular_velocity);
+  out.put(force);
+  out.put(torque);
+  out.put(radius);
+  out.put(mass);
+  out.put(inertia);
+  out.put(inv_inertial_mass);
+  out.put(inv_inertial_inertia);
+  out.put(material);
+  out.put(global_id);
+  out.put(flags);
+  out.put(cumulative_rotation_enabled_);
+  out.put(cumulative_rotation);
+  out.put(breakage_enabled_);
+  out.put(strength);
+  out.put(generation);
+  out.put(origin);
+  out.put(octahedral_stress);
+  out.put(next_id_);
+}
+
+void ParticleStore::load(StateReader& in) {
+  in.section("particles");
+  in.get(position);
+  in.get(velocity);
+  in.get(angular_velocity);
+  in.get(force);
+  in.get(torque);
+  in.get(radius);
+  in.get(mass);
+  in.get(inertia);
+  in.get(inv_inertial_mass);
+  in.get(inv_inertial_inertia);
+  in.get(material);
+  in.get(global_id);
+  in.get(flags);
+  in.get(cumulative_rotation_enabled_);
+  in.get(cumulative_rotation);
+  in.get(breakage_enabled_);
+  in.get(strength);
+  in.get(generation);
+  in.get(origin);
+  in.get(octahedral_stress);
+  in.get(next_id_);
+  const std::size_t n = radius.size();
+  const bool consistent =
+      position.size() == n && velocity.size() == n && angular_velocity.size() == n && force.size() == n &&
+      torque.size() == n && mass.size() == n && inertia.size() == n && inv_inertial_mass.size() == n &&
+      inv_inertial_inertia.size() == n && material.size() == n && global_id.size() == n && flags.size() == n &&
+      cumulative_rotation.size() == (cumulative_rotation_enabled_ ? n : 0) &&
+      strength.size() == (breakage_enabled_ ? n : 0) && generation.size() == strength.size() &&
+      origin.size() == strength.size() && octahedral_stress.size() == strength.size();
+  if (!consistent) throw StateError("checkpoint particle arrays have different lengths");
+  index_of_id_.clear();
+  index_of_id_.reserve(n);
+  for (std::size_t i = 0; i < n; ++i) index_of_id_[global_id[i]] = i;
 }
 
 }  // namespace demfe::dem

@@ -16,6 +16,9 @@
 
 namespace demfe::dem {
 
+class StateWriter;
+class StateReader;
+
 struct ParticleFlags {
   static constexpr std::uint32_t fixed = 1u << 0;  // velocity and spin held at zero
 };
@@ -53,6 +56,10 @@ class ParticleStore {
   bool has_breakage_arrays() const { return breakage_enabled_; }
 
   double min_radius() const;
+
+  // Checkpoint of every array, the id counter and the enabled optional arrays (bit-exact).
+  void save(StateWriter& out) const;
+  void load(StateReader& in);
   double max_radius() const;
 
   // Core arrays (public for the hot loops; sizes are kept equal by add/remove).

@@ -37,4 +37,17 @@ void StepLoop::step() {
 
 void StepLoop::add_time(const std::string& phase, double seconds) { find(phase).seconds += seconds; }
 
+std::vector<std::pair<double, std::uint64_t>> StepLoop::timings() const {
+  std::vector<std::pair<double, std::uint64_t>> t;
+  for (const auto& ph : phases_) t.emplace_back(ph.seconds, ph.calls);
+  return t;
+}
+
+void StepLoop::set_timings(const std::vector<std::pair<double, std::uint64_t>>& timings) {
+  for (std::size_t k = 0; k < timings.size() && k < phases_.size(); ++k) {
+    phases_[k].seconds = timings[k].first;
+    phases_[k].calls = timings[k].second;
+  }
+}
+
 }  // namespace demfe::dem

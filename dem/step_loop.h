@@ -9,6 +9,7 @@
 #include <cstdint>
 #include <functional>
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace demfe::dem {
@@ -34,6 +35,10 @@ class StepLoop {
   void add_time(const std::string& phase, double seconds);
 
   const std::vector<Phase>& phases() const { return phases_; }
+  // Accumulated times and calls of a previous part of the run (resume): a list of
+  // (seconds, calls) per phase, in order; entries beyond the phase count are ignored.
+  std::vector<std::pair<double, std::uint64_t>> timings() const;
+  void set_timings(const std::vector<std::pair<double, std::uint64_t>>& timings);
   bool active(const std::string& phase) const;
 
  private:

@@ -1,5 +1,7 @@
 #include "dem/system.h"
 
+#include "dem/state_archive.h"
+
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -722,4 +724,154 @@ double System::unbalanced_force_ratio() const {
   return contact > 0.0 ? unbalanced / contact : 0.0;
 }
 
+
+// ---------------------------------------------------------------- checkpoint
+
+namespace {
+void put_walls(StateWriter& out, const std::vector<PlaneWall>& planes, const std::vector<CylinderWall>& cylinders) {
+  out.put<std::uint64_t>(planes.size());
+  for (const auto& w : planes) {
+    out.put(w.name);
+    out.put(w.point);
+    out.put(w.normal);
+    out.put(w.velocity);
+    out.put(w.material);
+    out.put(w.force);
+    out.put(w.torque);
+    out.put(w.stiffness);
+    out.put<std::uint64_t>(w.contacts);
+  }
+  out.put<std::uint64_t>(cylinders.size());
+  for (const auto& w : cylinders) {
+    out.put(w.name);
+    out.put(w.center);
+    out.put(w.radius);
+    out.put(w.z_min);
+    out.put(w.z_max);
+    out.put(w.radial_velocity);
+    out.put(w.material);
+    out.put(w.force);
+    out.put(w.radial_force);
+    out.put(w.stiffness);
+    out.put<std::uint64_t>(w.contacts);
+  }
+}
+
+void get_walls(StateReader& in, std::vector<PlaneWall>& planes, std::vector<CylinderWall>& cylinders) {
+  planes.resize(in.get<std::uint64_t>());
+  for (auto& w : planes) {
+    in.get(w.name);
+    in.get(w.point);
+    in.get(w.normal);
+    in.get(w.velocity);
+    in.get(w.material);
+    in.get(w.force);
+    in.get(w.torque);
+    in.get(w.stiffness);
+    w.contacts = in.get<std::uint64_t>();
+  }
+  cylinders.resize(in.get<std::uint64_t>());
+  for (auto& w : cylinders) {
+    in.get(w.name);
+    in.get(w.center);
+    in.get(w.radius);
+    in.get(w.z_min);
+    in.get(w.z_max);
+    in.get(w.radial_velocity);
+    in.get(w.material);
+    in.get(w.force);
+    in.get(w.radial_force);
+    in.get(w.stiffness);
+    w.contacts = in.get<std::uint64_t>();
+  }
+}
+}  // namespace
+
+void System::save(StateWriter& out) const {
+  out.section("system");
+  out.put<std::uint64_t>(materials_.size());
+  for (const auto& m : materials_) out.put(m.friction);
+  out.put(settings_);
+  particles_.save(out);
+  out.section("walls");
+  put_walls(out, walls_.planes, walls_.cylinders);
+  put_walls(out, wall_reference_planes_, wall_reference_cylinders_);
+  out.section("contacts");
+  // Releases in key order, so that the file does not depend on the hash map's layout.
+  std::vector<std::pair<std::uint64_t, OverlapRelease>> releases(releases_.begin(), releases_.end());
+  std::sort(releases.begin(), releases.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
+  out.put(releases);
+  out.put(pairs_);
+  out.put(pair_out_);
+  out.put(incidence_begin_);
+  out.put(incidence_);
+  out.put(wall_contacts_);
+  out.put(reference_position_);
+  out.put(reference_radius_);
+  out.put(lists_valid_);
+  out.put(dt_due_);
+  out.put(dt_after_forces_);
+  out.put(skin_);
+  out.section("clock");
+  out.put(dt_);
+  out.put(time_);
+  out.put(steps_);
+  out.put(steps_since_dt_);
+  out.put<std::uint64_t>(active_contacts_);
+  out.put<std::uint64_t>(active_wall_contacts_);
+  out.put<std::uint64_t>(rebuilds_);
+  out.put(max_inertia_scale_);
+  out.put(pending_plane_moves_);
+  out.put(pending_cylinder_moves_);
+  out.put(energy_);
+  bonds_.save(out);
+}
+
+void System::load(StateReader& in) {
+  in.section("system");
+  if (in.get<std::uint64_t>() != materials_.size())
+    throw StateError("checkpoint has a different number of materials than the scene");
+  for (auto& m : materials_) in.get(m.friction);
+  in.get(settings_);
+  particles_.load(in);
+  in.section("walls");
+  get_walls(in, walls_.planes, walls_.cylinders);
+  get_walls(in, wall_reference_planes_, wall_reference_cylinders_);
+  in.section("contacts");
+  std::vector<std::pair<std::uint64_t, OverlapRelease>> releases;
+  in.get(releases);
+  releases_.clear();
+  for (const auto& [key, r] : releases) releases_.emplace(key, r);
+  in.get(pairs_);
+  in.get(pair_out_);
+  in.get(incidence_begin_);
+  in.get(incidence_);
+  in.get(wall_contacts_);
+  in.get(reference_position_);
+  in.get(reference_radius_);
+  in.get(lists_valid_);
+  in.get(dt_due_);
+  in.get(dt_after_forces_);
+  in.get(skin_);
+  in.section("clock");
+  in.get(dt_);
+  in.get(time_);
+  in.get(steps_);
+  in.get(steps_since_dt_);
+  active_contacts_ = in.get<std::uint64_t>();
+  active_wall_contacts_ = in.get<std::uint64_t>();
+  rebuilds_ = in.get<std::uint64_t>();
+  in.get(max_inertia_scale_);
+  in.get(pending_plane_moves_);
+  in.get(pending_cylinder_moves_);
+  in.get(energy_);
+  bonds_.load(in);
+  const std::size_t n = particles_.size();
+  for (const auto& c : pairs_)
+    if (c.i >= n || c.j >= n) throw StateError("checkpoint contact list refers to a particle that does not exist");
+  for (const auto& c : wall_contacts_)
+    if (c.particle >= n || c.wall >= walls_.size())
+      throw StateError("checkpoint wall contact refers to a particle or wall that does not exist");
+  if (pair_out_.size() != pairs_.size()) throw StateError("checkpoint contact outputs do not match the contacts");
+}
 }  // namespace demfe::dem

@@ -176,6 +176,13 @@ class System {
   // History lookup by global ids (zero vector when the pair has none).
   Vec3 shear_history(GlobalId a, GlobalId b) const;
 
+  // Checkpoint of the whole kernel state: particles, walls, contact lists with their histories
+  // and last outputs, overlap releases, bonds, time, step counters and energy tallies. A loaded
+  // system continues bit-identically (same build). The contact law and the materials' other
+  // properties come from the scene; the friction coefficients, which runs change, are stored.
+  void save(StateWriter& out) const;
+  void load(StateReader& in);
+
  private:
   template <class Law>
   void compute_forces_impl(const Law&);

@@ -137,12 +137,16 @@ void Membrane::compute_forces(double time) {
   for (auto& f : forces_) f = dealii::Tensor<1, 3>();
   for (auto& f : pressure_forces_) f = dealii::Tensor<1, 3>();
   double elastic = 0.0, min_ratio = std::numeric_limits<double>::max();
+  unsigned int inverted = 0;
   TriangleForces fe;
   for (unsigned int t = 0; t < references_.size(); ++t) {
     const TriangleReference& ref = references_[t];
     const TriangleNodes x = triangle_positions(t);
-    const double area_ratio = 0.5 * (x.col(1) - x.col(0)).cross(x.col(2) - x.col(0)).norm() / ref.area;
+    const Eigen::Vector3d twice_area = (x.col(1) - x.col(0)).cross(x.col(2) - x.col(0));
+    const double area_ratio = 0.5 * twice_area.norm() / ref.area;
     min_ratio = std::min(min_ratio, area_ratio);
+    // Inverted: the current normal points against the reference normal (the triangle folded over).
+    if (twice_area.dot(ref.normal) <= 0.0) ++inverted;
     if (!(area_ratio > 1e-6))
       throw std::runtime_error("membrane triangle " + std::to_string(t) + " has collapsed: area ratio " +
                                format_number(area_ratio) + " at time " + format_number(time));
@@ -165,6 +169,7 @@ void Membrane::compute_forces(double time) {
   energy_.time = time;
   energy_.elastic = elastic;
   min_area_ratio_ = min_ratio;
+  inverted_triangles_ = inverted;
 }
 
 void Membrane::advance(double dt) {
@@ -226,6 +231,37 @@ double Membrane::elastic_energy() const {
   for (unsigned int t = 0; t < references_.size(); ++t)
     energy += internal_forces(references_[t], triangle_positions(t), material_, parameters_.thickness, fe);
   return energy;
+}
+
+MembraneRunState Membrane::state() const {
+  return {positions_,       velocities_,           forces_,           pressure_forces_,
+          external_forces_, prescribed_velocities_, last_pressure_forces_, last_external_forces_,
+          last_increment_,  have_last_step_,        energy_,           min_area_ratio_,
+          inverted_triangles_};
+}
+
+void Membrane::set_state(const MembraneRunState& s) {
+  const std::size_t n = positions_.size();
+  for (const auto* v : {&s.velocities, &s.forces, &s.pressure_forces, &s.external_forces, &s.prescribed_velocities})
+    if (v->size() != n)
+      throw std::invalid_argument("Membrane::set_state: state has " + std::to_string(v->size()) +
+                                  " node values for " + std::to_string(n) + " nodes");
+  if (s.positions.size() != n)
+    throw std::invalid_argument("Membrane::set_state: state has " + std::to_string(s.positions.size()) +
+                                " node positions for " + std::to_string(n) + " nodes");
+  positions_ = s.positions;
+  velocities_ = s.velocities;
+  forces_ = s.forces;
+  pressure_forces_ = s.pressure_forces;
+  external_forces_ = s.external_forces;
+  prescribed_velocities_ = s.prescribed_velocities;
+  last_pressure_forces_ = s.last_pressure_forces;
+  last_external_forces_ = s.last_external_forces;
+  last_increment_ = s.last_increment;
+  have_last_step_ = s.have_last_step;
+  energy_ = s.energy;
+  min_area_ratio_ = s.min_area_ratio;
+  inverted_triangles_ = s.inverted_triangles;
 }
 
 }  // namespace demfe::membrane_fe

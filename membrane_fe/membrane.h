@@ -34,6 +34,18 @@ struct MembraneEnergy {
   double damping_work = 0.0;   // work of the damping forces -alpha m v, midpoint rule (<= 0) [J]
 };
 
+// Everything that changes while the membrane runs (for checkpoints): restoring it with
+// Membrane::set_state continues the dynamics exactly where state() was taken.
+struct MembraneRunState {
+  std::vector<dealii::Point<3>> positions;
+  std::vector<dealii::Tensor<1, 3>> velocities, forces, pressure_forces, external_forces, prescribed_velocities;
+  std::vector<dealii::Tensor<1, 3>> last_pressure_forces, last_external_forces, last_increment;
+  bool have_last_step = false;
+  MembraneEnergy energy;
+  double min_area_ratio = 1.0;
+  unsigned int inverted_triangles = 0;
+};
+
 class Membrane {
  public:
   // Builds the membrane on a copy of `reference` (a closed-ring sleeve as made by make_sleeve,
@@ -67,6 +79,11 @@ class Membrane {
   // Overwrites the state (initial conditions, or the result of a quasi-static solve).
   void set_positions(const std::vector<dealii::Point<3>>& positions);
   void set_velocities(const std::vector<dealii::Tensor<1, 3>>& velocities);
+
+  // The running state, and its restoration (same mesh and parameters; throws
+  // std::invalid_argument when the node count differs).
+  MembraneRunState state() const;
+  void set_state(const MembraneRunState& state);
 
   // Pressure difference across the membrane, outside minus inside [Pa], as a function of time:
   // positive pushes the membrane into the enclosed volume (cell pressure), negative inflates.
@@ -111,6 +128,9 @@ class Membrane {
   double elastic_energy() const;
   // Smallest ratio of current to reference triangle area in the last compute_forces.
   double min_area_ratio() const { return min_area_ratio_; }
+  // Triangles whose current normal points against their reference normal in the last
+  // compute_forces (folded over: a stability guard stops the run).
+  unsigned int inverted_triangles() const { return inverted_triangles_; }
 
   // Node positions of triangle t as the columns of a matrix.
   TriangleNodes triangle_positions(unsigned int t) const;
@@ -142,6 +162,7 @@ class Membrane {
   bool have_last_step_ = false;
   MembraneEnergy energy_;
   double min_area_ratio_ = 1.0;
+  unsigned int inverted_triangles_ = 0;
 };
 
 }  // namespace demfe::membrane_fe

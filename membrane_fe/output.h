@@ -38,6 +38,11 @@ class MembraneOutput {
   // path of the VTU file. Throws std::runtime_error if a file cannot be written.
   std::string write(double time);
 
+  // The files written so far (simulated time, file name), for checkpoints: a resumed run sets
+  // them back and the series continues with the next index.
+  const std::vector<std::pair<double, std::string>>& records() const { return records_; }
+  void set_records(std::vector<std::pair<double, std::string>> records) { records_ = std::move(records); }
+
  private:
   const Membrane& membrane_;
   std::string directory_, base_name_;

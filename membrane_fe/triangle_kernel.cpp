@@ -45,6 +45,7 @@ TriangleReference make_triangle_reference(const std::array<unsigned int, 3>& nod
   ref.nodes = nodes;
   ref.dm_inverse = dm.inverse();
   ref.area = 0.5 * twice_area;
+  ref.normal = normal / twice_area;
   return ref;
 }
 

@@ -23,6 +23,7 @@ struct TriangleReference {
   std::array<unsigned int, 3> nodes{};
   Eigen::Matrix2d dm_inverse = Eigen::Matrix2d::Identity();  // Dm^-1
   double area = 0.0;                                          // A0 [m^2]
+  Eigen::Vector3d normal = Eigen::Vector3d::UnitZ();          // unit reference normal N
 };
 
 // Reference data of the triangle with reference positions X (columns). Throws

@@ -1,0 +1,94 @@
+#include "dem/guards.h"
+
+#include <cmath>
+#include <sstream>
+
+namespace demfe::dem {
+
+namespace {
+std::string num(double v) {
+  std::ostringstream s;
+  s.precision(4);
+  s << v;
+  return s.str();
+}
+}  // namespace
+
+std::string GuardReport::message(std::uint64_t step) const {
+  std::ostringstream s;
+  s.precision(6);
+  s << what << " at step " << step << ": particle " << particle << " at (" << position.x() << ", " << position.y()
+    << ", " << position.z() << ") m: " << detail << " (" << suggestion << ")";
+  return s.str();
+}
+
+std::optional<GuardReport> check_guards(const System& system, const GuardLimits& limits) {
+  const ParticleStore& p = system.particles();
+  const double dt = system.time_step();
+  auto report = [&](const char* what, std::size_t i, std::string detail, const char* suggestion) {
+    GuardReport r;
+    r.what = what;
+    r.particle = p.global_id[i];
+    r.position = p.position[i];
+    r.detail = std::move(detail);
+    r.suggestion = suggestion;
+    return std::optional<GuardReport>(r);
+  };
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    if (!p.position[i].allFinite() || !p.velocity[i].allFinite() || !p.angular_velocity[i].allFinite())
+      return report("non-finite", i, "position, velocity or spin is not finite",
+                    "the run became unstable: lower Numerics/time step safety or Numerics/time step update interval");
+    const double travel = p.velocity[i].norm() * dt / p.radius[i];
+    if (travel > limits.max_step_travel)
+      return report("runaway motion", i,
+                    "speed " + num(p.velocity[i].norm()) + " m/s moves it " + num(travel) +
+                        " of its radius per step (limit " + num(limits.max_step_travel) + ")",
+                    "kinetic energy is running away: lower Numerics/time step safety, raise Numerics/local damping, "
+                    "or release fragment overlaps over more Breakage/release steps");
+  }
+  const bool siblings_known = p.has_breakage_arrays();
+  const auto& pairs = system.pair_list();
+  for (const auto& c : pairs) {
+    if (siblings_known && p.origin[c.i] == p.origin[c.j] && p.generation[c.i] == p.generation[c.j] &&
+        p.generation[c.i] > 0)
+      continue;
+    const double r_min = std::min(p.radius[c.i], p.radius[c.j]);
+    const double overlap = p.radius[c.i] + p.radius[c.j] - (p.position[c.j] - p.position[c.i]).norm();
+    if (overlap > limits.max_overlap * r_min)
+      return report("deep overlap", p.radius[c.i] <= p.radius[c.j] ? c.i : c.j,
+                    "overlaps particle " + std::to_string(p.radius[c.i] <= p.radius[c.j] ? c.gid_j : c.gid_i) +
+                        " by " + num(overlap / r_min) + " of the smaller radius (limit " + num(limits.max_overlap) +
+                        ")",
+                    "contacts too soft for the load or the step too large: raise the contact stiffness, lower "
+                    "Numerics/time step safety or the loading rate");
+  }
+  const auto& walls = system.walls();
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    const Vec3& x = p.position[i];
+    const double r = p.radius[i];
+    for (const auto& w : walls.planes) {
+      const double d = w.distance(x);
+      if (d < -r)
+        return report("escaped", i, "its centre is " + num(-d) + " m beyond wall '" + w.name + "'",
+                      "a wall moved through the grains or they were pushed through: lower the platen speed "
+                      "(Oedometer/max speed) or Numerics/time step safety, or raise the wall stiffness");
+      if (r - d > limits.max_overlap * r)
+        return report("deep overlap", i,
+                      "overlaps wall '" + w.name + "' by " + num((r - d) / r) + " of its radius (limit " +
+                          num(limits.max_overlap) + ")",
+                      "the wall is too soft for the load or moves too fast: raise Container/wall normal "
+                      "stiffness, lower the platen speed or Numerics/time step safety");
+    }
+    for (const auto& cy : walls.cylinders) {
+      if (x.z() < cy.z_min || x.z() > cy.z_max) continue;
+      const double rho = std::hypot(x.x() - cy.center.x(), x.y() - cy.center.y());
+      if (rho > cy.radius + r)
+        return report("escaped", i, "its centre is " + num(rho - cy.radius) + " m outside cylinder '" + cy.name + "'",
+                      "grains were pushed through the lateral wall: raise Container/wall normal stiffness or lower "
+                      "Numerics/time step safety");
+    }
+  }
+  return std::nullopt;
+}
+
+}  // namespace demfe::dem

@@ -1,0 +1,45 @@
+// Stability guards (issue "Robustness"; docs/robustness.md): cheap checks of the kernel state
+// that stop a run within a few steps of going wrong, naming the step, what happened, where, and
+// the knob that most likely cures it, before a bad state is written to a checkpoint.
+//
+//   non-finite       a position, velocity or spin is NaN or infinite
+//   runaway motion   a particle travels more than max_step_travel of its radius in one step,
+//                    |v| dt / r > max_step_travel: kinetic energy running away (an unstable
+//                    step), far beyond anything a quasi-static test does (|v| dt / r ~ 1e-6)
+//   deep overlap     two grains (or a grain and a wall) overlap by more than max_overlap of the
+//                    smaller radius, U / min(r_i, r_j) > max_overlap: contacts too soft for the
+//                    load, or grains pushed through each other. Fragments of one parent start
+//                    inside it by design and are skipped while they have the same origin and
+//                    generation (siblings).
+//   escaped          a particle centre lies beyond a platen or outside the rigid cylinder by more
+//                    than its radius: it left the container
+#pragma once
+
+#include <cstdint>
+#include <optional>
+#include <string>
+
+#include "dem/system.h"
+
+namespace demfe::dem {
+
+struct GuardLimits {
+  double max_step_travel = 0.1;  // |v| dt / r [-]
+  double max_overlap = 0.5;      // U / min(r) [-]
+};
+
+struct GuardReport {
+  std::string what;        // "non-finite", "runaway motion", "deep overlap", "escaped"
+  GlobalId particle = 0;   // the particle concerned
+  Vec3 position = Vec3::Zero();
+  std::string detail;      // the measured value against its limit, the partner or wall
+  std::string suggestion;  // the knob to change
+  // One line: "<what> at step N: particle ID at (x, y, z) m: <detail> (<suggestion>)".
+  std::string message(std::uint64_t step) const;
+};
+
+// The first guard that fails, or nothing. Cost: one pass over the particles, the contact list
+// and the wall contacts (no allocation).
+std::optional<GuardReport> check_guards(const System& system, const GuardLimits& limits);
+
+}  // namespace demfe::dem
