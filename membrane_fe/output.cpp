@@ -140,6 +140,9 @@ std::string MembraneOutput::write(double time) {
   out.build_patches();
   dealii::DataOutBase::VtkFlags flags;
   flags.time = time;
+  // No date in the file: the same state gives the same bytes (a resumed run rewrites the files
+  // of the interrupted one identically).
+  flags.print_date_and_time = false;
   out.set_flags(flags);
 
   char index[16];

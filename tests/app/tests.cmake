@@ -61,3 +61,23 @@ set_tests_properties(app.cemented_line_above_uncemented PROPERTIES LABELS app TI
 demfe_app_test(triaxial_hydrostatic_short ${_app}/triaxial_hydrostatic_short.prm
   ${_app}/triaxial_hydrostatic_short.expected.csv
   "step=0,0;particles=0,0;sigma_v_Pa=1e-6,1;sigma3_Pa=0,1e-9;sigma3_membrane_Pa=1e-6,1;e=1e-9,0;volume_m3=1e-9,0;membrane_contacts=0,0")
+
+# --- robustness: kill with SIGKILL three times at random moments, resume, compare with the
+# uninterrupted run byte for byte (tests/tools/kill_resume.py). One scene per kind of state:
+# crushing grains (fragments, strengths, RNG, breakage log), cemented grains with bonds failing
+# in real time, and the coupled FE membrane through consolidation into shear.
+function(demfe_kill_resume_test name scene seed)
+  add_test(NAME app.kill_resume_${name}
+    COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/tools/kill_resume.py $<TARGET_FILE:demfe> ${scene}
+      ${CMAKE_CURRENT_BINARY_DIR}/app_runs/kill_resume_${name} --kills 3 --seed ${seed} ${ARGN})
+  set_tests_properties(app.kill_resume_${name} PROPERTIES LABELS "app;robustness" TIMEOUT ${DEMFE_APP_TIMEOUT})
+endfunction()
+demfe_kill_resume_test(crushing ${_app}/oedometer_crushing_short.prm 7
+  --set "Oedometer/maximum stress=2e6" --set "Output/checkpoint interval=10000")
+demfe_kill_resume_test(cemented ${_app}/oedometer_cemented_short.prm 3
+  --set "Oedometer/maximum stress=2e6" --set "Bonds/check mode=real time" --set "Bonds/breakage mode=delete"
+  --set "Output/checkpoint interval=5000")
+demfe_kill_resume_test(membrane ${_app}/triaxial_hydrostatic_short.prm 2
+  --set "Triaxial/consolidation only=false" --set "Triaxial/target axial strain=0.01"
+  --set "Triaxial/shear ramp steps=5000" --set "Output/checkpoint interval=2000"
+  --set "Output/particle interval=20000")
