@@ -19,6 +19,8 @@ add_executable(dem_unit_tests
   unit/test_breakage.cpp
   unit/test_bonds.cpp
   unit/test_analysis.cpp
+  unit/test_state_archive.cpp
+  unit/test_guards.cpp
 )
 target_link_libraries(dem_unit_tests PRIVATE dem GTest::gtest_main)
 demfe_target_options(dem_unit_tests)
