@@ -37,14 +37,16 @@ std::optional<GuardReport> check_guards(const System& system, const GuardLimits&
   for (std::size_t i = 0; i < p.size(); ++i) {
     if (!p.position[i].allFinite() || !p.velocity[i].allFinite() || !p.angular_velocity[i].allFinite())
       return report("non-finite", i, "position, velocity or spin is not finite",
-                    "the run became unstable: lower Numerics/time step safety or Numerics/time step update interval");
+                    "the run became unstable: lower Numerics/time step safety (or Numerics/fixed time step) or Numerics/time "
+                    "step update interval");
     const double travel = p.velocity[i].norm() * dt / p.radius[i];
     if (travel > limits.max_step_travel)
       return report("runaway motion", i,
                     "speed " + num(p.velocity[i].norm()) + " m/s moves it " + num(travel) +
                         " of its radius per step (limit " + num(limits.max_step_travel) + ")",
-                    "kinetic energy is running away: lower Numerics/time step safety, raise Numerics/local damping, "
-                    "or release fragment overlaps over more Breakage/release steps");
+                    "kinetic energy is running away: lower Numerics/time step safety (or Numerics/fixed time step), "
+                    "raise Numerics/local damping, or release fragment overlaps over more Breakage/fragment release "
+                    "steps");
   }
   const bool siblings_known = p.has_breakage_arrays();
   const auto& pairs = system.pair_list();
@@ -71,7 +73,7 @@ std::optional<GuardReport> check_guards(const System& system, const GuardLimits&
       if (d < -r)
         return report("escaped", i, "its centre is " + num(-d) + " m beyond wall '" + w.name + "'",
                       "a wall moved through the grains or they were pushed through: lower the platen speed "
-                      "(Oedometer/max speed) or Numerics/time step safety, or raise the wall stiffness");
+                      "(Oedometer/max platen speed) or Numerics/time step safety, or raise the wall stiffness");
       if (r - d > limits.max_overlap * r)
         return report("deep overlap", i,
                       "overlaps wall '" + w.name + "' by " + num((r - d) / r) + " of its radius (limit " +

@@ -1,6 +1,7 @@
 // The demfe command line: every kind of bad input gives one clear line and exit code 2.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -208,4 +209,92 @@ TEST(Cli, BondSettingsAreChecked) {
                            "Bonds/normal strength=0"});
   EXPECT_EQ(zero.code, 2);
   EXPECT_NE(zero.err.find("bond normal strength = 0 Pa: expected > 0"), std::string::npos) << zero.err;
+}
+
+namespace {
+std::string read_text(const std::filesystem::path& p) {
+  std::ifstream in(p);
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+// history.csv without its wall-clock column (wall_s, the third), the rest byte for byte.
+std::string history_without_wall(const std::filesystem::path& dir) {
+  std::istringstream in(read_text(dir / "history.csv"));
+  std::string out;
+  for (std::string line; std::getline(in, line);) {
+    const auto a = line.find(',', line.find(',') + 1), b = line.find(',', a + 1);
+    out += line.substr(0, a) + line.substr(b) + "\n";
+  }
+  return out;
+}
+}  // namespace
+
+TEST(Cli, ResumeContinuesFromTheLastCheckpointToTheSameEnd) {
+  // A run that stopped after its last checkpoint (as if killed there) is resumed: the steps after
+  // the checkpoint are done again and the history ends exactly as it did.
+  const std::string dir = "cli_resume_tiny";
+  std::filesystem::remove_all(dir);
+  ASSERT_EQ(cli({"run", data("tiny.prm"), "--output", dir, "--set", "Output/checkpoint interval=40", "--set",
+                 "Output/history interval=10"})
+                .code,
+            0);
+  ASSERT_TRUE(std::filesystem::exists(std::filesystem::path(dir) / "checkpoint.bin"));
+  const std::string first = history_without_wall(dir);
+  const Result r = cli({"resume", dir});
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_EQ(history_without_wall(dir), first);
+  const std::string log = read_text(std::filesystem::path(dir) / "log.txt");
+  EXPECT_NE(log.find("demfe run of"), std::string::npos) << "the log of the first run is kept";
+  EXPECT_NE(log.find("resumed at step"), std::string::npos) << log;
+}
+
+TEST(Cli, ResumeErrorsNameTheRunDirectoryAndTheDefect) {
+  Result r = cli({"resume", "no_such_run_dir"});
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.err.find("no_such_run_dir: not a run directory (no scene.prm)"), std::string::npos) << r.err;
+  r = cli({"resume"});
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.err.find("resume needs one run directory"), std::string::npos) << r.err;
+
+  const std::string dir = "cli_resume_corrupt";
+  std::filesystem::remove_all(dir);
+  ASSERT_EQ(cli({"run", data("tiny.prm"), "--output", dir, "--set", "Output/checkpoint interval=40"}).code, 0);
+  const auto cp = std::filesystem::path(dir) / "checkpoint.bin";
+  std::filesystem::resize_file(cp, std::filesystem::file_size(cp) - 100);
+  r = cli({"resume", dir});
+  EXPECT_EQ(r.code, 1);
+  EXPECT_NE(r.err.find("cannot resume " + dir), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("truncated"), std::string::npos) << r.err;
+}
+
+TEST(Cli, UnstableRunIsStoppedByAGuardKeepingTheLastGoodCheckpoint) {
+  // A fixed step 100 times the critical one: the motion runs away within a few steps, a guard
+  // stops the run naming step, particle and knob, and the checkpoint before it stays intact.
+  const std::string dir = "cli_guard_unstable";
+  std::filesystem::remove_all(dir);
+  const Result r = cli({"run", data("tiny.prm"), "--output", dir, "--set", "Numerics/fixed time step=2e-5", "--set",
+                        "Output/checkpoint interval=20", "--set", "Numerics/guard interval=1"});
+  EXPECT_EQ(r.code, 1);
+  EXPECT_NE(r.err.find("stability guard: runaway motion at step"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("Numerics/fixed time step"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("last good checkpoint"), std::string::npos) << r.err;
+  EXPECT_NE(read_text(std::filesystem::path(dir) / "summary.json").find("\"status\": \"failed\""), std::string::npos);
+  // The kept checkpoint is readable and holds a state from before the failure.
+  EXPECT_EQ(cli({"resume", dir}).code, 1);  // resuming repeats the same instability, reported again
+  // No row of the runaway state reached history.csv: the kinetic energy (7th column) of every
+  // row is finite and small (20 grains of 2 mm settling: far below 1 mJ).
+  std::istringstream hist(read_text(std::filesystem::path(dir) / "history.csv"));
+  std::string line;
+  std::getline(hist, line);
+  int rows = 0;
+  while (std::getline(hist, line)) {
+    std::istringstream cells(line);
+    std::string cell;
+    for (int k = 0; k < 7; ++k) std::getline(cells, cell, ',');
+    const double kinetic = std::stod(cell);
+    EXPECT_TRUE(std::isfinite(kinetic) && kinetic < 1e-3) << line;
+    ++rows;
+  }
+  EXPECT_GT(rows, 0);
 }
