@@ -197,3 +197,26 @@ TEST(MembraneDynamics, VolumeRateIsTheDerivativeOfTheVolume) {
   m->set_velocities(v);
   EXPECT_NEAR(m->volume_rate(), 0.0, 1e-12 * m->enclosed_volume() * omega.norm());
 }
+
+TEST(MembraneGuard, FoldedTriangleIsCountedAsInverted) {
+  // The stability guard of a coupled run stops on inverted triangles: a node pushed through the
+  // opposite side of its triangles flips their normals against the reference normals.
+  auto m = make_membrane();
+  m->compute_forces(0.0);
+  EXPECT_EQ(m->inverted_triangles(), 0u);
+  // Move node 0 of triangle 0 past the opposite edge in the triangle's own plane: that triangle
+  // (and neighbours sharing the node) fold over.
+  const auto& tri = m->triangles()[0];
+  auto x = m->positions();
+  const auto mid = 0.5 * (x[tri[1]] + x[tri[2]]);
+  x[tri[0]] = mid + 0.7 * (mid - x[tri[0]]);
+  m->set_positions(x);
+  m->compute_forces(0.0);
+  EXPECT_GE(m->inverted_triangles(), 1u);
+  // A checkpoint of the state restores the count with everything else.
+  const MembraneRunState s = m->state();
+  auto fresh = make_membrane();
+  fresh->set_state(s);
+  EXPECT_EQ(fresh->inverted_triangles(), m->inverted_triangles());
+  EXPECT_EQ(fresh->positions()[tri[0]], m->positions()[tri[0]]);
+}
