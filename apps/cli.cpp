@@ -182,6 +182,8 @@ coupling::SceneParameters parameters_of_run(const std::string& run_dir, std::str
     parameters.parse(prm);
   } catch (const std::invalid_argument& e) {
     throw InputError{file + ": " + e.what()};
+  } catch (const dealii::ExceptionBase& e) {
+    throw InputError{describe(e, file)};
   }
   return parameters;
 }
@@ -270,6 +272,9 @@ int run_cli(const std::vector<std::string>& args, std::ostream& out, std::ostrea
       parameters.parse(prm);
     } catch (const std::invalid_argument& e) {
       throw InputError{cmd.scene + ": " + e.what()};
+    } catch (const dealii::ExceptionBase& e) {
+      // A value the pattern accepts but the conversion cannot hold (e.g. a subnormal 1e-320).
+      throw InputError{describe(e, cmd.scene)};
     }
     const std::filesystem::path scene_path(cmd.scene);
     coupling::Scene scene(parameters, scene_path.parent_path().string());

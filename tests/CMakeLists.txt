@@ -93,3 +93,15 @@ function(demfe_cli_error_test name scene regex)
 endfunction()
 
 include(app/tests.cmake)
+
+# --- fuzzing the inputs: a bounded run in the suite (longer by hand: fuzz_inputs --seconds 3600 ...)
+add_executable(fuzz_inputs fuzz/fuzz_inputs.cpp)
+target_link_libraries(fuzz_inputs PRIVATE demfe_cli)
+demfe_target_options(fuzz_inputs)
+demfe_use_dealii(fuzz_inputs)
+file(GLOB DEMFE_FUZZ_SEEDS ${PROJECT_SOURCE_DIR}/apps/scenes/*.prm ${CMAKE_CURRENT_SOURCE_DIR}/app/*.prm
+     ${CMAKE_CURRENT_SOURCE_DIR}/data/*.prm ${CMAKE_CURRENT_SOURCE_DIR}/data/packing.csv
+     ${CMAKE_CURRENT_SOURCE_DIR}/data/bad_packing.csv ${CMAKE_CURRENT_SOURCE_DIR}/data/sizes.csv)
+add_test(NAME fuzz.inputs
+  COMMAND fuzz_inputs --seconds 60 --seed 1 --work ${CMAKE_CURRENT_BINARY_DIR}/fuzz_work ${DEMFE_FUZZ_SEEDS})
+set_tests_properties(fuzz.inputs PROPERTIES LABELS "fuzz;robustness" TIMEOUT 300)

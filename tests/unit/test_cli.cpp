@@ -298,3 +298,12 @@ TEST(Cli, UnstableRunIsStoppedByAGuardKeepingTheLastGoodCheckpoint) {
   }
   EXPECT_GT(rows, 0);
 }
+
+TEST(Cli, SubnormalValueIsAnInputErrorNotACrash) {
+  // Found by the fuzzer: 1e-320 matches the pattern Double(0) but does not convert to a normal
+  // double; it must be reported on one line as an input error naming the entry.
+  const Result r = cli({"check", data("tiny.prm"), "--set", "Numerics/gravity=1e-320"});
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.err.find("<1e-320> for entry <gravity>"), std::string::npos) << r.err;
+  EXPECT_EQ(lines(r.err), 1) << r.err;
+}
