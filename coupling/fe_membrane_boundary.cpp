@@ -60,6 +60,14 @@ void FeMembraneBoundary::follow_platens(double bottom_velocity_z, double top_vel
   membrane_->set_ring_velocity(1, dealii::Tensor<1, 3>({0.0, 0.0, top_velocity_z}));
 }
 
+Vec3 FeMembraneBoundary::inverted_triangle_centroid() const {
+  const auto& t = membrane_->triangles()[membrane_->first_inverted_triangle()];
+  const auto& x = membrane_->positions();
+  Vec3 c = Vec3::Zero();
+  for (const unsigned n : t) c += Vec3(x[n][0], x[n][1], x[n][2]) / 3.0;
+  return c;
+}
+
 double FeMembraneBoundary::stable_time_step() const { return membrane_->stable_time_step(); }
 
 double FeMembraneBoundary::contact_time_step() const {

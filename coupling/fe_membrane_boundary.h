@@ -48,6 +48,8 @@ class FeMembraneBoundary {
   std::size_t contact_count() const { return contact_.contact_count(); }
   double min_area_ratio() const { return membrane_->min_area_ratio(); }
   unsigned int inverted_triangles() const { return membrane_->inverted_triangles(); }
+  // Centroid of the first inverted triangle [m] (where the guard reports the fold).
+  Vec3 inverted_triangle_centroid() const;
   unsigned int node_count() const { return membrane_->n_nodes(); }
   std::size_t triangle_count() const { return membrane_->triangles().size(); }
 

@@ -1008,11 +1008,16 @@ RunStatus Scene::run(const RunOptions& options) {
     std::string what;
     if (const auto report = dem::check_guards(sys, guard_limits))
       what = report->message(sys.step_count());
-    else if (membrane_ && membrane_->inverted_triangles() > 0)
+    else if (membrane_ && membrane_->inverted_triangles() > 0) {
+      const dem::Vec3 c = membrane_->inverted_triangle_centroid();
+      const auto& w = sys.walls().planes;
       what = "inverted membrane at step " + std::to_string(sys.step_count()) + ": " +
-             std::to_string(membrane_->inverted_triangles()) + " triangles folded over (smallest area ratio " +
+             std::to_string(membrane_->inverted_triangles()) + " triangles folded over, the first at (" + fmt(c.x()) +
+             ", " + fmt(c.y()) + ", " + fmt(c.z()) + ") m (platens at z = " + fmt(w[bottom_wall_].point.z()) + " and " +
+             fmt(w[top_wall_].point.z()) + " m; smallest area ratio " +
              fmt(membrane_->min_area_ratio()) + ") (lower FE membrane/element size or Numerics/time step "
              "safety, raise FE membrane/damping, or use FE membrane/wrinkling = tension field)";
+    }
     if (what.empty()) return;
     throw RunFailure("stability guard: " + what + "; " +
                      (have_checkpoint ? "the last good checkpoint (step " + std::to_string(last_checkpoint_step) +

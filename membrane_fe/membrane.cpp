@@ -137,7 +137,7 @@ void Membrane::compute_forces(double time) {
   for (auto& f : forces_) f = dealii::Tensor<1, 3>();
   for (auto& f : pressure_forces_) f = dealii::Tensor<1, 3>();
   double elastic = 0.0, min_ratio = std::numeric_limits<double>::max();
-  unsigned int inverted = 0;
+  unsigned int inverted = 0, first_inverted = 0;
   TriangleForces fe;
   for (unsigned int t = 0; t < references_.size(); ++t) {
     const TriangleReference& ref = references_[t];
@@ -146,7 +146,7 @@ void Membrane::compute_forces(double time) {
     const double area_ratio = 0.5 * twice_area.norm() / ref.area;
     min_ratio = std::min(min_ratio, area_ratio);
     // Inverted: the current normal points against the reference normal (the triangle folded over).
-    if (twice_area.dot(ref.normal) <= 0.0) ++inverted;
+    if (twice_area.dot(ref.normal) <= 0.0 && inverted++ == 0) first_inverted = t;
     if (!(area_ratio > 1e-6))
       throw std::runtime_error("membrane triangle " + std::to_string(t) + " has collapsed: area ratio " +
                                format_number(area_ratio) + " at time " + format_number(time));
@@ -170,6 +170,7 @@ void Membrane::compute_forces(double time) {
   energy_.elastic = elastic;
   min_area_ratio_ = min_ratio;
   inverted_triangles_ = inverted;
+  first_inverted_triangle_ = first_inverted;
 }
 
 void Membrane::advance(double dt) {

@@ -131,6 +131,8 @@ class Membrane {
   // Triangles whose current normal points against their reference normal in the last
   // compute_forces (folded over: a stability guard stops the run).
   unsigned int inverted_triangles() const { return inverted_triangles_; }
+  // Index of the first of them (meaningful when inverted_triangles() > 0).
+  unsigned int first_inverted_triangle() const { return first_inverted_triangle_; }
 
   // Node positions of triangle t as the columns of a matrix.
   TriangleNodes triangle_positions(unsigned int t) const;
@@ -162,7 +164,7 @@ class Membrane {
   bool have_last_step_ = false;
   MembraneEnergy energy_;
   double min_area_ratio_ = 1.0;
-  unsigned int inverted_triangles_ = 0;
+  unsigned int inverted_triangles_ = 0, first_inverted_triangle_ = 0;
 };
 
 }  // namespace demfe::membrane_fe

@@ -27,6 +27,13 @@ demfe_target_options(dem_unit_tests)
 gtest_discover_tests(dem_unit_tests PROPERTIES LABELS unit TIMEOUT ${DEMFE_UNIT_TIMEOUT} ENVIRONMENT OMP_NUM_THREADS=1
                      DISCOVERY_TIMEOUT 60)
 
+# Hard numerical cases (fast versions), labelled `hardcase` (ctest -L hardcase).
+add_executable(hard_case_tests unit/test_hard_cases.cpp)
+target_link_libraries(hard_case_tests PRIVATE dem GTest::gtest_main)
+demfe_target_options(hard_case_tests)
+gtest_discover_tests(hard_case_tests PROPERTIES LABELS hardcase TIMEOUT ${DEMFE_UNIT_TIMEOUT}
+                     ENVIRONMENT OMP_NUM_THREADS=1 DISCOVERY_TIMEOUT 60)
+
 add_executable(membrane_unit_tests
   unit/test_membrane_main.cpp
   unit/test_membrane_dynamics.cpp

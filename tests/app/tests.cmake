@@ -81,3 +81,14 @@ demfe_kill_resume_test(membrane ${_app}/triaxial_hydrostatic_short.prm 2
   --set "Triaxial/consolidation only=false" --set "Triaxial/target axial strain=0.01"
   --set "Triaxial/shear ramp steps=5000" --set "Output/checkpoint interval=2000"
   --set "Output/particle interval=20000")
+
+# --- hard cases (docs/robustness.md): the oedometer to 64 MPa in 16 MPa stages with every guard
+# at every step; stages reached within 2 %, energy balance within 2 % of the platen work
+# (measured 0.5 %), no grain lost.
+add_test(NAME app.hardcase_oedometer_64MPa
+  COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/tools/check_hard_case.py
+    ${CMAKE_CURRENT_BINARY_DIR}/app_runs/hardcase_oedometer_64MPa --demfe $<TARGET_FILE:demfe>
+    --scene ${_app}/oedometer_short.prm --set "Oedometer/maximum stress=64e6" --set "Oedometer/stress increment=16e6"
+    --set "Oedometer/unloading stress=-1" --set "Numerics/guard interval=1" --set "Output/energy accounting=true"
+    --set "Output/history interval=1000")
+set_tests_properties(app.hardcase_oedometer_64MPa PROPERTIES LABELS "app;hardcase" TIMEOUT ${DEMFE_APP_TIMEOUT})
