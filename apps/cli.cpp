@@ -159,56 +159,71 @@ std::string resolved_parameters(const ParameterHandler& prm, const std::string& 
   return s.str();
 }
 
-// Loads scene.prm of a run directory (the resolved parameters of its first run).
-coupling::SceneParameters parameters_of_run(const std::string& run_dir, std::string& scene_file) {
-  const std::string file = (std::filesystem::path(run_dir) / "scene.prm").string();
-  if (!std::filesystem::is_regular_file(file))
-    throw InputError{run_dir + ": not a run directory (no scene.prm)"};
-  {
-    std::ifstream in(file);
-    std::string first;
-    std::getline(in, first);
-    scene_file = first.rfind(kSceneFileComment, 0) == 0 ? first.substr(std::string(kSceneFileComment).size()) : file;
-  }
-  ParameterHandler prm;
-  coupling::SceneParameters::declare(prm);
+// Reads a scene file into `prm` (declared by the caller); syntax errors become InputError.
+void read_scene_file(ParameterHandler& prm, const std::string& file) {
   try {
     prm.parse_input(file, "", /*skip_undefined=*/false, /*assert_mandatory=*/false);
   } catch (const dealii::ExceptionBase& e) {
     throw InputError{describe(e, file)};
   }
+}
+
+// The typed parameters of `prm`; bad values become InputError naming the file.
+coupling::SceneParameters parse_parameters(ParameterHandler& prm, const std::string& file) {
   coupling::SceneParameters parameters;
   try {
     parameters.parse(prm);
   } catch (const std::invalid_argument& e) {
     throw InputError{file + ": " + e.what()};
   } catch (const dealii::ExceptionBase& e) {
+    // A value the pattern accepts but the conversion cannot hold (e.g. a subnormal 1e-320).
     throw InputError{describe(e, file)};
   }
   return parameters;
 }
 
-int resume(const std::string& run_dir, std::ostream& err) {
-  std::string scene_file;
+// Runs `body` and turns its errors into one line on `err` and the exit code: 2 for input
+// errors (the scene, named by `subject`), 1 for run failures.
+template <class Body>
+int with_exit_codes(const std::string& subject, std::ostream& err, Body&& body) {
   try {
-    coupling::SceneParameters parameters = parameters_of_run(run_dir, scene_file);
-    coupling::Scene scene(parameters, std::filesystem::path(scene_file).parent_path().string());
-    coupling::RunOptions options;
-    options.scene_file = scene_file;
-    options.output_directory = run_dir;
-    options.resume = true;
-    const auto status = scene.run(options);
-    return status == coupling::RunStatus::completed ? 0 : 130;
+    return body();
   } catch (const InputError& e) {
     err << "demfe: error: " << e.message << '\n';
     return 2;
   } catch (const SceneError& e) {
-    err << "demfe: error: " << run_dir << ": " << e.what() << '\n';
+    err << "demfe: error: " << subject << ": " << e.what() << '\n';
     return 2;
   } catch (const std::exception& e) {
     err << "demfe: run failed: " << e.what() << '\n';
     return 1;
   }
+}
+
+// Continues the run in `run_dir` from its checkpoint, with the resolved parameters of its
+// first run (scene.prm, whose first line names the original scene file).
+int resume(const std::string& run_dir, std::ostream& err) {
+  return with_exit_codes(run_dir, err, [&] {
+    const std::string file = (std::filesystem::path(run_dir) / "scene.prm").string();
+    if (!std::filesystem::is_regular_file(file))
+      throw InputError{run_dir + ": not a run directory (no scene.prm)"};
+    std::string scene_file = file;
+    {
+      std::ifstream in(file);
+      std::string first;
+      std::getline(in, first);
+      if (first.rfind(kSceneFileComment, 0) == 0) scene_file = first.substr(std::string(kSceneFileComment).size());
+    }
+    ParameterHandler prm;
+    coupling::SceneParameters::declare(prm);
+    read_scene_file(prm, file);
+    coupling::Scene scene(parse_parameters(prm, file), std::filesystem::path(scene_file).parent_path().string());
+    coupling::RunOptions options;
+    options.scene_file = scene_file;
+    options.output_directory = run_dir;
+    options.resume = true;
+    return scene.run(options) == coupling::RunStatus::completed ? 0 : 130;
+  });
 }
 
 }  // namespace
@@ -256,26 +271,14 @@ int run_cli(const std::vector<std::string>& args, std::ostream& out, std::ostrea
     return 2;
   }
 
-  try {
+  return with_exit_codes(cmd.scene, err, [&] {
     if (!std::filesystem::is_regular_file(cmd.scene))
       throw InputError{cmd.scene + ": no such scene file"};
     ParameterHandler prm;
     coupling::SceneParameters::declare(prm);
-    try {
-      prm.parse_input(cmd.scene, "", /*skip_undefined=*/false, /*assert_mandatory=*/false);
-    } catch (const dealii::ExceptionBase& e) {
-      throw InputError{describe(e, cmd.scene)};
-    }
+    read_scene_file(prm, cmd.scene);
     for (const auto& o : cmd.overrides) apply_override(prm, o);
-    coupling::SceneParameters parameters;
-    try {
-      parameters.parse(prm);
-    } catch (const std::invalid_argument& e) {
-      throw InputError{cmd.scene + ": " + e.what()};
-    } catch (const dealii::ExceptionBase& e) {
-      // A value the pattern accepts but the conversion cannot hold (e.g. a subnormal 1e-320).
-      throw InputError{describe(e, cmd.scene)};
-    }
+    const coupling::SceneParameters parameters = parse_parameters(prm, cmd.scene);
     const std::filesystem::path scene_path(cmd.scene);
     coupling::Scene scene(parameters, scene_path.parent_path().string());
 
@@ -290,21 +293,8 @@ int run_cli(const std::vector<std::string>& args, std::ostream& out, std::ostrea
     const std::string name = parameters.scene.name.empty() ? scene_path.stem().string() : parameters.scene.name;
     options.output_directory = cmd.output.empty() ? (std::filesystem::path("runs") / name).string() : cmd.output;
     options.resolved_parameters = resolved_parameters(prm, cmd.scene);
-    const auto status = scene.run(options);
-    return status == coupling::RunStatus::completed ? 0 : 130;
-  } catch (const InputError& e) {
-    err << "demfe: error: " << e.message << '\n';
-    return 2;
-  } catch (const SceneError& e) {
-    err << "demfe: error: " << cmd.scene << ": " << e.what() << '\n';
-    return 2;
-  } catch (const coupling::RunFailure& e) {
-    err << "demfe: run failed: " << e.what() << '\n';
-    return 1;
-  } catch (const std::exception& e) {
-    err << "demfe: run failed: " << e.what() << '\n';
-    return 1;
-  }
+    return scene.run(options) == coupling::RunStatus::completed ? 0 : 130;
+  });
 }
 
 }  // namespace demfe::apps
