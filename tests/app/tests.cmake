@@ -92,3 +92,9 @@ add_test(NAME app.hardcase_oedometer_64MPa
     --set "Oedometer/unloading stress=-1" --set "Numerics/guard interval=1" --set "Output/energy accounting=true"
     --set "Output/history interval=1000")
 set_tests_properties(app.hardcase_oedometer_64MPa PROPERTIES LABELS "app;hardcase" TIMEOUT ${DEMFE_APP_TIMEOUT})
+# Two threads on 4000 grains (the parallel loops run: more than 4096 items): the killed and
+# resumed run equals the uninterrupted one bit for bit, so the result depends neither on the
+# interruption nor on how the threads were scheduled.
+demfe_kill_resume_test(two_threads ${CMAKE_CURRENT_SOURCE_DIR}/data/tiny.prm 4
+  --kills 2 --set "Specimen/particle count=4000" --set "Scene/threads=2"
+  --set "Platen compression/target axial strain=0.006" --set "Output/checkpoint interval=500")

@@ -307,3 +307,19 @@ TEST(Cli, SubnormalValueIsAnInputErrorNotACrash) {
   EXPECT_NE(r.err.find("<1e-320> for entry <gravity>"), std::string::npos) << r.err;
   EXPECT_EQ(lines(r.err), 1) << r.err;
 }
+
+TEST(Cli, FullDiskForCheckpointsIsAWarningNotALostRun) {
+  // checkpoint.bin.tmp points at /dev/full: every checkpoint write fails with "no space left".
+  // The run reports it in the log, keeps its state in memory and completes.
+  if (!std::filesystem::exists("/dev/full")) GTEST_SKIP() << "no /dev/full";
+  const std::string dir = "cli_full_disk";
+  std::filesystem::remove_all(dir);
+  std::filesystem::create_directories(dir);
+  std::filesystem::create_symlink("/dev/full", std::filesystem::path(dir) / "checkpoint.bin.tmp");
+  const Result r = cli({"run", data("tiny.prm"), "--output", dir, "--set", "Output/checkpoint interval=40"});
+  EXPECT_EQ(r.code, 0) << r.err;
+  const std::string log = read_text(std::filesystem::path(dir) / "log.txt");
+  EXPECT_NE(log.find("warning: checkpoint not written: cannot write checkpoint file"), std::string::npos) << log;
+  EXPECT_NE(log.find("(disk full?)"), std::string::npos) << log;
+  EXPECT_NE(read_text(std::filesystem::path(dir) / "summary.json").find("\"status\": \"completed\""), std::string::npos);
+}
