@@ -98,3 +98,14 @@ set_tests_properties(app.hardcase_oedometer_64MPa PROPERTIES LABELS "app;hardcas
 demfe_kill_resume_test(two_threads ${CMAKE_CURRENT_SOURCE_DIR}/data/tiny.prm 4
   --kills 2 --set "Specimen/particle count=4000" --set "Scene/threads=2"
   --set "Platen compression/target axial strain=0.006" --set "Output/checkpoint interval=500")
+
+# The inverted-membrane guard end to end: a very soft sleeve (E = 0.1 MPa) at 100 kPa folds into
+# a void between the grains (measured at step 24469); the run stops there, naming the fold.
+# When the membrane learns to carry this case (bending, platen contact), this test must change.
+add_test(NAME app.guard_inverted_membrane
+  COMMAND ${CMAKE_COMMAND} -DDEMFE=$<TARGET_FILE:demfe> -DSCENE=${_app}/triaxial_hydrostatic_short.prm
+    -DRUN_DIR=${CMAKE_CURRENT_BINARY_DIR}/app_runs/guard_inverted_membrane
+    "-DEXTRA=--set \"FE membrane/Young modulus=1e5\""
+    "-DREGEX=stability guard: inverted membrane at step [0-9]+: [0-9]+ triangles folded over, the first at"
+    -P ${CMAKE_CURRENT_SOURCE_DIR}/app/expect_run_failure.cmake)
+set_tests_properties(app.guard_inverted_membrane PROPERTIES LABELS "app;robustness" TIMEOUT ${DEMFE_APP_TIMEOUT})
