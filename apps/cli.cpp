@@ -3,6 +3,7 @@
 #include <deal.II/base/exceptions.h>
 #include <deal.II/base/parameter_handler.h>
 
+#include <algorithm>
 #include <filesystem>
 #include <fstream>
 #include <regex>
@@ -22,7 +23,7 @@ using dealii::ParameterHandler;
 const char* kUsage =
     "usage: demfe run SCENE.prm [--output DIR] [--set \"Section/Sub/name=value\" ...]\n"
     "       demfe check SCENE.prm [--set \"Section/Sub/name=value\" ...]\n"
-    "       demfe resume RUN_DIR\n"
+    "       demfe resume RUN_DIR [--set \"Numerics/name=value\" ...]\n"
     "       demfe destructuring CEMENTED_RUN_DIR UNCEMENTED_RUN_DIR\n"
     "       demfe --print-parameters\n"
     "       demfe --help\n";
@@ -200,9 +201,20 @@ int with_exit_codes(const std::string& subject, std::ostream& err, Body&& body) 
   }
 }
 
+// Entries that may change when a run continues from its checkpoint: the knobs of the time
+// integration and of the guards, and what is written how often. Everything else shapes the state
+// the checkpoint holds (specimen, contact law, load program...) and is refused.
+const std::vector<std::string> kResumableEntries = {
+    "Numerics/local damping",     "Numerics/viscous damping",    "Numerics/time step safety",
+    "Numerics/time step update interval", "Numerics/guard interval", "Numerics/guard step travel",
+    "Numerics/guard overlap",     "Output/history interval",     "Output/particle interval",
+    "Output/progress interval",   "Output/history flush interval", "Output/checkpoint interval",
+    "Output/checkpoint minutes",  "Output/plots"};
+
 // Continues the run in `run_dir` from its checkpoint, with the resolved parameters of its
-// first run (scene.prm, whose first line names the original scene file).
-int resume(const std::string& run_dir, std::ostream& err) {
+// first run (scene.prm, whose first line names the original scene file) and the allowed
+// overrides.
+int resume(const std::string& run_dir, const std::vector<std::string>& overrides, std::ostream& err) {
   return with_exit_codes(run_dir, err, [&] {
     const std::string file = (std::filesystem::path(run_dir) / "scene.prm").string();
     if (!std::filesystem::is_regular_file(file))
@@ -217,11 +229,23 @@ int resume(const std::string& run_dir, std::ostream& err) {
     ParameterHandler prm;
     coupling::SceneParameters::declare(prm);
     read_scene_file(prm, file);
+    for (const auto& o : overrides) {
+      const std::string entry = collapse_whitespace(o.substr(0, o.find('=')));
+      if (std::find(kResumableEntries.begin(), kResumableEntries.end(), entry) == kResumableEntries.end()) {
+        std::string allowed;
+        for (const auto& a : kResumableEntries) allowed += (allowed.empty() ? "" : ", ") + a;
+        throw InputError{"--set '" + o + "' on resume: only these entries can change when a run continues: " +
+                         allowed};
+      }
+      apply_override(prm, o);
+    }
     coupling::Scene scene(parse_parameters(prm, file), std::filesystem::path(scene_file).parent_path().string());
     coupling::RunOptions options;
     options.scene_file = scene_file;
     options.output_directory = run_dir;
     options.resume = true;
+    options.resume_overrides = overrides;
+    if (!overrides.empty()) options.resolved_parameters = resolved_parameters(prm, scene_file);
     return scene.run(options) == coupling::RunStatus::completed ? 0 : 130;
   });
 }
@@ -257,11 +281,19 @@ int run_cli(const std::vector<std::string>& args, std::ostream& out, std::ostrea
     }
   }
   if (!args.empty() && args[0] == "resume") {
-    if (args.size() != 2) {
-      err << "demfe: error: resume needs one run directory\n" << kUsage;
+    std::vector<std::string> overrides;
+    std::string problem = args.size() < 2 || args[1].rfind("--", 0) == 0 ? "resume needs one run directory" : "";
+    for (std::size_t k = 2; k < args.size() && problem.empty(); k += 2) {
+      if (args[k] != "--set" || k + 1 >= args.size())
+        problem = "resume takes a run directory and --set \"Section/name=value\" pairs, not '" + args[k] + "'";
+      else
+        overrides.push_back(args[k + 1]);
+    }
+    if (!problem.empty()) {
+      err << "demfe: error: " << problem << "\n" << kUsage;
       return 2;
     }
-    return resume(args[1], err);
+    return resume(args[1], overrides, err);
   }
   Command cmd;
   try {

@@ -908,7 +908,8 @@ RunStatus Scene::run(const RunOptions& options) {
     }
   }
   check_free_space(dir.string());
-  if (!options.resume) write_file_atomically((dir / "scene.prm").string(), options.resolved_parameters);
+  if (!options.resume || !options.resume_overrides.empty())
+    write_file_atomically((dir / "scene.prm").string(), options.resolved_parameters);
   RunLog log((dir / "log.txt").string(), options.resume);
   if (!options.resume)
     log.line("demfe run of " + options.scene_file + " into " + dir.string());
@@ -956,7 +957,19 @@ RunStatus Scene::run(const RunOptions& options) {
     sys.settings().max_time_step = prm_.numerics.time_step_safety *
                                    std::min(membrane_->stable_time_step(), membrane_->contact_time_step());
   };
-  if (!checkpoint) {
+  if (checkpoint && !options.resume_overrides.empty()) {
+    // Knobs changed on resume (the remedy a guard suggested): the checkpoint's kernel settings
+    // give way to the scene's, and the step follows them at once.
+    std::string changed;
+    for (const auto& o : options.resume_overrides) changed += (changed.empty() ? "" : ", ") + o;
+    log.line("resumed with changed settings: " + changed + " (from here on the run differs from the original)");
+    auto& ks = sys.settings();
+    ks.local_damping = prm_.numerics.local_damping;
+    ks.viscous_damping = prm_.numerics.viscous_damping;
+    ks.time_step_safety = prm_.numerics.time_step_safety;
+    ks.time_step_update_interval = static_cast<int>(prm_.numerics.time_step_update_interval);
+  }
+  if (!checkpoint || !options.resume_overrides.empty()) {
     limit_time_step();
     sys.update_time_step();
   }
@@ -1021,7 +1034,8 @@ RunStatus Scene::run(const RunOptions& options) {
     if (what.empty()) return;
     throw RunFailure("stability guard: " + what + "; " +
                      (have_checkpoint ? "the last good checkpoint (step " + std::to_string(last_checkpoint_step) +
-                                            ") is kept in " + checkpoint_path.string()
+                                            ") is kept in " + checkpoint_path.string() + ": demfe resume " +
+                                            dir.string() + " --set \"Numerics/...=...\" continues from it"
                                       : std::string("no checkpoint was written before")));
   };
   auto record = [&] {

@@ -45,6 +45,10 @@ struct RunOptions {
   // Continue the run in output_directory from its checkpoint (demfe resume): the outputs go
   // on without gaps or duplicates; without a checkpoint the run starts again from the beginning.
   bool resume = false;
+  // Resume with changed knobs (`demfe resume RUN_DIR --set ...`): the --set texts, for the log;
+  // resolved_parameters then replaces scene.prm. Only Numerics and Output entries that do not
+  // change the run's structure may change (checked by the command line).
+  std::vector<std::string> resume_overrides;
 };
 
 enum class RunStatus { completed, interrupted };

@@ -323,3 +323,33 @@ TEST(Cli, FullDiskForCheckpointsIsAWarningNotALostRun) {
   EXPECT_NE(log.find("(disk full?)"), std::string::npos) << log;
   EXPECT_NE(read_text(std::filesystem::path(dir) / "summary.json").find("\"status\": \"completed\""), std::string::npos);
 }
+
+TEST(Cli, ResumeWithAChangedKnobContinuesFromTheLastCheckpoint) {
+  // The remedy a guard suggests is applied to the kept checkpoint: here a run is resumed from its
+  // last checkpoint with more damping and a tighter guard; the new values are logged and stored
+  // in scene.prm, and entries that shape the saved state are refused.
+  const std::string dir = "cli_resume_knob";
+  std::filesystem::remove_all(dir);
+  ASSERT_EQ(cli({"run", data("tiny.prm"), "--output", dir, "--set", "Output/checkpoint interval=40"}).code, 0);
+  Result r = cli({"resume", dir, "--set", "Numerics/local damping=0.9", "--set", "Numerics/guard overlap=0.4"});
+  ASSERT_EQ(r.code, 0) << r.err;
+  const std::string log = read_text(std::filesystem::path(dir) / "log.txt");
+  EXPECT_NE(log.find("resumed with changed settings: Numerics/local damping=0.9, Numerics/guard overlap=0.4"),
+            std::string::npos)
+      << log;
+  const std::string prm = read_text(std::filesystem::path(dir) / "scene.prm");
+  EXPECT_EQ(prm.rfind("# demfe scene file: ", 0), 0u) << "scene.prm keeps the origin of the scene";
+  const auto at = prm.find("set local damping");
+  ASSERT_NE(at, std::string::npos);
+  const std::string line = prm.substr(at, prm.find('\n', at) - at);
+  EXPECT_NE(line.find("= 0.9"), std::string::npos) << line;
+  // Entries that shape the checkpointed state cannot change.
+  r = cli({"resume", dir, "--set", "Specimen/particle count=50"});
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.err.find("--set 'Specimen/particle count=50' on resume: only these entries can change"),
+            std::string::npos)
+      << r.err;
+  r = cli({"resume", dir, "--output", "x"});
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.err.find("not '--output'"), std::string::npos) << r.err;
+}
