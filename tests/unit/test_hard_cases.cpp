@@ -12,6 +12,7 @@
 #include "dem/guards.h"
 #include "dem/neighbour_search.h"
 #include "dem/system.h"
+#include "tests/unit/box_fixtures.h"
 
 using namespace demfe::dem;
 
@@ -24,23 +25,7 @@ KernelSettings settings(double damping) {
   return s;
 }
 
-void add_box(System& sys, double L, double top_speed) {
-  auto plane = [&](Vec3 p, Vec3 nrm, const char* name) {
-    PlaneWall pw;
-    pw.name = name;
-    pw.point = p;
-    pw.normal = nrm;
-    pw.material = 0;
-    sys.walls().planes.push_back(pw);
-  };
-  plane(Vec3::Zero(), Vec3::UnitZ(), "bottom");
-  plane(Vec3(0, 0, L), -Vec3::UnitZ(), "top");
-  plane(Vec3::Zero(), Vec3::UnitX(), "x0");
-  plane(Vec3(L, 0, 0), -Vec3::UnitX(), "x1");
-  plane(Vec3::Zero(), Vec3::UnitY(), "y0");
-  plane(Vec3(0, L, 0), -Vec3::UnitY(), "y1");
-  sys.walls().planes[1].velocity = Vec3(0, 0, -top_speed);
-}
+void add_box(System& sys, double L, double top_speed) { fixtures::add_box_walls(sys, L, top_speed, 0); }
 
 // n^3 grains of radius ~1 mm (linear springs of 1e7 N/m) on a jittered lattice with small
 // gaps, in a box whose top moves down.
@@ -48,14 +33,8 @@ System grain_box(int n, double damping, double top_speed) {
   Material g;
   g.friction = 0.5;
   System sys({g}, LinearSpring{}, settings(damping));
-  std::mt19937_64 rng(7);
-  std::uniform_real_distribution<double> u(-1.0, 1.0);
   const double sp = 2.08e-3;
-  for (int i = 0; i < n; ++i)
-    for (int j = 0; j < n; ++j)
-      for (int k = 0; k < n; ++k)
-        sys.add_particle(Vec3((i + 0.5) * sp, (j + 0.5) * sp, (k + 0.5) * sp) + 0.02e-3 * Vec3(u(rng), u(rng), u(rng)),
-                         1e-3 * (1.0 + 0.02 * u(rng)), 0);
+  fixtures::add_jittered_lattice(sys, n, sp, 1e-3, 0.02e-3, 0.02, 7);
   add_box(sys, n * sp, top_speed);
   sys.update_time_step();
   return sys;
@@ -247,15 +226,8 @@ TEST(HardCase, BondsFailInACascade) {
   ASSERT_EQ(run_guarded(sys, 3000), "");
   sys.walls().planes[1].velocity.setZero();
   ASSERT_EQ(run_guarded(sys, 2000), "");
-  BondRecipe recipe;
-  recipe.kind = BondKind::parallel;
-  recipe.radius_multiplier = 0.5;
-  recipe.normal_stiffness = recipe.shear_stiffness = 1e13;
-  recipe.normal_strength = recipe.shear_strength = 5e6;
-  recipe.distribution.kind = StrengthDistributionKind::weibull;
-  recipe.distribution.weibull_modulus = 1.0;
   Rng rng(2);
-  sys.bonds().install_within_gap(sys.particles(), 0.05e-3, recipe, rng);
+  sys.bonds().install_within_gap(sys.particles(), 0.05e-3, fixtures::weibull_parallel_bonds(5e6), rng);
   const std::size_t installed = sys.bonds().size();
   ASSERT_GT(installed, 150u);
   sys.update_time_step();

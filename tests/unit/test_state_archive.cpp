@@ -5,12 +5,12 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
-#include <random>
 
 #include "dem/bonds.h"
 #include "dem/breakage.h"
 #include "dem/state_archive.h"
 #include "dem/system.h"
+#include "tests/unit/box_fixtures.h"
 
 using namespace demfe::dem;
 
@@ -31,40 +31,12 @@ System make_system() {
 }
 
 void fill(System& sys) {
-  std::mt19937_64 rng(11);
-  std::uniform_real_distribution<double> u(-1.0, 1.0);
-  const double r = 1e-3, sp = 1.98e-3;
   const int n = 5;
-  for (int i = 0; i < n; ++i)
-    for (int j = 0; j < n; ++j)
-      for (int k = 0; k < n; ++k)
-        sys.add_particle(Vec3((i + 0.5) * sp, (j + 0.5) * sp, (k + 0.5) * sp) + 0.03e-3 * Vec3(u(rng), u(rng), u(rng)),
-                         r * (1.0 + 0.05 * u(rng)), 0);
-  const double L = n * sp;
-  auto plane = [&](Vec3 p, Vec3 nrm) {
-    PlaneWall pw;
-    pw.name = "wall";
-    pw.point = p;
-    pw.normal = nrm;
-    pw.material = 1;
-    sys.walls().planes.push_back(pw);
-  };
-  plane(Vec3::Zero(), Vec3::UnitZ());
-  plane(Vec3(0, 0, L), -Vec3::UnitZ());
-  plane(Vec3::Zero(), Vec3::UnitX());
-  plane(Vec3(L, 0, 0), -Vec3::UnitX());
-  plane(Vec3::Zero(), Vec3::UnitY());
-  plane(Vec3(0, L, 0), -Vec3::UnitY());
-  sys.walls().planes[1].velocity = Vec3(0, 0, -0.05);
-  BondRecipe recipe;
-  recipe.kind = BondKind::parallel;
-  recipe.radius_multiplier = 0.5;
-  recipe.normal_stiffness = recipe.shear_stiffness = 1e13;
-  recipe.normal_strength = recipe.shear_strength = 2e6;
-  recipe.distribution.kind = StrengthDistributionKind::weibull;
-  recipe.distribution.weibull_modulus = 1.0;
+  const double sp = 1.98e-3;
+  fixtures::add_jittered_lattice(sys, n, sp, 1e-3, 0.03e-3, 0.05, 11);
+  fixtures::add_box_walls(sys, n * sp, 0.05, 1);
   Rng brng(5);
-  sys.bonds().install_within_gap(sys.particles(), 0.0, recipe, brng);
+  sys.bonds().install_within_gap(sys.particles(), 0.0, fixtures::weibull_parallel_bonds(2e6), brng);
   sys.release_overlap(sys.particles().global_id[0], sys.particles().global_id[1], 1e-5, 5000);
   sys.update_time_step();
 }

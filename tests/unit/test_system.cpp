@@ -2,7 +2,6 @@
 // a resting column carries exactly its weight.
 #include <gtest/gtest.h>
 
-#include <random>
 
 #ifdef _OPENMP
 #include <omp.h>
@@ -11,6 +10,7 @@
 #include "dem/servo.h"
 #include "dem/specimen.h"
 #include "dem/system.h"
+#include "tests/unit/box_fixtures.h"
 
 using namespace demfe::dem;
 
@@ -28,31 +28,10 @@ System compressed_box(double alpha, double viscous, int threads_hint = 0) {
   s.viscous_damping = viscous;
   s.track_energy = true;
   System sys({g, w}, LinearSpring{}, s);
-  std::mt19937_64 rng(3);
-  std::uniform_real_distribution<double> u(-1.0, 1.0);
-  const double r = 1e-3, sp = 2.05e-3;
   const int n = 6;
-  for (int i = 0; i < n; ++i)
-    for (int j = 0; j < n; ++j)
-      for (int k = 0; k < n; ++k)
-        sys.add_particle(Vec3((i + 0.5) * sp, (j + 0.5) * sp, (k + 0.5) * sp) +
-                             0.02e-3 * Vec3(u(rng), u(rng), u(rng)),
-                         r * (1.0 + 0.02 * u(rng)), 0);
-  const double L = n * sp;
-  auto plane = [&](Vec3 p, Vec3 nrm) {
-    PlaneWall pw;
-    pw.point = p;
-    pw.normal = nrm;
-    pw.material = 1;
-    sys.walls().planes.push_back(pw);
-  };
-  plane(Vec3::Zero(), Vec3::UnitZ());
-  plane(Vec3(0, 0, L), -Vec3::UnitZ());
-  plane(Vec3::Zero(), Vec3::UnitX());
-  plane(Vec3(L, 0, 0), -Vec3::UnitX());
-  plane(Vec3::Zero(), Vec3::UnitY());
-  plane(Vec3(0, L, 0), -Vec3::UnitY());
-  sys.walls().planes[1].velocity = Vec3(0, 0, -0.2);
+  const double sp = 2.05e-3;
+  fixtures::add_jittered_lattice(sys, n, sp, 1e-3, 0.02e-3, 0.02, 3);
+  fixtures::add_box_walls(sys, n * sp, 0.2, 1);
   return sys;
 }
 
