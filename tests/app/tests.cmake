@@ -109,3 +109,8 @@ add_test(NAME app.guard_inverted_membrane
     "-DREGEX=stability guard: inverted membrane at step [0-9]+: [0-9]+ triangles folded over, the first at"
     -P ${CMAKE_CURRENT_SOURCE_DIR}/app/expect_run_failure.cmake)
 set_tests_properties(app.guard_inverted_membrane PROPERTIES LABELS "app;robustness" TIMEOUT ${DEMFE_APP_TIMEOUT})
+# Interrupted with SIGTERM twice (as by `kill` or a batch system's time limit): each process
+# writes a checkpoint and exits with 130, each resume starts from it, the end is identical.
+demfe_kill_resume_test(sigterm ${_app}/oedometer_cemented_short.prm 5
+  --kills 2 --signal TERM --set "Oedometer/maximum stress=2e6" --set "Bonds/check mode=real time"
+  --set "Bonds/breakage mode=delete")

@@ -3,7 +3,8 @@
 moments and resumed each time with `demfe resume` must end with exactly the outputs of an
 uninterrupted run of the same scene.
 
-  kill_resume.py DEMFE SCENE WORK_DIR [--kills N] [--seed S] [--set "Section/name=value" ...]
+  kill_resume.py DEMFE SCENE WORK_DIR [--kills N] [--seed S] [--signal KILL|TERM]
+                 [--set "Section/name=value" ...]
 
 1. The uninterrupted reference run goes to WORK_DIR/reference; its wall time T is measured.
 2. The same scene runs into WORK_DIR/killed and is killed (SIGKILL) after a random delay drawn
@@ -11,6 +12,8 @@ uninterrupted run of the same scene.
    N times in all; a last resume runs to the end. Every process must really be killed (it must
    not have finished on its own) and at least N - 1 resumes must start from a checkpoint, so
    the test cannot pass without resuming.
+   With --signal TERM the processes are interrupted instead (as by `kill` or a batch system):
+   each must write a checkpoint, end with exit code 130, and every resume must start from it.
 3. Every output file of the reference must exist in the killed run with the same content:
    CSV files byte for byte except the wall-clock column wall_s of history.csv, VTU files byte
    for byte, PVD files except their generator comment; summary.json and analysis.json values
@@ -91,8 +94,10 @@ def main():
     ap.add_argument("work")
     ap.add_argument("--kills", type=int, default=3)
     ap.add_argument("--seed", type=int, default=1)
+    ap.add_argument("--signal", choices=["KILL", "TERM"], default="KILL")
     ap.add_argument("--set", action="append", default=[])
     args = ap.parse_args()
+    sig = signal.SIGKILL if args.signal == "KILL" else signal.SIGTERM
     rng = random.Random(args.seed)
     shutil.rmtree(args.work, ignore_errors=True)
     os.makedirs(args.work)
@@ -118,9 +123,12 @@ def main():
             print(f"process {k + 1} finished before it was killed (after {delay:.1f} s): choose a longer scene")
             return 1
         except subprocess.TimeoutExpired:
-            p.send_signal(signal.SIGKILL)
-            p.wait()
-        print(f"killed process {k + 1} after {delay:.1f} s")
+            p.send_signal(sig)
+            rc = p.wait()
+            if sig == signal.SIGTERM and rc != 130:
+                print(f"interrupted process {k + 1} ended with exit code {rc}, not 130, see {log}")
+                return 1
+        print(f"signal {args.signal} to process {k + 1} after {delay:.1f} s")
         cmd = [args.demfe, "resume", killed]
     rc = run(cmd, log).wait()
     if rc != 0:
@@ -129,8 +137,9 @@ def main():
     with open(os.path.join(killed, "log.txt")) as f:
         resumes = sum(1 for line in f if line.startswith("resumed at step"))
     print(f"{resumes} resumes from a checkpoint")
-    if resumes < args.kills - 1:
-        print(f"only {resumes} of {args.kills} resumes started from a checkpoint: write checkpoints more often")
+    needed = args.kills if sig == signal.SIGTERM else args.kills - 1
+    if resumes < needed:
+        print(f"only {resumes} of {args.kills} resumes started from a checkpoint (needed {needed})")
         return 1
     problem = compare(reference, killed)
     if problem:

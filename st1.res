@@ -1,0 +1,1 @@
+demfe: error: st1: not a run directory (no scene.prm)
