@@ -48,12 +48,14 @@ std::optional<GuardReport> check_guards(const System& system, const GuardLimits&
                     "raise Numerics/local damping, or release fragment overlaps over more Breakage/fragment release "
                     "steps");
   }
-  const bool siblings_known = p.has_breakage_arrays();
+  const bool origins_known = p.has_breakage_arrays();
   const auto& pairs = system.pair_list();
   for (const auto& c : pairs) {
-    if (siblings_known && p.origin[c.i] == p.origin[c.j] && p.generation[c.i] == p.generation[c.j] &&
-        p.generation[c.i] > 0)
+    // Pieces of one original grain start inside it, and a fragment inherits its parent's
+    // overlaps with the parent's siblings while they are released: exempt.
+    if (origins_known && p.origin[c.i] == p.origin[c.j] && (p.generation[c.i] > 0 || p.generation[c.j] > 0))
       continue;
+    if (c.release_end > system.step_count()) continue;  // an overlap being released on purpose
     const double r_min = std::min(p.radius[c.i], p.radius[c.j]);
     const double overlap = p.radius[c.i] + p.radius[c.j] - (p.position[c.j] - p.position[c.i]).norm();
     if (overlap > limits.max_overlap * r_min)

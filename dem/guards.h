@@ -8,9 +8,10 @@
 //                    step), far beyond anything a quasi-static test does (|v| dt / r ~ 1e-6)
 //   deep overlap     two grains (or a grain and a wall) overlap by more than max_overlap of the
 //                    smaller radius, U / min(r_i, r_j) > max_overlap: contacts too soft for the
-//                    load, or grains pushed through each other. Fragments of one parent start
-//                    inside it by design and are skipped while they have the same origin and
-//                    generation (siblings).
+//                    load, or grains pushed through each other. Pieces of one original grain
+//                    (same origin, a generation above 0) start inside it by design, and pairs
+//                    whose overlap is being released (System::release_overlap) shrink it on
+//                    purpose: both are skipped.
 //   escaped          a particle centre lies beyond a platen or outside the rigid cylinder by more
 //                    than its radius: it left the container
 #pragma once

@@ -71,12 +71,19 @@ TEST(Guards, DeepOverlapOfTwoGrainsIsCaught) {
   EXPECT_FALSE(check_guards(pair_in_cylinder(-0.4e-3), GuardLimits{}).has_value());
 }
 
-TEST(Guards, SiblingFragmentsInsideTheirParentAreExempt) {
+TEST(Guards, PiecesOfOneGrainAndReleasedOverlapsAreExempt) {
   System sys = pair_in_cylinder(-0.6e-3);
   auto& p = sys.particles();
   p.enable_breakage_arrays();
   p.origin[1] = p.origin[0];
-  p.generation[0] = p.generation[1] = 1;
+  p.generation[0] = 2;  // a fragment of a fragment next to a fragment of its grandparent
+  p.generation[1] = 1;
+  EXPECT_FALSE(check_guards(sys, GuardLimits{}).has_value());
+  p.origin[1] = p.global_id[1];  // unrelated grains: the overlap counts
+  expect_guard(sys, "deep overlap");
+  // An overlap being released (here over 100 steps) is exempt while it is released.
+  sys.release_overlap(p.global_id[0], p.global_id[1], 0.6e-3, 100);
+  sys.update_neighbours();
   EXPECT_FALSE(check_guards(sys, GuardLimits{}).has_value());
 }
 
