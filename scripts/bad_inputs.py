@@ -58,16 +58,20 @@ def main():
         ("output directory cannot be created", ["run", tiny, "--output", "/proc/demfe/run"]),
         ("resume of a directory that is not a run", ["resume", work]),
         ("resume from a truncated checkpoint", ["resume", None]),
+        ("resume changing an entry that shapes the saved state",
+         ["resume", None, "--set", "Specimen/particle count=50"]),
         ("unknown command", ["simulate", tiny]),
     ]
     print("| bad input | exit | message |")
     print("|---|---|---|")
     for what, args in cases:
         if args[0] == "resume" and args[1] is None:
-            args = ["resume", prepare_truncated_checkpoint()]
+            args = ["resume", prepare_truncated_checkpoint()] + args[2:]
         r = subprocess.run([demfe] + args, capture_output=True, text=True, errors="replace")
         message = (r.stderr.strip().splitlines() or [""])[0]
         message = message.replace(work + "/", "").replace(work, "WORK_DIR").replace(DATA + "/", "").replace(ROOT + "/", "")
+        # Control and non-ASCII bytes of the input shown as escapes, so the table stays text.
+        message = "".join(c if c.isprintable() and ord(c) < 128 else f"\\x{ord(c):02x}" for c in message)
         print(f"| {what} | {r.returncode} | `{message.replace('|', '/')}` |")
     return 0
 
