@@ -34,6 +34,13 @@ demfe_target_options(hard_case_tests)
 gtest_discover_tests(hard_case_tests PROPERTIES LABELS hardcase TIMEOUT ${DEMFE_UNIT_TIMEOUT}
                      ENVIRONMENT OMP_NUM_THREADS=1 DISCOVERY_TIMEOUT 60)
 
+add_executable(hard_case_membrane_tests unit/test_hard_case_membrane.cpp)
+target_link_libraries(hard_case_membrane_tests PRIVATE coupling GTest::gtest_main)
+demfe_target_options(hard_case_membrane_tests)
+demfe_use_dealii(hard_case_membrane_tests)
+gtest_discover_tests(hard_case_membrane_tests PROPERTIES LABELS hardcase TIMEOUT ${DEMFE_UNIT_TIMEOUT}
+                     ENVIRONMENT OMP_NUM_THREADS=1 DISCOVERY_TIMEOUT 60)
+
 add_executable(membrane_unit_tests
   unit/test_membrane_main.cpp
   unit/test_membrane_dynamics.cpp
