@@ -920,9 +920,9 @@ RunStatus Scene::run(const RunOptions& options) {
   for (const auto& l : effects_table()) log.line(l);
   auto& sys = *system_;
   if (checkpoint) load_model_state(*checkpoint);
-  if (checkpoint) {
-    // Everything below up to the step loop was done before the checkpoint was written.
-  } else if (sys.particles().empty() && !planned_diameters_.empty()) {
+  // With a checkpoint, generation, strengths, bonds and the membrane swap were done before it
+  // was written.
+  if (!checkpoint && sys.particles().empty() && !planned_diameters_.empty()) {
     try {
       generate_by_radius_expansion(log);
     } catch (const SceneError& e) {

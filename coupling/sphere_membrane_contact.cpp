@@ -380,10 +380,7 @@ void SphereMembraneContact::compute(dem::ParticleStore& p, const MembraneSurface
 
 void SphereMembraneContact::save(dem::StateWriter& out) const {
   out.section("membrane contact");
-  // Histories in id order, so that the file does not depend on the hash map's layout.
-  std::vector<std::pair<dem::GlobalId, History>> history(history_.begin(), history_.end());
-  std::sort(history.begin(), history.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
-  out.put(history);
+  out.put_map(history_);
   out.put(step_);
   out.put<std::uint64_t>(contact_count_);
   out.put(normal_force_sum_);
@@ -394,10 +391,7 @@ void SphereMembraneContact::save(dem::StateWriter& out) const {
 
 void SphereMembraneContact::load(dem::StateReader& in) {
   in.section("membrane contact");
-  std::vector<std::pair<dem::GlobalId, History>> history;
-  in.get(history);
-  history_.clear();
-  for (const auto& [id, h] : history) history_.emplace(id, h);
+  in.get_map(history_);
   in.get(step_);
   contact_count_ = in.get<std::uint64_t>();
   in.get(normal_force_sum_);

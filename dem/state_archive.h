@@ -8,6 +8,7 @@
 // checksum of the payload, payload. A truncated or corrupt file is refused.
 #pragma once
 
+#include <algorithm>
 #include <cstdint>
 #include <cstring>
 #include <random>
@@ -60,6 +61,14 @@ class StateWriter {
   }
   // The full state of a Mersenne-Twister engine (its standard text form).
   void put_rng(const std::mt19937_64& rng);
+  // A hash map's entries as (key, value) pairs in key order: the file does not depend on the
+  // map's bucket layout.
+  template <class Map>
+  void put_map(const Map& map) {
+    std::vector<std::pair<typename Map::key_type, typename Map::mapped_type>> entries(map.begin(), map.end());
+    std::sort(entries.begin(), entries.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
+    put(entries);
+  }
 
   const std::string& bytes() const { return buffer_; }
 
@@ -109,6 +118,14 @@ class StateReader {
     }
   }
   void get_rng(std::mt19937_64& rng);
+  // Entries written by StateWriter::put_map (replaces the map's contents).
+  template <class Map>
+  void get_map(Map& map) {
+    std::vector<std::pair<typename Map::key_type, typename Map::mapped_type>> entries;
+    get(entries);
+    map.clear();
+    map.insert(entries.begin(), entries.end());
+  }
 
   bool at_end() const { return offset_ == buffer_.size(); }
 

@@ -797,10 +797,7 @@ void System::save(StateWriter& out) const {
   put_walls(out, walls_.planes, walls_.cylinders);
   put_walls(out, wall_reference_planes_, wall_reference_cylinders_);
   out.section("contacts");
-  // Releases in key order, so that the file does not depend on the hash map's layout.
-  std::vector<std::pair<std::uint64_t, OverlapRelease>> releases(releases_.begin(), releases_.end());
-  std::sort(releases.begin(), releases.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
-  out.put(releases);
+  out.put_map(releases_);
   out.put(pairs_);
   out.put(pair_out_);
   out.put(incidence_begin_);
@@ -838,10 +835,7 @@ void System::load(StateReader& in) {
   get_walls(in, walls_.planes, walls_.cylinders);
   get_walls(in, wall_reference_planes_, wall_reference_cylinders_);
   in.section("contacts");
-  std::vector<std::pair<std::uint64_t, OverlapRelease>> releases;
-  in.get(releases);
-  releases_.clear();
-  for (const auto& [key, r] : releases) releases_.emplace(key, r);
+  in.get_map(releases_);
   in.get(pairs_);
   in.get(pair_out_);
   in.get(incidence_begin_);

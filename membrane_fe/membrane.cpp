@@ -243,13 +243,11 @@ MembraneRunState Membrane::state() const {
 
 void Membrane::set_state(const MembraneRunState& s) {
   const std::size_t n = positions_.size();
-  for (const auto* v : {&s.velocities, &s.forces, &s.pressure_forces, &s.external_forces, &s.prescribed_velocities})
-    if (v->size() != n)
-      throw std::invalid_argument("Membrane::set_state: state has " + std::to_string(v->size()) +
-                                  " node values for " + std::to_string(n) + " nodes");
-  if (s.positions.size() != n)
-    throw std::invalid_argument("Membrane::set_state: state has " + std::to_string(s.positions.size()) +
-                                " node positions for " + std::to_string(n) + " nodes");
+  for (const std::size_t size : {s.positions.size(), s.velocities.size(), s.forces.size(), s.pressure_forces.size(),
+                                 s.external_forces.size(), s.prescribed_velocities.size()})
+    if (size != n)
+      throw std::invalid_argument("Membrane::set_state: state has " + std::to_string(size) + " node values for " +
+                                  std::to_string(n) + " nodes");
   positions_ = s.positions;
   velocities_ = s.velocities;
   forces_ = s.forces;
