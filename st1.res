@@ -1,1 +1,0 @@
-demfe: error: st1: not a run directory (no scene.prm)
