@@ -1,8 +1,10 @@
 # The finite-element membrane on deal.II (Triangulation<2,3>); knows nothing of spheres.
 add_library(membrane_fe
   sleeve.cpp
+  balloon.cpp
   neo_hookean.cpp
   triangle_kernel.cpp
+  hinge_bending.cpp
   membrane.cpp
   quasi_static_solver.cpp
   parameters.cpp

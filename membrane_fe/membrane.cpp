@@ -22,6 +22,13 @@ dealii::Tensor<1, 3> to_tensor(const Eigen::Vector3d& v) {
   return t;
 }
 
+std::vector<Eigen::Vector3d> eigen_positions(const std::vector<dealii::Point<3>>& points) {
+  std::vector<Eigen::Vector3d> out;
+  out.reserve(points.size());
+  for (const auto& p : points) out.push_back(to_eigen(p));
+  return out;
+}
+
 }  // namespace
 
 Membrane::Membrane(const dealii::Triangulation<2, 3>& reference, const MembraneParameters& parameters)
@@ -33,8 +40,9 @@ Membrane::Membrane(const dealii::Triangulation<2, 3>& reference, const MembraneP
   dof_handler_.reinit(triangulation_);
   dof_handler_.distribute_dofs(fe_);
   mesh_ = surface_mesh(triangulation_);
-  if (mesh_.rings.size() != 2)
-    throw std::invalid_argument("membrane mesh must have two end rings, got " + std::to_string(mesh_.rings.size()));
+  if (mesh_.rings.size() != 2 && !mesh_.rings.empty())
+    throw std::invalid_argument("membrane mesh must have two end rings (a sleeve) or none (a closed surface), got " +
+                                std::to_string(mesh_.rings.size()));
 
   const unsigned int n = static_cast<unsigned int>(mesh_.nodes.size());
   node_dofs_.assign(n, {{0, 0, 0}});
@@ -62,6 +70,8 @@ Membrane::Membrane(const dealii::Triangulation<2, 3>& reference, const MembraneP
     for (const unsigned int a : mesh_.triangles[t])
       masses_[a] += parameters_.density * parameters_.thickness * references_.back().area / 3.0;
   }
+  if (parameters_.bending == Bending::discrete_hinge)
+    hinges_ = make_hinges(eigen_positions(mesh_.nodes), mesh_.triangles, parameters_.bending_stiffness());
 }
 
 const std::vector<unsigned int>& Membrane::ring_nodes(unsigned int ring) const {
@@ -126,6 +136,12 @@ TriangleNodes Membrane::triangle_positions(unsigned int t) const {
   return x;
 }
 
+HingeNodes Membrane::hinge_positions(const Hinge& hinge) const {
+  HingeNodes x;
+  for (int j = 0; j < 4; ++j) x.col(j) = to_eigen(positions_[hinge.nodes[j]]);
+  return x;
+}
+
 TriangleNodes Membrane::reference_triangle_positions(unsigned int t) const {
   TriangleNodes x;
   for (int a = 0; a < 3; ++a) x.col(a) = to_eigen(mesh_.nodes[mesh_.triangles[t][a]]);
@@ -159,6 +175,13 @@ void Membrane::compute_forces(double time) {
       for (int a = 0; a < 3; ++a) pressure_forces_[ref.nodes[a]] += to_tensor(fp.col(a));
     }
   }
+  double bending = 0.0;
+  HingeForces fh;
+  for (const Hinge& hinge : hinges_) {
+    const HingeNodes x = hinge_positions(hinge);
+    bending += hinge_forces(hinge, x, fh);
+    for (int j = 0; j < 4; ++j) forces_[hinge.nodes[j]] += to_tensor(fh.col(j));
+  }
   for (unsigned int n = 0; n < n_nodes(); ++n) forces_[n] += pressure_forces_[n] + external_forces_[n];
 
   if (have_last_step_)
@@ -167,7 +190,8 @@ void Membrane::compute_forces(double time) {
       energy_.external_work += 0.5 * (last_external_forces_[n] + external_forces_[n]) * last_increment_[n];
     }
   energy_.time = time;
-  energy_.elastic = elastic;
+  energy_.elastic = elastic + bending;
+  energy_.bending = bending;
   min_area_ratio_ = min_ratio;
   inverted_triangles_ = inverted;
   first_inverted_triangle_ = first_inverted;
@@ -215,6 +239,9 @@ double Membrane::stable_time_step() const {
     const double element_node_mass = parameters_.density * parameters_.thickness * ref.area / 3.0;
     omega_squared_max = std::max(omega_squared_max, eig.eigenvalues().maxCoeff() / element_node_mass);
   }
+  // The hinges add their own bound (the largest eigenvalue of a sum is at most the sum of the
+  // largest eigenvalues, Weyl).
+  if (!hinges_.empty()) omega_squared_max += hinge_frequency_squared_bound(hinges_, eigen_positions(positions_), masses_);
   return 2.0 / std::sqrt(omega_squared_max);
 }
 
@@ -226,11 +253,17 @@ double Membrane::volume_rate() const {
   return enclosed_volume_rate(positions_, velocities_, mesh_.triangles, mesh_.rings);
 }
 
+std::vector<dealii::Tensor<1, 3>> Membrane::volume_gradient() const {
+  return enclosed_volume_gradient(positions_, mesh_.triangles, mesh_.rings);
+}
+
 double Membrane::elastic_energy() const {
   double energy = 0.0;
   TriangleForces fe;
   for (unsigned int t = 0; t < references_.size(); ++t)
     energy += internal_forces(references_[t], triangle_positions(t), material_, parameters_.thickness, fe);
+  HingeForces fh;
+  for (const Hinge& hinge : hinges_) energy += hinge_forces(hinge, hinge_positions(hinge), fh);
   return energy;
 }
 

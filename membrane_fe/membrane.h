@@ -16,6 +16,7 @@
 #include <functional>
 #include <vector>
 
+#include "membrane_fe/hinge_bending.h"
 #include "membrane_fe/neo_hookean.h"
 #include "membrane_fe/parameters.h"
 #include "membrane_fe/sleeve.h"
@@ -28,7 +29,8 @@ namespace demfe::membrane_fe {
 struct MembraneEnergy {
   double time = 0.0;
   double kinetic = 0.0;        // (1/2) sum m v^2 with the on-step velocity (v- + v+)/2 [J]
-  double elastic = 0.0;        // sum A0 H W(C) [J]
+  double elastic = 0.0;        // sum A0 H W(C) plus the hinge bending energy [J]
+  double bending = 0.0;        // the hinge bending energy alone (zero without bending) [J]
   double pressure_work = 0.0;  // trapezoidal sum of the pressure forces times displacement [J]
   double external_work = 0.0;  // the same for the external nodal forces [J]
   double damping_work = 0.0;   // work of the damping forces -alpha m v, midpoint rule (<= 0) [J]
@@ -48,8 +50,9 @@ struct MembraneRunState {
 
 class Membrane {
  public:
-  // Builds the membrane on a copy of `reference` (a closed-ring sleeve as made by make_sleeve,
-  // boundary ids bottom_ring_id and top_ring_id on its rings). Validates `parameters`.
+  // Builds the membrane on a copy of `reference`: a sleeve as made by make_sleeve (boundary ids
+  // bottom_ring_id and top_ring_id on its two rings) or a closed surface without boundary (a
+  // balloon, make_balloon). Validates `parameters`.
   Membrane(const dealii::Triangulation<2, 3>& reference, const MembraneParameters& parameters);
 
   const MembraneParameters& parameters() const { return parameters_; }
@@ -64,6 +67,8 @@ class Membrane {
   unsigned int n_nodes() const { return static_cast<unsigned int>(positions_.size()); }
   const std::vector<std::array<unsigned int, 3>>& triangles() const { return mesh_.triangles; }
   const std::vector<TriangleReference>& triangle_references() const { return references_; }
+  // Bending hinges on the interior edges (empty unless bending is discrete hinge).
+  const std::vector<Hinge>& hinges() const { return hinges_; }
   // Ring 0 is the bottom ring, ring 1 the top ring (ordered as enclosed_volume expects).
   const std::vector<unsigned int>& ring_nodes(unsigned int ring) const;
 
@@ -102,7 +107,8 @@ class Membrane {
   void add_external_force(unsigned int node, const dealii::Tensor<1, 3>& force);
   void clear_external_forces();
 
-  // Internal, pressure and external nodal forces at the current positions and time t. Throws
+  // Internal (membrane and bending), pressure and external nodal forces at the current positions
+  // and time t. Throws
   // std::runtime_error if a triangle has collapsed (area ratio below 1e-6).
   void compute_forces(double time);
   // Central difference over dt from the forces of the last compute_forces: with mass-proportional
@@ -123,6 +129,8 @@ class Membrane {
   // current velocities.
   double enclosed_volume() const;
   double volume_rate() const;
+  // dV/dx of enclosed_volume for each node [m^2].
+  std::vector<dealii::Tensor<1, 3>> volume_gradient() const;
 
   const MembraneEnergy& energy() const { return energy_; }
   double elastic_energy() const;
@@ -137,6 +145,8 @@ class Membrane {
   // Node positions of triangle t as the columns of a matrix.
   TriangleNodes triangle_positions(unsigned int t) const;
   TriangleNodes reference_triangle_positions(unsigned int t) const;
+  // Node positions of a hinge as columns (a, b, c, d).
+  HingeNodes hinge_positions(const Hinge& hinge) const;
 
  private:
   void check_node(unsigned int node, const char* what) const;
@@ -149,6 +159,7 @@ class Membrane {
   std::vector<std::array<dealii::types::global_dof_index, 3>> node_dofs_;
   SurfaceMesh mesh_;
   std::vector<TriangleReference> references_;
+  std::vector<Hinge> hinges_;
   std::vector<double> masses_;
   std::vector<dealii::Point<3>> positions_;
   std::vector<dealii::Tensor<1, 3>> velocities_;

@@ -42,8 +42,9 @@ void MembraneParameters::declare(dealii::ParameterHandler& prm) {
   prm.declare_entry("damping", "0", Double(0.0),
                     "Mass-proportional damping coefficient alpha of the explicit dynamics [1/s]: "
                     "nodal force -alpha m v; alpha = 2 omega damps the mode omega critically.");
-  prm.declare_entry("bending", "none", Selection("none"),
-                    "Bending stiffness of the sleeve: none (pure membrane).");
+  prm.declare_entry("bending", "none", Selection("none|discrete hinge"),
+                    "Bending stiffness of the sleeve: none (pure membrane) or discrete hinge (rotation-free "
+                    "hinges on the interior edges, plate stiffness D = E t^3/9 [N m] for nu = 1/2).");
   prm.declare_entry("wrinkling", "tension field", Selection("none|tension field"),
                     "Treatment of in-plane compression: none (elastic law carries it) or tension field "
                     "(wrinkled and slack regions carry no compressive principal stress).");
@@ -61,7 +62,7 @@ MembraneParameters MembraneParameters::parse(dealii::ParameterHandler& prm) {
   p.density = prm.get_double("density");
   p.element_size = prm.get_double("element size");
   p.damping = prm.get_double("damping");
-  p.bending = Bending::none;
+  p.bending = prm.get("bending") == "discrete hinge" ? Bending::discrete_hinge : Bending::none;
   p.wrinkling = prm.get("wrinkling") == "tension field" ? Wrinkling::tension_field : Wrinkling::none;
   p.pressure_load = prm.get("pressure load") == "dead" ? PressureLoad::dead : PressureLoad::follower;
   prm.leave_subsection();

@@ -7,10 +7,11 @@
 
 namespace demfe::membrane_fe {
 
-// Bending stiffness of the sleeve. Only the pure membrane is provided: a latex sleeve of
-// t/R ~ 0.015 has a bending stiffness E t^3/12(1-nu^2) that is negligible against the membrane
-// stiffness except within wrinkles, which tension-field theory resolves without it.
-enum class Bending { none };
+// Bending stiffness of the sleeve: none (pure membrane, the default: a latex sleeve of
+// t/R ~ 0.015 has a bending stiffness E t^3/12(1-nu^2) negligible against its membrane stiffness
+// except within wrinkles, which tension-field theory resolves without it) or discrete hinges on
+// the interior edges with D = E t^3/9 (hinge_bending.h).
+enum class Bending { none, discrete_hinge };
 
 // How the pressure load acts: on the current surface (follower, the physical load) or on the
 // reference surface (dead, for verification only).
@@ -25,6 +26,9 @@ struct MembraneParameters {
   Bending bending = Bending::none;
   Wrinkling wrinkling = Wrinkling::tension_field;
   PressureLoad pressure_load = PressureLoad::follower;
+
+  // Plate bending stiffness D = E H^3 / (12 (1 - nu^2)) with nu = 1/2 (incompressible) [N m].
+  double bending_stiffness() const { return young_modulus * thickness * thickness * thickness / 9.0; }
 
   // Throws std::invalid_argument naming the first bad entry and its value.
   void validate() const;

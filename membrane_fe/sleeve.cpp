@@ -79,6 +79,38 @@ double enclosed_volume(const std::vector<dealii::Point<3>>& nodes,
   return six_v / 6.0;
 }
 
+std::vector<dealii::Tensor<1, 3>> enclosed_volume_gradient(const std::vector<dealii::Point<3>>& nodes,
+                                                           const std::vector<std::array<unsigned int, 3>>& triangles,
+                                                           const std::vector<std::vector<unsigned int>>& caps) {
+  std::vector<dealii::Tensor<1, 3>> gradient(nodes.size());
+  auto add_triangle = [&](const dealii::Tensor<1, 3>& x1, const dealii::Tensor<1, 3>& x2, const dealii::Tensor<1, 3>& x3,
+                          auto&& add_to_node) {
+    add_to_node(0, dealii::cross_product_3d(x2, x3) / 6.0);
+    add_to_node(1, dealii::cross_product_3d(x3, x1) / 6.0);
+    add_to_node(2, dealii::cross_product_3d(x1, x2) / 6.0);
+  };
+  for (const auto& t : triangles)
+    add_triangle(nodes[t[0]], nodes[t[1]], nodes[t[2]],
+                 [&](unsigned int a, const dealii::Tensor<1, 3>& g) { gradient[t[a]] += g; });
+  for (const auto& loop : caps) {
+    if (loop.size() < 3) throw std::invalid_argument("enclosed_volume_gradient: a cap loop needs 3 nodes");
+    dealii::Tensor<1, 3> centre;
+    for (const unsigned int n : loop) centre += nodes[n];
+    centre /= static_cast<double>(loop.size());
+    const double share = 1.0 / static_cast<double>(loop.size());  // the centre is the loop's mean
+    for (std::size_t k = 0; k < loop.size(); ++k) {
+      const unsigned int a = loop[k], b = loop[(k + 1) % loop.size()];
+      add_triangle(centre, nodes[a], nodes[b], [&](unsigned int corner, const dealii::Tensor<1, 3>& g) {
+        if (corner == 0)
+          for (const unsigned int n : loop) gradient[n] += share * g;
+        else
+          gradient[corner == 1 ? a : b] += g;
+      });
+    }
+  }
+  return gradient;
+}
+
 double enclosed_volume_rate(const std::vector<dealii::Point<3>>& nodes,
                             const std::vector<dealii::Tensor<1, 3>>& velocities,
                             const std::vector<std::array<unsigned int, 3>>& triangles,
@@ -86,31 +118,10 @@ double enclosed_volume_rate(const std::vector<dealii::Point<3>>& nodes,
   if (velocities.size() != nodes.size())
     throw std::invalid_argument("enclosed_volume_rate: velocities has " + std::to_string(velocities.size()) +
                                 " entries for " + std::to_string(nodes.size()) + " nodes");
-  auto triple_rate = [](const dealii::Tensor<1, 3>& x1, const dealii::Tensor<1, 3>& x2, const dealii::Tensor<1, 3>& x3,
-                        const dealii::Tensor<1, 3>& v1, const dealii::Tensor<1, 3>& v2,
-                        const dealii::Tensor<1, 3>& v3) {
-    return v1 * dealii::cross_product_3d(x2, x3) + v2 * dealii::cross_product_3d(x3, x1) +
-           v3 * dealii::cross_product_3d(x1, x2);
-  };
-  double six_rate = 0.0;
-  for (const auto& t : triangles)
-    six_rate += triple_rate(nodes[t[0]], nodes[t[1]], nodes[t[2]], velocities[t[0]], velocities[t[1]],
-                            velocities[t[2]]);
-  for (const auto& loop : caps) {
-    if (loop.size() < 3) throw std::invalid_argument("enclosed_volume_rate: a cap loop needs 3 nodes");
-    dealii::Tensor<1, 3> centre, centre_velocity;
-    for (const unsigned int n : loop) {
-      centre += nodes[n];
-      centre_velocity += velocities[n];
-    }
-    centre /= static_cast<double>(loop.size());
-    centre_velocity /= static_cast<double>(loop.size());
-    for (std::size_t k = 0; k < loop.size(); ++k) {
-      const unsigned int a = loop[k], b = loop[(k + 1) % loop.size()];
-      six_rate += triple_rate(centre, nodes[a], nodes[b], centre_velocity, velocities[a], velocities[b]);
-    }
-  }
-  return six_rate / 6.0;
+  const std::vector<dealii::Tensor<1, 3>> gradient = enclosed_volume_gradient(nodes, triangles, caps);
+  double rate = 0.0;
+  for (std::size_t n = 0; n < nodes.size(); ++n) rate += gradient[n] * velocities[n];
+  return rate;
 }
 
 SurfaceMesh surface_mesh(const dealii::Triangulation<2, 3>& tria) {

@@ -4,6 +4,7 @@
 #pragma once
 
 #include <deal.II/base/point.h>
+#include <deal.II/base/tensor.h>
 #include <deal.II/base/types.h>
 #include <deal.II/grid/tria.h>
 
@@ -43,9 +44,15 @@ double enclosed_volume(const std::vector<dealii::Point<3>>& nodes,
                        const std::vector<std::array<unsigned int, 3>>& triangles,
                        const std::vector<std::vector<unsigned int>>& caps);
 
-// Rate of enclosed_volume for node velocities `velocities`: dV/dt = (1/6) sum [v1.(x2 x x3) +
-// v2.(x3 x x1) + v3.(x1 x x2)] over the triangles and the cap fans, a cap centre moving with the
-// mean velocity of its loop.
+// Gradient dV/dx_n of enclosed_volume for each node: (1/6) sum over the triangles at n of the
+// cross product of the other two corners (in cyclic order), a cap centre's share spread equally
+// over its loop.
+std::vector<dealii::Tensor<1, 3>> enclosed_volume_gradient(const std::vector<dealii::Point<3>>& nodes,
+                                                           const std::vector<std::array<unsigned int, 3>>& triangles,
+                                                           const std::vector<std::vector<unsigned int>>& caps);
+
+// Rate of enclosed_volume for node velocities `velocities`: dV/dt = sum_n dV/dx_n . v_n (a cap
+// centre moving with the mean velocity of its loop).
 double enclosed_volume_rate(const std::vector<dealii::Point<3>>& nodes,
                             const std::vector<dealii::Tensor<1, 3>>& velocities,
                             const std::vector<std::array<unsigned int, 3>>& triangles,

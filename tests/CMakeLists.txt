@@ -43,6 +43,8 @@ gtest_discover_tests(hard_case_membrane_tests PROPERTIES LABELS hardcase TIMEOUT
 
 add_executable(membrane_unit_tests
   unit/test_membrane_main.cpp
+  unit/test_membrane_balloon.cpp
+  unit/test_membrane_bending.cpp
   unit/test_membrane_dynamics.cpp
   unit/test_membrane_inflation.cpp
   unit/test_membrane_material.cpp
