@@ -18,7 +18,10 @@ FeMembraneBoundary::FeMembraneBoundary(const membrane_fe::MembraneParameters& me
   g.length = z_top - z_bottom;
   g.element_size = membrane.element_size;
   dealii::Triangulation<2, 3> tria;
-  membrane_fe::make_sleeve(tria, g);
+  if (membrane.mesh_file.empty())
+    membrane_fe::make_sleeve(tria, g);
+  else
+    membrane_fe::read_sleeve(tria, membrane.mesh_file, g);
   membrane_ = std::make_unique<membrane_fe::Membrane>(tria, membrane);
   membrane_->clamp_ring(0);
   membrane_->clamp_ring(1);

@@ -206,9 +206,12 @@ Scene::Scene(const SceneParameters& parameters, const std::string& scene_directo
     cs.normal_stiffness = membrane_contact_stiffness_;
     cs.friction = prm_.membrane_contact.friction;
     cs.viscous_ratio = prm_.membrane_contact.viscous_ratio;
+    membrane_fe::MembraneParameters membrane = prm_.fe_membrane;
+    if (!membrane.mesh_file.empty() && std::filesystem::path(membrane.mesh_file).is_relative())
+      membrane.mesh_file = (std::filesystem::path(scene_directory) / membrane.mesh_file).string();
     try {
-      membrane_ = std::make_unique<FeMembraneBoundary>(prm_.fe_membrane, cs, 0.5 * prm_.container.diameter,
-                                                       0.0, initial_height_);
+      membrane_ = std::make_unique<FeMembraneBoundary>(membrane, cs, 0.5 * prm_.container.diameter, 0.0,
+                                                       initial_height_);
     } catch (const std::invalid_argument& e) {
       throw SceneError(std::string("FE membrane: ") + e.what());
     }
@@ -571,11 +574,13 @@ std::vector<std::string> Scene::effects_table() const {
                                                          : std::string())));
   if (membrane_) {
     const auto& fm = prm_.fe_membrane;
-    t.push_back(row("FE membrane", "E = " + fmt(fm.young_modulus) + " Pa, t = " + fmt(fm.thickness) +
-                                       " m, element " + fmt(fm.element_size) + " m, damping " + fmt(fm.damping) +
-                                       " 1/s, wrinkling " +
-                                       (fm.wrinkling == membrane_fe::Wrinkling::tension_field ? "tension field" : "none") +
-                                       ", " + std::to_string(membrane_->triangle_count()) + " triangles"));
+    t.push_back(row("FE membrane",
+                    "E = " + fmt(fm.young_modulus) + " Pa, t = " + fmt(fm.thickness) + " m, " +
+                        (fm.mesh_file.empty() ? "element " + fmt(fm.element_size) + " m" : "mesh " + fm.mesh_file) +
+                        ", damping " + fmt(fm.damping) + " 1/s, wrinkling " +
+                        (fm.wrinkling == membrane_fe::Wrinkling::tension_field ? "tension field" : "none") +
+                        ", bending " + (fm.bending == membrane_fe::Bending::discrete_hinge ? "discrete hinge" : "none") +
+                        ", " + std::to_string(membrane_->triangle_count()) + " triangles"));
     t.push_back(row("membrane contact", "k_n = " + fmt(membrane_contact_stiffness_) + " N/m" +
                                             (prm_.membrane_contact.normal_stiffness > 0.0 ? "" : " (automatic)") +
                                             ", friction " + fmt(prm_.membrane_contact.friction)));

@@ -39,6 +39,10 @@ void MembraneParameters::declare(dealii::ParameterHandler& prm) {
   prm.declare_entry("element size", "2.5e-3", Double(0.0),
                     "Target edge length of the triangles of the sleeve mesh [m]; an accuracy knob "
                     "(the polygonal sleeve of radius R errs in hoop force by about (h/2R)^2/2).");
+  prm.declare_entry("mesh file", "", dealii::Patterns::Anything(),
+                    "Gmsh mesh (.msh, format 2 or 4, ASCII) of the sleeve's triangles, its nodes on the "
+                    "specimen's cylinder and its two boundary loops at the platens; relative to the scene "
+                    "file. Empty: the sleeve is generated with 'element size'.");
   prm.declare_entry("damping", "0", Double(0.0),
                     "Mass-proportional damping coefficient alpha of the explicit dynamics [1/s]: "
                     "nodal force -alpha m v; alpha = 2 omega damps the mode omega critically.");
@@ -62,6 +66,7 @@ MembraneParameters MembraneParameters::parse(dealii::ParameterHandler& prm) {
   p.density = prm.get_double("density");
   p.element_size = prm.get_double("element size");
   p.damping = prm.get_double("damping");
+  p.mesh_file = prm.get("mesh file");
   p.bending = prm.get("bending") == "discrete hinge" ? Bending::discrete_hinge : Bending::none;
   p.wrinkling = prm.get("wrinkling") == "tension field" ? Wrinkling::tension_field : Wrinkling::none;
   p.pressure_load = prm.get("pressure load") == "dead" ? PressureLoad::dead : PressureLoad::follower;

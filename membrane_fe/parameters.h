@@ -3,6 +3,8 @@
 
 #include <deal.II/base/parameter_handler.h>
 
+#include <string>
+
 #include "membrane_fe/neo_hookean.h"
 
 namespace demfe::membrane_fe {
@@ -22,6 +24,7 @@ struct MembraneParameters {
   double thickness = 3.0e-4;      // reference thickness H [m]
   double density = 1000.0;        // [kg/m^3]
   double element_size = 2.5e-3;   // target edge length of the sleeve mesh [m]
+  std::string mesh_file;          // Gmsh file of the sleeve (read_sleeve); empty: make_sleeve
   double damping = 0.0;           // mass-proportional damping coefficient alpha [1/s]
   Bending bending = Bending::none;
   Wrinkling wrinkling = Wrinkling::tension_field;

@@ -1,12 +1,16 @@
 #include "membrane_fe/sleeve.h"
 
+#include <deal.II/grid/grid_in.h>
 #include <deal.II/grid/tria_description.h>
 
 #include <algorithm>
 #include <cmath>
+#include <fstream>
 #include <map>
 #include <stdexcept>
 #include <string>
+
+#include "membrane_fe/format_number.h"
 
 namespace demfe::membrane_fe {
 
@@ -58,6 +62,80 @@ void make_sleeve(dealii::Triangulation<2, 3>& tria, const SleeveGeometry& g) {
         const double z = cell->face(f)->center()[2];
         cell->face(f)->set_boundary_id(z < g.z_bottom + 0.5 * g.length ? bottom_ring_id : top_ring_id);
       }
+}
+
+void read_sleeve(dealii::Triangulation<2, 3>& tria, const std::string& path, const SleeveGeometry& g) {
+  if (!(g.radius > 0.0) || !(g.length > 0.0))
+    throw std::invalid_argument("read_sleeve: the sleeve radius and length must be positive, got " +
+                                format_number(g.radius) + " and " + format_number(g.length) + " m");
+  const std::string where = "FE membrane: mesh file '" + path + "'";
+  std::ifstream in(path);
+  if (!in) throw std::invalid_argument(where + " cannot be opened");
+  dealii::Triangulation<2, 3> raw;
+  try {
+    dealii::GridIn<2, 3> grid_in;
+    grid_in.attach_triangulation(raw);
+    grid_in.read_msh(in);
+  } catch (const std::exception& e) {
+    std::string reason = e.what();
+    // deal.II's messages span many lines; the one naming the problem is enough here.
+    const auto line = reason.find("The violated condition was:");
+    if (line != std::string::npos) reason = reason.substr(line);
+    std::replace(reason.begin(), reason.end(), '\n', ' ');
+    throw std::invalid_argument(where + " is not a Gmsh mesh deal.II can read: " + reason.substr(0, 300));
+  }
+  if (!raw.all_reference_cells_are_simplex())
+    throw std::invalid_argument(where + " has quadrilaterals; the membrane needs triangles");
+
+  const std::vector<dealii::Point<3>>& vertices = raw.get_vertices();
+  const double z_top = g.z_bottom + g.length;
+  const double radial_tolerance = 1e-6 * g.radius, axial_tolerance = 1e-6 * g.length;
+  std::vector<bool> used(vertices.size(), false);
+  std::vector<dealii::CellData<2>> cells;
+  for (const auto& cell : raw.active_cell_iterators()) {
+    dealii::CellData<2> c(3);
+    for (unsigned int v = 0; v < 3; ++v) {
+      c.vertices[v] = cell->vertex_index(v);
+      used[c.vertices[v]] = true;
+    }
+    // Outward: (x2-x1)x(x3-x1) along the radial direction of the triangle's centre.
+    const dealii::Point<3>& x1 = vertices[c.vertices[0]];
+    const dealii::Tensor<1, 3> n = dealii::cross_product_3d(vertices[c.vertices[1]] - x1, vertices[c.vertices[2]] - x1);
+    const dealii::Point<3> centre = cell->center();
+    if (n[0] * centre[0] + n[1] * centre[1] < 0.0) std::swap(c.vertices[1], c.vertices[2]);
+    cells.push_back(c);
+  }
+  for (std::size_t v = 0; v < vertices.size(); ++v) {
+    if (!used[v]) continue;
+    const dealii::Point<3>& x = vertices[v];
+    const double r = std::hypot(x[0], x[1]);
+    if (std::abs(r - g.radius) > radial_tolerance)
+      throw std::invalid_argument(where + ": node " + std::to_string(v) + " lies at radius " + format_number(r) +
+                                  " m, the specimen needs " + format_number(g.radius) + " m");
+    if (x[2] < g.z_bottom - axial_tolerance || x[2] > z_top + axial_tolerance)
+      throw std::invalid_argument(where + ": node " + std::to_string(v) + " at z = " + format_number(x[2]) +
+                                  " m lies outside the platens at z = " + format_number(g.z_bottom) + " and " +
+                                  format_number(z_top) + " m");
+  }
+  tria.clear();
+  tria.create_triangulation(vertices, cells, dealii::SubCellData());
+  unsigned int bottom_edges = 0, top_edges = 0;
+  for (const auto& cell : tria.active_cell_iterators())
+    for (const unsigned int f : cell->face_indices())
+      if (cell->face(f)->at_boundary()) {
+        const double z0 = cell->face(f)->vertex(0)[2], z1 = cell->face(f)->vertex(1)[2];
+        const bool bottom = std::abs(z0 - g.z_bottom) <= axial_tolerance && std::abs(z1 - g.z_bottom) <= axial_tolerance;
+        const bool top = std::abs(z0 - z_top) <= axial_tolerance && std::abs(z1 - z_top) <= axial_tolerance;
+        if (!bottom && !top)
+          throw std::invalid_argument(where + ": boundary edge from z = " + format_number(z0) + " to " +
+                                      format_number(z1) + " m is on neither ring (a hole, or rings not at z = " +
+                                      format_number(g.z_bottom) + " and " + format_number(z_top) + " m)");
+        cell->face(f)->set_boundary_id(bottom ? bottom_ring_id : top_ring_id);
+        ++(bottom ? bottom_edges : top_edges);
+      }
+  if (bottom_edges < 3 || top_edges < 3)
+    throw std::invalid_argument(where + " has " + std::to_string(bottom_edges) + " edges on the bottom ring and " +
+                                std::to_string(top_edges) + " on the top ring; a sleeve needs a closed loop at each");
 }
 
 double enclosed_volume(const std::vector<dealii::Point<3>>& nodes,

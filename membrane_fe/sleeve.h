@@ -9,6 +9,7 @@
 #include <deal.II/grid/tria.h>
 
 #include <array>
+#include <string>
 #include <vector>
 
 namespace demfe::membrane_fe {
@@ -35,6 +36,15 @@ SleeveResolution sleeve_resolution(const SleeveGeometry& g);
 // (around x along) grid split into two triangles along alternating diagonals. Throws
 // std::invalid_argument naming the bad dimension.
 void make_sleeve(dealii::Triangulation<2, 3>& tria, const SleeveGeometry& g);
+
+// Reads a sleeve of triangles from a Gmsh file (format 2 or 4, ASCII; deal.II GridIn::read_msh)
+// and checks it against the geometry `g` the specimen needs: every node on the cylinder of radius
+// g.radius (to 1e-6 R), no node outside the rings' heights, exactly two boundary loops, at
+// z_bottom and z_bottom + length (to 1e-6 L), which get the boundary ids bottom_ring_id and
+// top_ring_id. Triangles are re-oriented outward where needed; physical tags in the file are not
+// used. g.element_size is ignored. Throws std::invalid_argument naming the file and the first
+// mismatch.
+void read_sleeve(dealii::Triangulation<2, 3>& tria, const std::string& path, const SleeveGeometry& g);
 
 // Volume enclosed by a closed surface of triangles oriented outward: V = (1/6) sum x1.(x2 x x3)
 // (divergence theorem). `caps` lists the open boundary loops of the surface, each closed by a fan

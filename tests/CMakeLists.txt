@@ -53,6 +53,7 @@ add_executable(membrane_unit_tests
   unit/test_sleeve.cpp
 )
 target_link_libraries(membrane_unit_tests PRIVATE membrane_fe GTest::gtest)
+target_compile_definitions(membrane_unit_tests PRIVATE DEMFE_MESHES="${PROJECT_SOURCE_DIR}/meshes")
 demfe_target_options(membrane_unit_tests)
 demfe_use_dealii(membrane_unit_tests)
 gtest_discover_tests(membrane_unit_tests PROPERTIES LABELS unit TIMEOUT ${DEMFE_UNIT_TIMEOUT} ENVIRONMENT OMP_NUM_THREADS=1

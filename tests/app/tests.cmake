@@ -62,6 +62,13 @@ demfe_app_test(triaxial_hydrostatic_short ${_app}/triaxial_hydrostatic_short.prm
   ${_app}/triaxial_hydrostatic_short.expected.csv
   "step=0,0;particles=0,0;sigma_v_Pa=1e-6,1;sigma3_Pa=0,1e-9;sigma3_membrane_Pa=1e-6,1;e=1e-9,0;volume_m3=1e-9,0;membrane_contacts=0,0")
 
+# The same on a sleeve read from meshes/ (the generated mesh written to a Gmsh file) with hinge
+# bending: reading the file reproduces the generated sleeve, so the history is that of the
+# generated sleeve with bending (checked by hand: identical to the last digit).
+demfe_app_test(triaxial_mesh_file_short ${_app}/triaxial_mesh_file_short.prm
+  ${_app}/triaxial_mesh_file_short.expected.csv
+  "step=0,0;particles=0,0;sigma_v_Pa=1e-6,1;sigma3_Pa=0,1e-9;sigma3_membrane_Pa=1e-6,1;e=1e-9,0;volume_m3=1e-9,0;membrane_contacts=0,0")
+
 # --- robustness: kill with SIGKILL three times at random moments, resume, compare with the
 # uninterrupted run byte for byte (tests/tools/kill_resume.py). One scene per kind of state:
 # crushing grains (fragments, strengths, RNG, breakage log), cemented grains with bonds failing

@@ -293,3 +293,60 @@ TEST(HingeBending, PinchedRingDeflectsWithinTheHingeMeshBiasOfTimoshenkosClosedF
   EXPECT_NEAR(0.5 * P * L * delta / m.energy().elastic, 1.0, 0.01);
   EXPECT_LE(result.iterations, 5u);
 }
+
+TEST(HingeBending, ExplicitRunConservesEnergyWithinTheStableStep) {
+  // A thick sleeve (H = 3 mm, about the element size, so that the hinges raise the highest
+  // frequency), rings clamped, set swinging from rest in the ovalising mode v_r = v0 cos(3 phi),
+  // undamped, no pressure. The stable step bound includes the hinges (it falls below the pure
+  // membrane's); at 0.9 of it the run stays bounded over 3000 steps with kinetic + elastic
+  // (membrane + bending) energy constant to O(dt^2): halving dt quarters the drift.
+  dealii::Triangulation<2, 3> tria;
+  SleeveGeometry g;
+  g.radius = 0.019;
+  g.length = 0.038;
+  g.z_bottom = 0.0;
+  g.element_size = 2.0 * M_PI * g.radius / 32.0 * (1.0 + 1e-9);
+  make_sleeve(tria, g);
+  MembraneParameters p = bending_membrane();
+  p.thickness = 3e-3;
+  MembraneParameters pure = p;
+  pure.bending = Bending::none;
+  const double dt_pure = Membrane(tria, pure).stable_time_step();
+
+  auto drift = [&](double fraction, unsigned int steps, double& dt_stable) {
+    Membrane m(tria, p);
+    m.clamp_ring(0);
+    m.clamp_ring(1);
+    dt_stable = m.stable_time_step();
+    std::vector<dealii::Tensor<1, 3>> v(m.n_nodes());
+    for (unsigned int n = 0; n < m.n_nodes(); ++n) {
+      const dealii::Point<3>& X = m.reference_positions()[n];
+      if (m.is_constrained(n, 0)) continue;
+      const double phi = std::atan2(X[1], X[0]);
+      const double vr = 0.05 * std::cos(3.0 * phi);  // [m/s]
+      v[n] = dealii::Tensor<1, 3>({vr * std::cos(phi), vr * std::sin(phi), 0.0});
+    }
+    m.set_velocities(v);
+    const double dt = fraction * dt_stable;
+    double e0 = 0.0, worst = 0.0, bending_max = 0.0;
+    for (unsigned int k = 0; k < steps; ++k) {
+      m.step(k * dt, dt);
+      const double total = m.energy().kinetic + m.energy().elastic;
+      if (k == 0) e0 = total;
+      worst = std::max(worst, std::abs(total - e0));
+      bending_max = std::max(bending_max, m.energy().bending);
+    }
+    EXPECT_GT(bending_max, 0.05 * e0);  // the hinges take part
+    return worst / e0;
+  };
+  double dt_stable = 0.0;
+  const double bounded = drift(0.9, 3000, dt_stable);
+  const double coarse = drift(0.4, 1000, dt_stable);
+  const double fine = drift(0.2, 2000, dt_stable);
+  std::printf("[ measured ] thick sleeve: stable step %.3g s with hinges, %.3g s without; energy drift %.3g "
+              "(0.9 dt_stable, 3000 steps), %.3g (0.4), %.3g (0.2)\n",
+              dt_stable, dt_pure, bounded, coarse, fine);
+  EXPECT_LT(dt_stable, 0.95 * dt_pure);
+  EXPECT_LT(bounded, 0.05);
+  EXPECT_NEAR(coarse / fine, 4.0, 0.8);
+}

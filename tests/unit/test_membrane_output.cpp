@@ -28,13 +28,15 @@ TEST(MembraneParameters, DefaultsAndParsing) {
   EXPECT_EQ(p.pressure_load, PressureLoad::follower);
   std::istringstream in(
       "subsection FE membrane\n  set thickness = 5e-4\n  set wrinkling = none\n  set pressure load = dead\n"
-      "  set damping = 300\nend\n");
+      "  set damping = 300\n  set bending = discrete hinge\nend\n");
   prm.parse_input(in, "test.prm");
   p = MembraneParameters::parse(prm);
   EXPECT_DOUBLE_EQ(p.thickness, 5e-4);
   EXPECT_DOUBLE_EQ(p.damping, 300.0);
   EXPECT_EQ(p.wrinkling, Wrinkling::none);
   EXPECT_EQ(p.pressure_load, PressureLoad::dead);
+  EXPECT_EQ(p.bending, Bending::discrete_hinge);
+  EXPECT_DOUBLE_EQ(p.bending_stiffness(), p.young_modulus * 1.25e-10 / 9.0);  // E H^3/9, H = 5e-4 m
 }
 
 TEST(MembraneParameters, RejectsBadValues) {

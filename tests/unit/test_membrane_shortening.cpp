@@ -44,7 +44,7 @@ struct ShorteningRun {
   double min_stress_2 = 0.0;  // most compressive principal Cauchy stress at the end [Pa]
 };
 
-ShorteningRun shorten(Wrinkling wrinkling) {
+ShorteningRun shorten(Wrinkling wrinkling, Bending bending = Bending::none) {
   SleeveGeometry g;
   g.radius = R;
   g.length = L;
@@ -57,6 +57,7 @@ ShorteningRun shorten(Wrinkling wrinkling) {
   p.thickness = H;
   p.density = rho;
   p.wrinkling = wrinkling;
+  p.bending = bending;
   const double omega0 = std::sqrt(4.0 * mu / rho) / R;
   p.damping = 2.0 * omega0;
   Membrane m(tria, p);
@@ -118,9 +119,10 @@ ShorteningRun shorten(Wrinkling wrinkling) {
     run.slack += s.state == MembraneState::slack;
     run.min_stress_2 = std::min(run.min_stress_2, s.stress_2);
   }
-  std::printf("[ measured ] shortening, wrinkling %s: collapsed %d, folded edges %u (+%u at the rings), overhang %.3g m, min area ratio %.3f, kinetic end of "
+  std::printf("[ measured ] shortening, wrinkling %s, bending %s: collapsed %d, folded edges %u (+%u at the rings), overhang %.3g m, min area ratio %.3f, kinetic end of "
               "shortening %.3g J, max in hold %.3g J, end %.3g J, wrinkled %u, slack %u of %zu, min stress_2 %.3g Pa\n",
-              wrinkling == Wrinkling::none ? "none" : "tension field", run.collapsed, run.folded, run.folded_at_rings, run.overhang, run.min_area_ratio,
+              wrinkling == Wrinkling::none ? "none" : "tension field",
+              bending == Bending::none ? "none" : "discrete hinge", run.collapsed, run.folded, run.folded_at_rings, run.overhang, run.min_area_ratio,
               run.kinetic_at_end_of_shortening, run.kinetic_max_hold, run.kinetic_end, run.wrinkled, run.slack,
               m.triangles().size(), run.min_stress_2);
   return run;
@@ -149,4 +151,15 @@ TEST(Shortening, ElasticLawCarriesCompression) {
   EXPECT_FALSE(run.collapsed);
   EXPECT_GT(run.min_area_ratio, 0.1);
   EXPECT_LT(run.min_stress_2, -0.1 * mu);
+}
+
+TEST(Shortening, HingeBendingOfALatexSleeveLeavesTheRemedyToTheTensionField) {
+  // With hinges of D = E H^3/9 = 4.2e-6 N m the run stays stable and comes to rest, but at latex
+  // thickness (H/R = 0.016) the bending stiffness is too small to change the outcome: the same
+  // crease (measured 32 + 32 folded edges) and the same 192 wrinkled triangles as without.
+  const ShorteningRun run = shorten(Wrinkling::tension_field, Bending::discrete_hinge);
+  EXPECT_FALSE(run.collapsed);
+  EXPECT_LE(run.kinetic_max_hold, run.kinetic_at_end_of_shortening * (1.0 + 1e-9));
+  EXPECT_LT(run.kinetic_end, 1e-4 * run.kinetic_at_end_of_shortening);
+  EXPECT_GT(run.wrinkled, 50u);
 }

@@ -4,6 +4,12 @@
 #include <deal.II/grid/tria.h>
 
 #include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <iterator>
+#include <sstream>
+#include <string>
+#include <vector>
 
 #include "membrane_fe/sleeve.h"
 
@@ -69,4 +75,110 @@ TEST(Sleeve, RejectsBadDimensions) {
   g = SleeveGeometry{};
   g.radius = -1.0;
   EXPECT_THROW(make_sleeve(tria, g), std::invalid_argument);
+}
+
+namespace {
+
+// The shipped sleeve for the default triaxial specimen (16 mm x 32 mm), written by
+// scripts/sleeve_mesh.py --radius 0.008 --length 0.032 --segments 34.
+SleeveGeometry shipped_sleeve() {
+  SleeveGeometry g;
+  g.radius = 0.008;
+  g.length = 0.032;
+  g.z_bottom = 0.0;
+  return g;
+}
+
+const std::string shipped_mesh = std::string(DEMFE_MESHES) + "/sleeve_d16_h32.msh";
+
+// Writes `text` to a fresh file in the temporary directory and returns its path.
+std::string write_temporary(const std::string& name, const std::string& text) {
+  const std::filesystem::path path = std::filesystem::temp_directory_path() / ("demfe_test_" + name);
+  std::ofstream(path) << text;
+  return path.string();
+}
+
+// The shipped file's text with one triangle dropped (a hole) or the radius scaled.
+std::string shipped_text() {
+  std::ifstream in(shipped_mesh);
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+}  // namespace
+
+TEST(Sleeve, ReadsAGmshSleeveAndOrientsItOutward) {
+  dealii::Triangulation<2, 3> tria;
+  read_sleeve(tria, shipped_mesh, shipped_sleeve());
+  const SurfaceMesh m = surface_mesh(tria);
+  EXPECT_EQ(m.nodes.size(), 34u * 23u);  // 23 rings of 34
+  EXPECT_EQ(m.triangles.size(), 2u * 34u * 22u);
+  ASSERT_EQ(m.rings.size(), 2u);
+  EXPECT_EQ(m.rings[0].size(), 34u);
+  EXPECT_EQ(m.rings[1].size(), 34u);
+  for (const unsigned int n : m.rings[0]) EXPECT_EQ(m.nodes[n][2], 0.0);
+  for (const unsigned int n : m.rings[1]) EXPECT_NEAR(m.nodes[n][2], 0.032, 1e-15);
+  for (const auto& t : m.triangles) {
+    const dealii::Tensor<1, 3> n = dealii::cross_product_3d(m.nodes[t[1]] - m.nodes[t[0]], m.nodes[t[2]] - m.nodes[t[0]]);
+    const dealii::Point<3> c = (m.nodes[t[0]] + m.nodes[t[1]] + m.nodes[t[2]]) / 3.0;
+    EXPECT_GT(n[0] * c[0] + n[1] * c[1], 0.0);
+  }
+  // The closed polyhedron holds less than the cylinder, by the polygon error (h/R)^2/6 ~ 0.6 %.
+  const double cylinder = M_PI * 0.008 * 0.008 * 0.032;
+  const double volume = enclosed_volume(m.nodes, m.triangles, m.rings);
+  EXPECT_LT(volume, cylinder);
+  EXPECT_GT(volume, 0.99 * cylinder);
+
+  // Triangles given inward in the file come out outward as well: swap two nodes of every element.
+  std::string text = shipped_text();
+  std::stringstream in(text), flipped;
+  std::string line;
+  bool elements = false;
+  while (std::getline(in, line)) {
+    if (line == "$Elements") elements = true;
+    std::istringstream fields(line);
+    std::vector<std::string> f{std::istream_iterator<std::string>(fields), {}};
+    if (elements && f.size() == 8) std::swap(f[6], f[7]);
+    for (std::size_t k = 0; k < f.size(); ++k) flipped << (k ? " " : "") << f[k];
+    flipped << '\n';
+  }
+  dealii::Triangulation<2, 3> again;
+  read_sleeve(again, write_temporary("flipped.msh", flipped.str()), shipped_sleeve());
+  const SurfaceMesh mf = surface_mesh(again);
+  EXPECT_NEAR(enclosed_volume(mf.nodes, mf.triangles, mf.rings) / volume, 1.0, 1e-12);
+}
+
+TEST(Sleeve, RefusesAMeshThatDoesNotFitTheSpecimen) {
+  dealii::Triangulation<2, 3> tria;
+  auto message = [&](const std::string& path, const SleeveGeometry& g) {
+    try {
+      read_sleeve(tria, path, g);
+    } catch (const std::invalid_argument& e) {
+      return std::string(e.what());
+    }
+    return std::string("no error");
+  };
+  EXPECT_NE(message("/nonexistent/sleeve.msh", shipped_sleeve()).find("cannot be opened"), std::string::npos);
+  EXPECT_NE(message(write_temporary("garbage.msh", "not a mesh\n"), shipped_sleeve()).find("not a Gmsh mesh"),
+            std::string::npos);
+  SleeveGeometry wider = shipped_sleeve();
+  wider.radius = 0.01;
+  EXPECT_NE(message(shipped_mesh, wider).find("the specimen needs 0.01 m"), std::string::npos);
+  SleeveGeometry taller = shipped_sleeve();
+  taller.length = 0.04;
+  EXPECT_NE(message(shipped_mesh, taller).find("is on neither ring"), std::string::npos);
+  SleeveGeometry shorter = shipped_sleeve();
+  shorter.length = 0.03;
+  EXPECT_NE(message(shipped_mesh, shorter).find("outside the platens"), std::string::npos);
+  // A hole: the last element dropped (its count line left as is, so first fix the count).
+  std::string text = shipped_text();
+  const std::size_t end = text.rfind("$EndElements");
+  const std::size_t last = text.rfind('\n', end - 2);
+  std::string holed = text.substr(0, last + 1) + "$EndElements\n";
+  const std::size_t count_at = holed.find("$Elements\n") + 10;
+  const std::size_t count_end = holed.find('\n', count_at);
+  holed.replace(count_at, count_end - count_at, std::to_string(std::stoul(holed.substr(count_at)) - 1));
+  EXPECT_NE(message(write_temporary("holed.msh", holed), shipped_sleeve()).find("is on neither ring"),
+            std::string::npos);
 }
