@@ -1,18 +1,23 @@
 #!/usr/bin/env python3
-"""What accuracy costs in time, for an oedometer scene: runs a reference (the most accurate
-setting of every knob studied) and then varies one knob at a time, all others at their
-reference values; compares each run with the reference and writes a table and a plot of error
-against wall time.
+"""What accuracy costs in time: runs a reference (the most accurate setting of every knob
+studied) and then varies one knob at a time, all others at their reference values; compares
+each run with the reference and writes a table and a plot of error against wall time.
 
-  scripts/accuracy_study.py --scene SCENE --out DIR
+  scripts/accuracy_study.py --scene SCENE --out DIR [--measure oedometer|consolidation]
         --knob "Numerics/time step safety=0.1,0.3,0.5,0.8" [--knob ...]
         [--set "Section/name=value" ...]   (applied to every run, e.g. a shorter load program)
         [--demfe build/apps/demfe]
 
-The first value of each knob is its reference value. Errors, from stages.csv:
+The first value of each knob is its reference value. Errors with --measure oedometer (default),
+from stages.csv:
   e_error      largest |e - e_ref| over the loading stages both runs reached [-]
   slope_error  |C - C_ref| / |C_ref|, C the slope of e against log10 sigma_v over the loading
                stages (the compression index) [-]
+With --measure consolidation (a triaxial scene with consolidation only), from the last row of
+history.csv:
+  e_error      |e - e_ref| at the end of consolidation, e from the membrane volume [-]
+  sigma3_error |sigma3 measured on the membrane contacts - sigma3 applied| / sigma3 applied [-]
+               (of the run itself: the membrane's own error, not a difference to the reference)
 Writes DIR/accuracy.csv, DIR/accuracy.md and DIR/accuracy.png (matplotlib).
 """
 import argparse
@@ -25,16 +30,27 @@ import sys
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 
 
-def run(demfe, scene, out, sets):
+class RunFailed(Exception):
+    pass
+
+
+def demfe_run(demfe, scene, out, sets):
+    """Runs one scene into `out`; returns its wall time [s]. Raises RunFailed with the last line
+    of demfe's message when the run fails (a knob value that breaks the run is a result too)."""
     cmd = [demfe, "run", scene, "--output", out, "--set", "Output/plots=false"]
     for s in sets:
         cmd += ["--set", s]
     r = subprocess.run(cmd, capture_output=True, text=True)
     if r.returncode != 0:
-        raise SystemExit(f"run {out} failed: {r.stderr.strip()}")
+        lines = r.stderr.strip().splitlines()
+        raise RunFailed(lines[-1] if lines else f"exit code {r.returncode}")
     import json
     with open(os.path.join(out, "summary.json")) as f:
-        summary = json.load(f)
+        return json.load(f)["wall_s"]
+
+
+def oedometer_result(out):
+    """Loading stages: {sigma_target: (sigma_v, e)}."""
     with open(os.path.join(out, "stages.csv")) as f:
         stages = list(csv.DictReader(f))
     loading, last = {}, -1.0
@@ -43,7 +59,7 @@ def run(demfe, scene, out, sets):
         if target > last:  # loading stages only (unloading and creep come after the maximum)
             loading[target] = (float(s["sigma_v_Pa"]), float(s["e"]))
             last = target
-    return summary["wall_s"], loading
+    return loading
 
 
 def slope(points):
@@ -55,6 +71,37 @@ def slope(points):
     return sum((x - mx) * (y - my) for x, y in zip(xs, ys)) / sxx if sxx > 0 else float("nan")
 
 
+def oedometer_errors(res, ref):
+    common = sorted(set(ref) & set(res))
+    e_err = max(abs(res[t][1] - ref[t][1]) for t in common)
+    ref_slope = slope([ref[t] for t in sorted(ref)])
+    return e_err, abs(slope([res[t] for t in common]) - ref_slope) / abs(ref_slope)
+
+
+def consolidation_result(out):
+    """End of consolidation: (e from the membrane volume, relative sigma3 error of the membrane)."""
+    with open(os.path.join(out, "history.csv")) as f:
+        last = list(csv.DictReader(f))[-1]
+    applied = float(last["sigma3_Pa"])
+    return float(last["e"]), abs(float(last["sigma3_membrane_Pa"]) - applied) / applied
+
+
+def consolidation_errors(res, ref):
+    return abs(res[0] - ref[0]), res[1]
+
+
+# Per measure: result reader, errors against the reference, the two error names, their labels,
+# how the second error prints, and a description of the reference.
+MEASURES = {
+    "oedometer": (oedometer_result, oedometer_errors, ("e_error", "slope_error"),
+                  ("largest |e - e_ref|", "compression slope error"), "slope error",
+                  lambda ref: f"compression slope {slope([ref[t] for t in sorted(ref)]):.5g}"),
+    "consolidation": (consolidation_result, consolidation_errors, ("e_error", "sigma3_error"),
+                      ("|e - e_ref| at the end of consolidation", "sigma3 error of the membrane"),
+                      "sigma3 error", lambda ref: f"e = {ref[0]:.5f}, sigma3 error {100 * ref[1]:.2f} %"),
+}
+
+
 def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--scene", required=True)
@@ -62,35 +109,48 @@ def main():
     ap.add_argument("--knob", action="append", required=True)
     ap.add_argument("--set", action="append", default=[])
     ap.add_argument("--demfe", default=os.path.join(ROOT, "build", "apps", "demfe"))
+    ap.add_argument("--measure", choices=sorted(MEASURES), default="oedometer")
     a = ap.parse_args()
+    read, errors, names, labels, second_name, describe = MEASURES[a.measure]
     knobs = []
     for k in a.knob:
         name, values = k.split("=", 1)
         knobs.append((name, [v.strip() for v in values.split(",")]))
     reference = [f"{name}={values[0]}" for name, values in knobs]
     os.makedirs(a.out, exist_ok=True)
-    ref_wall, ref = run(a.demfe, a.scene, os.path.join(a.out, "reference"), a.set + reference)
-    ref_slope = slope([ref[t] for t in sorted(ref)])
-    rows = [("reference", "", ref_wall, 0.0, 0.0)]
+    ref_dir = os.path.join(a.out, "reference")
+    try:
+        ref_wall = demfe_run(a.demfe, a.scene, ref_dir, a.set + reference)
+    except RunFailed as e:
+        raise SystemExit(f"the reference run failed: {e}")
+    ref = read(ref_dir)
+    rows = [("reference", "", ref_wall) + errors(ref, ref)]
+    failures = []
     for k, (name, values) in enumerate(knobs):
         for v in values[1:]:
             sets = [s for s in reference if not s.startswith(name + "=")] + [f"{name}={v}"]
-            wall, res = run(a.demfe, a.scene, os.path.join(a.out, f"knob{k}_{v}"), a.set + sets)
-            common = sorted(set(ref) & set(res))
-            e_err = max(abs(res[t][1] - ref[t][1]) for t in common)
-            s_err = abs(slope([res[t] for t in common]) - ref_slope) / abs(ref_slope)
-            rows.append((name, v, wall, e_err, s_err))
-            print(f"{name} = {v}: {wall:.1f} s, e error {e_err:.2e}, slope error {s_err:.2%}", flush=True)
+            out = os.path.join(a.out, f"knob{k}_{v}")
+            try:
+                wall = demfe_run(a.demfe, a.scene, out, a.set + sets)
+            except RunFailed as e:
+                failures.append((name, v, str(e)))
+                print(f"{name} = {v}: failed: {e}", flush=True)
+                continue
+            rows.append((name, v, wall) + errors(read(out), ref))
+            print(f"{name} = {v}: {wall:.1f} s, e error {rows[-1][3]:.2e}, {second_name} {rows[-1][4]:.2%}",
+                  flush=True)
     with open(os.path.join(a.out, "accuracy.csv"), "w") as f:
         w = csv.writer(f)
-        w.writerow(["knob", "value", "wall_s", "speed_up", "e_error", "slope_error"])
-        for name, v, wall, e_err, s_err in rows:
-            w.writerow([name, v, f"{wall:.3f}", f"{ref_wall / wall:.3f}", f"{e_err:.6g}", f"{s_err:.6g}"])
+        w.writerow(["knob", "value", "wall_s", "speed_up", names[0], names[1]])
+        for name, v, wall, e1, e2 in rows:
+            w.writerow([name, v, f"{wall:.3f}", f"{ref_wall / wall:.3f}", f"{e1:.6g}", f"{e2:.6g}"])
     with open(os.path.join(a.out, "accuracy.md"), "w") as f:
-        f.write(f"Reference: {', '.join(reference)} ({ref_wall:.1f} s, compression slope {ref_slope:.5g})\n\n")
-        f.write("| knob | value | wall [s] | speed-up | e error | slope error |\n|---|---|---|---|---|---|\n")
-        for name, v, wall, e_err, s_err in rows[1:]:
-            f.write(f"| {name} | {v} | {wall:.1f} | {ref_wall / wall:.2f} | {e_err:.2e} | {100 * s_err:.2f} % |\n")
+        f.write(f"Reference: {', '.join(reference)} ({ref_wall:.1f} s, {describe(ref)})\n\n")
+        f.write(f"| knob | value | wall [s] | speed-up | e error | {second_name} |\n|---|---|---|---|---|---|\n")
+        for name, v, wall, e1, e2 in rows[1:]:
+            f.write(f"| {name} | {v} | {wall:.1f} | {ref_wall / wall:.2f} | {e1:.2e} | {100 * e2:.2f} % |\n")
+        for name, v, reason in failures:
+            f.write(f"| {name} | {v} | failed | | | {reason} |\n")
     try:
         import matplotlib
         matplotlib.use("Agg")
@@ -101,7 +161,7 @@ def main():
     fig, ax = plt.subplots(1, 2, figsize=(10, 4))
     for name, _ in knobs:
         pts = [r for r in rows if r[0] == name]
-        for col, axis, label in ((3, ax[0], "largest |e - e_ref|"), (4, ax[1], "compression slope error")):
+        for col, axis, label in ((3, ax[0], labels[0]), (4, ax[1], labels[1])):
             axis.plot([p[2] for p in pts], [max(p[col], 1e-12) for p in pts], "o-", label=name)
             for p in pts:
                 axis.annotate(p[1], (p[2], max(p[col], 1e-12)), fontsize=7)
