@@ -208,7 +208,7 @@ Scene::Scene(const SceneParameters& parameters, const std::string& scene_directo
     cs.viscous_ratio = prm_.membrane_contact.viscous_ratio;
     membrane_fe::MembraneParameters membrane = prm_.fe_membrane;
     if (!membrane.mesh_file.empty() && std::filesystem::path(membrane.mesh_file).is_relative())
-      membrane.mesh_file = (std::filesystem::path(scene_directory) / membrane.mesh_file).string();
+      membrane.mesh_file = (std::filesystem::path(scene_directory) / membrane.mesh_file).lexically_normal().string();
     try {
       membrane_ = std::make_unique<FeMembraneBoundary>(membrane, cs, 0.5 * prm_.container.diameter, 0.0,
                                                        initial_height_);

@@ -68,7 +68,7 @@ void read_sleeve(dealii::Triangulation<2, 3>& tria, const std::string& path, con
   if (!(g.radius > 0.0) || !(g.length > 0.0))
     throw std::invalid_argument("read_sleeve: the sleeve radius and length must be positive, got " +
                                 format_number(g.radius) + " and " + format_number(g.length) + " m");
-  const std::string where = "FE membrane: mesh file '" + path + "'";
+  const std::string where = "mesh file '" + path + "'";
   std::ifstream in(path);
   if (!in) throw std::invalid_argument(where + " cannot be opened");
   dealii::Triangulation<2, 3> raw;
