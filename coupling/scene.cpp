@@ -76,6 +76,12 @@ std::string row(const std::string& key, const std::string& value) {
   return s.str();
 }
 
+// A file named in the scene: a relative name is relative to the scene file's directory.
+std::string scene_file_path(const std::string& scene_directory, const std::string& name) {
+  const std::filesystem::path path(name);
+  return (path.is_relative() ? std::filesystem::path(scene_directory) / path : path).lexically_normal().string();
+}
+
 }  // namespace
 
 const std::vector<std::string>& step_phase_names() {
@@ -207,8 +213,7 @@ Scene::Scene(const SceneParameters& parameters, const std::string& scene_directo
     cs.friction = prm_.membrane_contact.friction;
     cs.viscous_ratio = prm_.membrane_contact.viscous_ratio;
     membrane_fe::MembraneParameters membrane = prm_.fe_membrane;
-    if (!membrane.mesh_file.empty() && std::filesystem::path(membrane.mesh_file).is_relative())
-      membrane.mesh_file = (std::filesystem::path(scene_directory) / membrane.mesh_file).lexically_normal().string();
+    if (!membrane.mesh_file.empty()) membrane.mesh_file = scene_file_path(scene_directory, membrane.mesh_file);
     try {
       membrane_ = std::make_unique<FeMembraneBoundary>(membrane, cs, 0.5 * prm_.container.diameter, 0.0,
                                                        initial_height_);
@@ -390,9 +395,7 @@ void Scene::plan_radius_expansion(const std::string& scene_directory) {
     } else {
       if (sp.sizes_file.empty())
         throw SceneError("Specimen/sizes file is empty but Specimen/grading = 'file'");
-      std::filesystem::path path(sp.sizes_file);
-      if (path.is_relative()) path = std::filesystem::path(scene_directory) / path;
-      planned_diameters_ = dem::diameters_from_file(path.string());
+      planned_diameters_ = dem::diameters_from_file(scene_file_path(scene_directory, sp.sizes_file));
     }
   } catch (const SceneError&) {
     throw;
@@ -461,21 +464,20 @@ void Scene::build_specimen(const std::string& scene_directory) {
   if (sp.generation == "file") {
     if (sp.packing_file.empty())
       throw SceneError("Specimen/packing file is empty but Specimen/generation = 'file'");
-    std::filesystem::path path(sp.packing_file);
-    if (path.is_relative()) path = std::filesystem::path(scene_directory) / path;
+    const std::string path = scene_file_path(scene_directory, sp.packing_file);
     std::vector<dem::PackedSphere> packing;
     try {
-      packing = dem::read_packing(path.string());
+      packing = dem::read_packing(path);
     } catch (const std::runtime_error& e) {
       throw SceneError(std::string("Specimen/packing file: ") + e.what());
     }
     for (const auto& [x, r] : packing) {
       if (std::hypot(x.x(), x.y()) + r > R * (1.0 + 1e-9) && prm_.container.lateral_boundary != "none")
-        throw SceneError("packing file '" + path.string() + "': a particle at (" + fmt(x.x()) +
+        throw SceneError("packing file '" + path + "': a particle at (" + fmt(x.x()) +
                          ", " + fmt(x.y()) + ", " + fmt(x.z()) + ") m with radius " + fmt(r) +
                          " m lies outside Container/diameter = " + fmt(prm_.container.diameter));
       if (x.z() - r < -1e-12)
-        throw SceneError("packing file '" + path.string() + "': a particle at z = " + fmt(x.z()) +
+        throw SceneError("packing file '" + path + "': a particle at z = " + fmt(x.z()) +
                          " m with radius " + fmt(r) + " m crosses the bottom platen at z = 0");
       sys.add_particle(x, r, 0);
     }

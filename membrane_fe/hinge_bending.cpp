@@ -22,27 +22,15 @@ HingeGeometry hinge_geometry(const HingeNodes& x) {
   return {b - a, (c - a).cross(c - b), (d - b).cross(d - a)};
 }
 
-// theta - theta0 wrapped into (-pi, pi].
-double angle_change(double theta, double theta0) {
-  double d = theta - theta0;
-  while (d > M_PI) d -= 2.0 * M_PI;
-  while (d <= -M_PI) d += 2.0 * M_PI;
-  return d;
-}
-
-}  // namespace
-
-double dihedral_angle(const HingeNodes& x) {
-  const HingeGeometry g = hinge_geometry(x);
+double angle_of(const HingeGeometry& g) {
   const Eigen::Vector3d n1 = g.n1.normalized(), n2 = g.n2.normalized();
   return std::atan2(n1.cross(n2).dot(g.edge.normalized()), n1.dot(n2));
 }
 
-HingeForces dihedral_angle_gradient(const HingeNodes& x) {
+HingeForces gradient_of(const HingeNodes& x, const HingeGeometry& g) {
   // Bridson, Marino & Fedkiw 2003, "Simulation of clothing with folds and wrinkles", with the
   // sign of the angle above: moving the opposite vertex c along n1 by delta turns T1 about the
   // edge by delta / h_c, h_c = |n1| / |e| its height over the edge.
-  const HingeGeometry g = hinge_geometry(x);
   const double length = g.edge.norm();
   const Eigen::Vector3d e = g.edge / length;
   const Eigen::Vector3d u1 = g.n1 / g.n1.squaredNorm(), u2 = g.n2 / g.n2.squaredNorm();
@@ -54,6 +42,12 @@ HingeForces dihedral_angle_gradient(const HingeNodes& x) {
   grad.col(3) = -length * u2;
   return grad;
 }
+
+}  // namespace
+
+double dihedral_angle(const HingeNodes& x) { return angle_of(hinge_geometry(x)); }
+
+HingeForces dihedral_angle_gradient(const HingeNodes& x) { return gradient_of(x, hinge_geometry(x)); }
 
 std::vector<Hinge> make_hinges(const std::vector<Eigen::Vector3d>& reference_nodes,
                                const std::vector<std::array<unsigned int, 3>>& triangles, double bending_stiffness) {
@@ -96,8 +90,10 @@ std::vector<Hinge> make_hinges(const std::vector<Eigen::Vector3d>& reference_nod
 }
 
 double hinge_forces(const Hinge& hinge, const HingeNodes& x, HingeForces& forces) {
-  const double change = angle_change(dihedral_angle(x), hinge.rest_angle);
-  forces = -2.0 * hinge.stiffness * change * dihedral_angle_gradient(x);
+  const HingeGeometry g = hinge_geometry(x);
+  // theta - theta0 wrapped into [-pi, pi].
+  const double change = std::remainder(angle_of(g) - hinge.rest_angle, 2.0 * M_PI);
+  forces = -2.0 * hinge.stiffness * change * gradient_of(x, g);
   return hinge.stiffness * change * change;
 }
 

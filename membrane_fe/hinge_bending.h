@@ -48,7 +48,7 @@ std::vector<Hinge> make_hinges(const std::vector<Eigen::Vector3d>& reference_nod
                                const std::vector<std::array<unsigned int, 3>>& triangles, double bending_stiffness);
 
 // Bending forces -dW/dx of one hinge at positions x; returns its energy W [J]. The angle change
-// theta - theta0 is taken in (-pi, pi].
+// theta - theta0 is wrapped into [-pi, pi].
 double hinge_forces(const Hinge& hinge, const HingeNodes& x, HingeForces& forces);
 
 // Tangent stiffness -d(forces)/dx of one hinge, by central differences of hinge_forces (step
