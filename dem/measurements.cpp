@@ -123,6 +123,77 @@ Mat3 measurement_sphere_stress(const System& s, const Vec3& centre, double radiu
   return symmetric(-(1.0 - porosity) / solid * sum);
 }
 
+double solid_fraction_in_sphere(const ParticleStore& p, const Vec3& centre, double radius) {
+  if (!(radius > 0.0)) throw std::invalid_argument("solid_fraction_in_sphere: radius must be positive");
+  const double R = radius;
+  double solid = 0.0;
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    const double a = p.radius[i];
+    const double d = (p.position[i] - centre).norm();
+    if (d >= R + a) continue;
+    if (d <= std::abs(R - a)) {  // one sphere inside the other
+      const double s = std::min(R, a);
+      solid += 4.0 / 3.0 * M_PI * s * s * s;
+      continue;
+    }
+    // Lens of two spheres at distance d (e.g. Weisstein, "Sphere-Sphere Intersection"):
+    // V = pi (R + a - d)^2 (d^2 + 2 d a - 3 a^2 + 2 d R + 6 a R - 3 R^2) / (12 d).
+    const double g = R + a - d;
+    solid += M_PI * g * g * (d * d + 2.0 * d * a - 3.0 * a * a + 2.0 * d * R + 6.0 * a * R - 3.0 * R * R) / (12.0 * d);
+  }
+  return solid / (4.0 / 3.0 * M_PI * R * R * R);
+}
+
+double envelope_volume(const ParticleStore& p, double z_min, double z_max, double cell, double ball) {
+  if (!(cell > 0.0)) throw std::invalid_argument("envelope_volume: cell size must be positive");
+  if (!(z_max > z_min)) throw std::invalid_argument("envelope_volume: empty height range");
+  if (!(ball >= 0.0)) throw std::invalid_argument("envelope_volume: ball radius must not be negative");
+  double r_outer = 0.0;
+  for (std::size_t i = 0; i < p.size(); ++i)
+    r_outer = std::max(r_outer, std::hypot(p.position[i].x(), p.position[i].y()) + p.radius[i] + ball);
+  if (r_outer == 0.0) return 0.0;
+  const long n_theta = std::max(8L, static_cast<long>(std::ceil(2.0 * M_PI * r_outer / cell)));
+  const long n_z = std::max(1L, static_cast<long>(std::ceil((z_max - z_min) / cell)));
+  const double d_theta = 2.0 * M_PI / static_cast<double>(n_theta);
+  const double d_z = (z_max - z_min) / static_cast<double>(n_z);
+  std::vector<double> r_env(static_cast<std::size_t>(n_theta * n_z), 0.0);
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    const Vec3& x = p.position[i];
+    const double a = p.radius[i] + ball;  // the grain dilated by the ball
+    const double rc = std::hypot(x.x(), x.y());
+    const double phi = std::atan2(x.y(), x.x());
+    const long k0 = std::max(0L, static_cast<long>(std::floor((x.z() - a - z_min) / d_z)));
+    const long k1 = std::min(n_z - 1, static_cast<long>(std::floor((x.z() + a - z_min) / d_z)));
+    for (long k = k0; k <= k1; ++k) {
+      const double dz = z_min + (static_cast<double>(k) + 0.5) * d_z - x.z();
+      if (dz * dz >= a * a) continue;
+      const double s = std::sqrt(a * a - dz * dz);  // radius of the sphere's cut at this height
+      // Rays theta within asin(s/rc) of phi meet the cut; all rays do when it covers the axis.
+      const bool covers_axis = rc <= s;
+      const double half = covers_axis ? M_PI : std::asin(s / rc);
+      const long m0 = covers_axis ? 0 : static_cast<long>(std::floor((phi - half) / d_theta - 0.5));
+      const long m1 = covers_axis ? n_theta - 1 : static_cast<long>(std::ceil((phi + half) / d_theta - 0.5));
+      for (long m = m0; m <= m1; ++m) {
+        const double theta = (static_cast<double>(m) + 0.5) * d_theta;
+        // Far intersection of the ray with the cut: t = rc cos(theta - phi) + sqrt(s^2 - rc^2 sin^2(theta - phi)).
+        const double sn = rc * std::sin(theta - phi);
+        const double disc = s * s - sn * sn;
+        if (disc < 0.0) continue;
+        const double t = rc * std::cos(theta - phi) + std::sqrt(disc);
+        const long mm = ((m % n_theta) + n_theta) % n_theta;
+        double& r = r_env[static_cast<std::size_t>(k * n_theta + mm)];
+        r = std::max(r, t);
+      }
+    }
+  }
+  double v = 0.0;
+  for (double r : r_env) {
+    r = std::max(0.0, r - ball);  // back from the dilated surface to where the ball touches
+    v += 0.5 * r * r * d_theta * d_z;
+  }
+  return v;
+}
+
 double coordination_number(const System& s) {
   const std::size_t n = s.particles().size();
   return n ? 2.0 * static_cast<double>(s.contact_count()) / static_cast<double>(n) : 0.0;

@@ -53,6 +53,22 @@ Mat3 average_stress(const System& s, double volume);
 // how many centres a small sphere happens to contain.
 Mat3 measurement_sphere_stress(const System& s, const Vec3& centre, double radius, double porosity);
 
+// Solid volume fraction inside a sphere: the exact sphere–sphere intersection (lens) volumes of
+// all particles with the sphere, over the sphere's volume (grain overlaps, a fraction of a
+// percent of the solid, are counted twice). Gives a measurement sphere its local porosity.
+double solid_fraction_in_sphere(const ParticleStore& p, const Vec3& centre, double radius);
+
+// Envelope volume of the specimen between z_min and z_max [m^3]: the volume under the surface a
+// ball of radius `ball` sweeps when rolled over the outside of the grains. In slices of height
+// about `cell` and sectors of arc about `cell`, each grain is dilated by the ball, the farthest
+// point of the dilated grains along the ray from the z axis is found, and the ball radius is
+// taken off again (exact where the surface is normal to the ray, as on a sleeve);
+// V = sum 1/2 r_env^2 dtheta dz. With ball = 0 it is the outermost grain surface along each ray
+// (rays can slip between grains); with a ball of the largest grain diameter the surface lies on
+// the grains' tops, as an unloaded membrane does. A loaded membrane encloses less by its
+// penetration into the surface voids, (V_envelope - V_membrane)/A_lateral.
+double envelope_volume(const ParticleStore& p, double z_min, double z_max, double cell, double ball);
+
 // Mean number of grain–grain contacts per particle, 2 N_c / N_p.
 double coordination_number(const System& s);
 

@@ -44,6 +44,86 @@ TEST(Voxel, CountsOverlapOnce) {
   EXPECT_GT(std::abs(v.solid_volume() - solid_volume(p)), 0.5 * lens);
 }
 
+TEST(SolidFraction, LensVolumesInAMeasurementSphere) {
+  // A grain wholly inside the sphere counts (a/R)^3; a grain of the sphere's own radius centred
+  // on its surface counts the lens of two equal spheres at distance R, 5 pi R^3/12, i.e. 5/16 of
+  // the sphere; a grain outside counts nothing.
+  const double R = 2e-3, a = 0.5e-3;
+  ParticleStore p;
+  p.add(Vec3(0.5e-3, 0, 0), a, 1.0, 0);
+  EXPECT_NEAR(solid_fraction_in_sphere(p, Vec3::Zero(), R), std::pow(a / R, 3), 1e-14);
+  ParticleStore q;
+  q.add(Vec3(0, 0, R), R, 1.0, 0);
+  q.add(Vec3(0, 3 * R, 0), a, 1.0, 0);
+  EXPECT_NEAR(solid_fraction_in_sphere(q, Vec3::Zero(), R), 5.0 / 16.0, 1e-14);
+  // A sphere inside a grain is all solid.
+  EXPECT_NEAR(solid_fraction_in_sphere(q, Vec3(0, 0, R), 0.1 * R), 1.0, 1e-14);
+  EXPECT_THROW(solid_fraction_in_sphere(q, Vec3::Zero(), 0.0), std::invalid_argument);
+}
+
+namespace {
+// Area of the star of a disc of radius s whose centre is at distance c > s from the origin
+// (the convex hull of the origin and the disc): two tangent triangles, L s with L = sqrt(c^2 - s^2),
+// plus the disc sector beyond them, (pi - beta) s^2 with beta = acos(s/c).
+double hull_area(double c, double s) {
+  return std::sqrt(c * c - s * s) * s + (M_PI - std::acos(s / c)) * s * s;
+}
+}  // namespace
+
+TEST(Envelope, SphereOnTheAxisAndSphereBesideIt) {
+  const double a = 1e-3, cell = a / 6.0;
+  // On the axis the envelope is the sphere: midpoint slices of a parabola err by h^2/(8 a^2)
+  // relative (3.5e-3 at h = a/6); sectors are exact.
+  ParticleStore p;
+  p.add(Vec3(0, 0, 0), a, 1.0, 0);
+  const double sphere = 4.0 / 3.0 * M_PI * a * a * a;
+  EXPECT_NEAR(envelope_volume(p, -a, a, cell, 0.0) / sphere, 1.0, 0.004);
+  // Off the axis (centre at c = 3a) each slice holds the convex hull of the axis and the cut;
+  // reference: the same slices' exact hull areas. Sectors err at the tangent rays, where the
+  // far intersection has an infinite slope: within 1 % at arcs of a/6.
+  ParticleStore q;
+  const double c = 3.0 * a;
+  q.add(Vec3(c * std::cos(0.7), c * std::sin(0.7), 0), a, 1.0, 0);
+  const int n = 12;
+  double exact = 0.0;
+  for (int k = 0; k < n; ++k) {
+    const double z = -a + (k + 0.5) * 2.0 * a / n;
+    exact += hull_area(c, std::sqrt(a * a - z * z)) * 2.0 * a / n;
+  }
+  const double v = envelope_volume(q, -a, a, 2.0 * a / n, 0.0);
+  EXPECT_NEAR(v / exact, 1.0, 0.01);
+  EXPECT_GT(v, 1.5 * sphere);  // the shadow between the axis and the grain counts (about 2/3 of it)
+  // A grain hidden behind another along every ray adds nothing.
+  q.add(Vec3(0.5 * c * std::cos(0.7), 0.5 * c * std::sin(0.7), 0), 0.25 * a, 1.0, 0);
+  EXPECT_DOUBLE_EQ(envelope_volume(q, -a, a, 2.0 * a / n, 0.0), v);
+  EXPECT_THROW(envelope_volume(q, a, a, cell, 0.0), std::invalid_argument);
+  EXPECT_THROW(envelope_volume(q, -a, a, cell, -a), std::invalid_argument);
+}
+
+TEST(Envelope, BallRollingOverASleeveOfGrains) {
+  // Touching grains of radius a on a square lattice wrapped round a cylinder (centres at
+  // radius R_c, 48 around, 10 high). A ball of radius 2a resting on four of them sits with its
+  // centre sqrt((3a)^2 - 2a^2) = sqrt(7) a out from their plane, so the envelope dips from the
+  // grain tops (R_c + a) to (sqrt(7) - 2) a = 0.646 a in the hollows. The rolled surface lies
+  // between those radii everywhere: the volume between pi (R_c + 0.646 a)^2 H and
+  // pi (R_c + a)^2 H (H: the middle 6 rows, clear of the ends). With no ball, rays slip
+  // between the grains and the envelope is lower than with it.
+  const double a = 1e-3;
+  const int around = 48;
+  const double Rc = around * 2.0 * a / (2.0 * M_PI);  // arc spacing 2a (chord slightly less)
+  ParticleStore p;
+  for (int k = 0; k < 10; ++k)
+    for (int j = 0; j < around; ++j) {
+      const double phi = 2.0 * M_PI * j / around;
+      p.add(Vec3(Rc * std::cos(phi), Rc * std::sin(phi), (2 * k + 1) * a), a, 1.0, 0);
+    }
+  const double z0 = 4.0 * a, z1 = 16.0 * a, H = z1 - z0;
+  const double v = envelope_volume(p, z0, z1, a / 6.0, 2.0 * a);
+  EXPECT_GT(v, M_PI * std::pow(Rc + (std::sqrt(7.0) - 2.0) * a, 2) * H);
+  EXPECT_LT(v, M_PI * std::pow(Rc + a, 2) * H);
+  EXPECT_LT(envelope_volume(p, z0, z1, a / 6.0, 0.0), v);
+}
+
 TEST(Stress, AverageAndMeasurementSphereOfAUniaxialChain) {
   // A column of 5 touching spheres between two platens pressed with force F: the average
   // stress over the column's bounding volume is F * height / V along z and zero across.
