@@ -208,6 +208,12 @@ Scene::Scene(const SceneParameters& parameters, const std::string& scene_directo
                                       ? prm_.membrane_contact.normal_stiffness
                                       : t.cell_pressure * 4.0 * r_mean * r_mean /
                                             (prm_.membrane_contact.design_overlap * r_mean);
+    // Membrane penetration number N = sigma3 d / (E t) (Baldi & Nova 1984): the membrane sinks
+    // into the surface voids by about (d/8) N^(1/3) per unit area; beyond N ~ 1 it wraps the
+    // grains past their equators, which a sleeve of triangles cannot follow without folding.
+    membrane_grain_diameter_ = 2.0 * r_mean;
+    membrane_penetration_number_ =
+        t.cell_pressure * membrane_grain_diameter_ / (prm_.fe_membrane.young_modulus * prm_.fe_membrane.thickness);
     SphereMembraneSettings cs;
     cs.normal_stiffness = membrane_contact_stiffness_;
     cs.friction = prm_.membrane_contact.friction;
@@ -583,6 +589,13 @@ std::vector<std::string> Scene::effects_table() const {
                         (fm.wrinkling == membrane_fe::Wrinkling::tension_field ? "tension field" : "none") +
                         ", bending " + (fm.bending == membrane_fe::Bending::discrete_hinge ? "discrete hinge" : "none") +
                         ", " + std::to_string(membrane_->triangle_count()) + " triangles"));
+    const double n = membrane_penetration_number_;
+    t.push_back(row("penetration",
+                    "N = sigma3 d_mean/(E t) = " + fmt(n) + ": about (d_mean/8) N^(1/3) = " +
+                        fmt(membrane_grain_diameter_ / 8.0 * std::cbrt(n)) + " m into the surface voids" +
+                        (n > 1.0 ? " (warning: above 1 the sleeve wraps the grains and folds; raise "
+                                   "FE membrane/Young modulus or thickness)"
+                                 : std::string())));
     t.push_back(row("membrane contact", "k_n = " + fmt(membrane_contact_stiffness_) + " N/m" +
                                             (prm_.membrane_contact.normal_stiffness > 0.0 ? "" : " (automatic)") +
                                             ", friction " + fmt(prm_.membrane_contact.friction)));
@@ -685,6 +698,7 @@ struct Scene::Measurements {
   // Triaxial (FE membrane):
   double volume = 0.0, sigma1 = 0.0, sigma1_platen = 0.0, sigma3 = 0.0, sigma3_membrane = 0.0;
   double q = 0.0, p = 0.0, eta = 0.0, eps_v = 0.0, eps_r = 0.0, eps_q = 0.0;
+  double envelope_volume = 0.0, membrane_penetration = 0.0;  // [m^3], [m]
 };
 
 Scene::Measurements Scene::measure() const {
@@ -740,7 +754,31 @@ Scene::Measurements Scene::measure() const {
   // the axis and six on a ring at half the radius; their mean is an independent check of the
   // platen and wall stresses.
   m.sphere_zz = m.sphere_rr = nan;
-  if ((has_cylinder_ || membrane_) && !p.empty()) {
+  if (membrane_ && !p.empty()) {
+    // Inside the membrane: three spheres on the axis at H/4, H/2 and 3H/4, kept 1.5 d_max clear of
+    // the sleeve and the platens so that no grain they count touches either. Their porosity is
+    // their own (exact lens volumes): the specimen's mean e includes the membrane's penetration.
+    const double zb = w.planes[bottom_wall_].point.z();
+    const double dmax = 2.0 * p.max_radius();
+    const double rs = std::min({0.4 * std::min(prm_.container.diameter, m.height),
+                                0.5 * prm_.container.diameter - 1.5 * dmax, 0.25 * m.height - 1.5 * dmax});
+    if (rs > dmax) {
+      m.sphere_zz = m.sphere_rr = 0.0;
+      for (int k = 1; k <= 3; ++k) {
+        const dem::Vec3 c(0.0, 0.0, zb + 0.25 * k * m.height);
+        const double porosity = 1.0 - dem::solid_fraction_in_sphere(p, c, rs);
+        const dem::Mat3 st = dem::measurement_sphere_stress(sys, c, rs, porosity);
+        m.sphere_zz += st(2, 2) / 3.0;
+        m.sphere_rr += 0.5 * (st(0, 0) + st(1, 1)) / 3.0;
+      }
+    }
+    // Membrane penetration: the volume under a ball of the largest grain diameter rolled over the
+    // grains (cells of d_min/12, as the voxel count) less the volume the membrane encloses, per
+    // unit lateral area.
+    m.envelope_volume = dem::envelope_volume(p, zb, w.planes[top_wall_].point.z(), envelope_cell_, dmax);
+    m.membrane_penetration =
+        (m.envelope_volume - m.volume) / (2.0 * std::sqrt(M_PI * m.volume * m.height));
+  } else if (has_cylinder_ && !p.empty()) {
     const double rs = 0.4 * std::min(prm_.container.diameter, m.height);
     const double zc = 0.5 * (w.planes[top_wall_].point.z() + w.planes[bottom_wall_].point.z());
     const double ring = 0.25 * prm_.container.diameter;
@@ -856,6 +894,7 @@ void Scene::save_model_state(dem::StateWriter& out) const {
   out.put(initial_height_);
   out.put(solid_volume_);
   out.put(voxel_cell_);
+  out.put(envelope_cell_);
   system_->save(out);
   if (breakage_) breakage_->save(out);
   program_->save(out);
@@ -870,6 +909,7 @@ void Scene::load_model_state(dem::StateReader& in) {
     in.get(initial_height_);
     in.get(solid_volume_);
     in.get(voxel_cell_);
+    in.get(envelope_cell_);
     system_->load(in);
     if (breakage_) breakage_->load(in);
     program_->load(in);
@@ -949,6 +989,7 @@ RunStatus Scene::run(const RunOptions& options) {
   }
   // Voxel cells follow the initial smallest grain: fragments must not make the count explode.
   if (!checkpoint) voxel_cell_ = prm_.output.voxel_cell_fraction * 2.0 * sys.particles().min_radius();
+  if (!checkpoint) envelope_cell_ = 2.0 * sys.particles().min_radius() / 12.0;
   if (membrane_ && !checkpoint) {
     // The specimen was made in the rigid cylinder; the FE membrane takes its place.
     sys.walls().cylinders.clear();
@@ -997,7 +1038,7 @@ RunStatus Scene::run(const RunOptions& options) {
   columns.insert(columns.end(), {"e"});
   if (voxel) columns.push_back("e_voxel");
   columns.insert(columns.end(), {"eps_a", "inertial_number", "kinetic_to_work"});
-  if (has_cylinder_) columns.insert(columns.end(), {"sphere_sigma_zz_Pa", "sphere_sigma_rr_Pa"});
+  if (has_cylinder_ || membrane_) columns.insert(columns.end(), {"sphere_sigma_zz_Pa", "sphere_sigma_rr_Pa"});
   if (oedometer) columns.push_back("sigma_target_Pa");
   if (breakage_) columns.insert(columns.end(), {"breakages", "d_min_m", "original_mass_broken_pct"});
   if (creep) columns.push_back("creep_time_s");
@@ -1006,7 +1047,8 @@ RunStatus Scene::run(const RunOptions& options) {
   if (membrane_)
     columns.insert(columns.end(), {"sigma1_Pa", "sigma1_platen_Pa", "sigma3_Pa", "sigma3_membrane_Pa", "q_Pa",
                                    "p_Pa", "eta", "eps_v", "eps_r", "eps_q", "dilatancy", "volume_m3",
-                                   "membrane_contacts", "membrane_min_area_ratio"});
+                                   "membrane_contacts", "membrane_min_area_ratio", "envelope_volume_m3",
+                                   "membrane_penetration_m"});
   if (energy)
     columns.insert(columns.end(), {"strain_J", "slip_J", "damping_J", "viscous_J", "wall_work_J",
                                    "body_work_J", "energy_balance_J"});
@@ -1056,7 +1098,7 @@ RunStatus Scene::run(const RunOptions& options) {
     v.push_back(m.e);
     if (voxel) v.push_back(m.e_voxel);
     v.insert(v.end(), {m.eps_a, m.inertial_number, m.kinetic_to_work});
-    if (has_cylinder_) v.insert(v.end(), {m.sphere_zz, m.sphere_rr});
+    if (has_cylinder_ || membrane_) v.insert(v.end(), {m.sphere_zz, m.sphere_rr});
     if (oedometer) v.push_back(program_->target_stress());
     if (breakage_) v.insert(v.end(), {static_cast<double>(breakage_->total_breakages()), 2.0 * sys.particles().min_radius(),
                                       100.0 * breakage_->original_mass_broken() / rp.total_mass});
@@ -1071,7 +1113,7 @@ RunStatus Scene::run(const RunOptions& options) {
       rp.last_eps_v = m.eps_v;
       v.insert(v.end(), {m.sigma1, m.sigma1_platen, m.sigma3, m.sigma3_membrane, m.q, m.p, m.eta, m.eps_v,
                          m.eps_r, m.eps_q, dilatancy, m.volume, static_cast<double>(membrane_->contact_count()),
-                         membrane_->min_area_ratio()});
+                         membrane_->min_area_ratio(), m.envelope_volume, m.membrane_penetration});
     }
     if (energy) {
       const auto& en = sys.energy();

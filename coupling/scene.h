@@ -97,6 +97,8 @@ class Scene {
   void write_bond_strengths(const std::string& dir) const;
   std::vector<double> creep_times_;                // [s], creep procedure
   double membrane_contact_stiffness_ = 0.0;        // [N/m]
+  double membrane_grain_diameter_ = 0.0;           // mean grain diameter d_mean [m]
+  double membrane_penetration_number_ = 0.0;       // sigma3 d_mean / (E t) [-]
   std::unique_ptr<LoadProgram> program_;
   std::vector<double> planned_diameters_;  // radius expansion: sizes to create in run()
   dem::RadiusExpansionReport generation_report_;
@@ -106,6 +108,7 @@ class Scene {
   double initial_height_ = 0.0; // H_0 [m]
   double solid_volume_ = 0.0;   // [m^3]
   double voxel_cell_ = 0.0;     // voxel size for e_voxel, fixed by the initial d_min [m]
+  double envelope_cell_ = 0.0;  // cell of the specimen envelope, d_min/12 of the initial grains [m]
 };
 
 }  // namespace demfe::coupling

@@ -62,6 +62,12 @@ demfe_app_test(triaxial_hydrostatic_short ${_app}/triaxial_hydrostatic_short.prm
   ${_app}/triaxial_hydrostatic_short.expected.csv
   "step=0,0;particles=0,0;sigma_v_Pa=1e-6,1;sigma3_Pa=0,1e-9;sigma3_membrane_Pa=1e-6,1;e=1e-9,0;volume_m3=1e-9,0;membrane_contacts=0,0")
 
+# The same at 1 MPa with the membrane stiffened to keep sigma3 d/(E t) = 0.48 (docs/triaxial.md):
+# consolidation completes; sigma3 on the membrane and the penetration are pinned.
+demfe_app_test(triaxial_hydrostatic_1MPa_short ${_app}/triaxial_hydrostatic_1MPa_short.prm
+  ${_app}/triaxial_hydrostatic_1MPa_short.expected.csv
+  "step=0,0;particles=0,0;sigma_v_Pa=1e-6,1;sigma3_Pa=0,1e-9;sigma3_membrane_Pa=1e-6,1;e=1e-9,0;volume_m3=1e-9,0;membrane_contacts=0,0;membrane_penetration_m=1e-6,1e-12")
+
 # The same on a sleeve read from meshes/ (the generated mesh written to a Gmsh file) with hinge
 # bending: reading the file reproduces the generated sleeve, so the history is that of the
 # generated sleeve with bending (checked by hand: identical to the last digit).
