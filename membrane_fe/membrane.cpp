@@ -72,6 +72,68 @@ Membrane::Membrane(const dealii::Triangulation<2, 3>& reference, const MembraneP
   }
   if (parameters_.bending == Bending::discrete_hinge)
     hinges_ = make_hinges(eigen_positions(mesh_.nodes), mesh_.triangles, parameters_.bending_stiffness());
+  built_references_ = references_;
+  hoop_growth_.assign(references_.size(), 1.0);
+}
+
+void Membrane::grow_reference(unsigned int t) {
+  // Grown reference edges G Dm, so Dm^-1 -> Dm^-1 G^-1 with G^-1 = I + (1/g - 1) e e^T.
+  const Eigen::Vector2d& e = hoop_directions_[t];
+  const double g = hoop_growth_[t];
+  const Eigen::Matrix2d g_inverse = Eigen::Matrix2d::Identity() + (1.0 / g - 1.0) * e * e.transpose();
+  references_[t].dm_inverse = built_references_[t].dm_inverse * g_inverse;
+  references_[t].area = built_references_[t].area * g;
+}
+
+void Membrane::compute_hoop_directions() {
+  hoop_directions_.resize(references_.size());
+  for (unsigned int t = 0; t < references_.size(); ++t) {
+    // Frame basis Q = E Dm^-1 (3x2) maps frame coordinates to space; e_theta = (-y, x, 0)/r at
+    // the centroid, expressed in the frame as Q^T e_theta.
+    const TriangleNodes X = reference_triangle_positions(t);
+    const Eigen::Vector3d c = X.rowwise().mean();
+    Eigen::Matrix<double, 3, 2> edges;
+    edges.col(0) = X.col(1) - X.col(0);
+    edges.col(1) = X.col(2) - X.col(0);
+    const Eigen::Matrix<double, 3, 2> q = edges * built_references_[t].dm_inverse;
+    hoop_directions_[t] = (q.transpose() * Eigen::Vector3d(-c.y(), c.x(), 0.0).normalized()).normalized();
+  }
+}
+
+unsigned int Membrane::relieve_hoop_tension(double threshold, double increment, double band_height) {
+  if (mesh_.rings.size() != 2) throw std::logic_error("Membrane::relieve_hoop_tension: the membrane is not a sleeve");
+  if (!(band_height > 0.0)) throw std::invalid_argument("Membrane::relieve_hoop_tension: band height must be positive");
+  const unsigned int n = static_cast<unsigned int>(references_.size());
+  if (hoop_directions_.empty()) compute_hoop_directions();
+  double z_min = std::numeric_limits<double>::max();
+  std::vector<double> z_centroid(n);
+  for (unsigned int t = 0; t < n; ++t) {
+    z_centroid[t] = reference_triangle_positions(t).row(2).mean();
+    z_min = std::min(z_min, z_centroid[t]);
+  }
+  std::vector<double> stretch_sum, count;
+  std::vector<unsigned int> band(n);
+  for (unsigned int t = 0; t < n; ++t) {
+    band[t] = static_cast<unsigned int>((z_centroid[t] - z_min) / band_height);
+    if (band[t] >= stretch_sum.size()) {
+      stretch_sum.resize(band[t] + 1, 0.0);
+      count.resize(band[t] + 1, 0.0);
+    }
+    stretch_sum[band[t]] += (deformation_gradient(references_[t], triangle_positions(t)) * hoop_directions_[t]).norm();
+    count[band[t]] += 1.0;
+  }
+  std::vector<bool> grow(stretch_sum.size());
+  unsigned int grown = 0;
+  for (std::size_t b = 0; b < grow.size(); ++b) {
+    grow[b] = count[b] > 0.0 && stretch_sum[b] / count[b] > 1.0 + threshold;
+    grown += grow[b] ? 1 : 0;
+  }
+  for (unsigned int t = 0; t < n; ++t)
+    if (grow[band[t]]) {
+      hoop_growth_[t] *= 1.0 + increment;
+      grow_reference(t);
+    }
+  return grown;
 }
 
 const std::vector<unsigned int>& Membrane::ring_nodes(unsigned int ring) const {
@@ -223,6 +285,13 @@ void Membrane::advance(double dt) {
   clear_external_forces();
 }
 
+void Membrane::support_node_at_height(unsigned int node, double z, double vz) {
+  if (node >= n_nodes()) throw std::invalid_argument("support_node_at_height: no node " + std::to_string(node));
+  if (!last_increment_.empty()) last_increment_[node][2] += z - positions_[node][2];
+  positions_[node][2] = z;
+  velocities_[node][2] = vz;
+}
+
 void Membrane::step(double time, double dt) {
   compute_forces(time);
   advance(dt);
@@ -236,7 +305,9 @@ double Membrane::stable_time_step() const {
     const TriangleReference& ref = references_[t];
     const TriangleStiffness K = internal_stiffness(ref, triangle_positions(t), elastic, parameters_.thickness);
     eig.compute(K, Eigen::EigenvaluesOnly);
-    const double element_node_mass = parameters_.density * parameters_.thickness * ref.area / 3.0;
+    // The lumped masses stay those of the reference as built (hoop relief grows the reference,
+    // not the material).
+    const double element_node_mass = parameters_.density * parameters_.thickness * built_references_[t].area / 3.0;
     omega_squared_max = std::max(omega_squared_max, eig.eigenvalues().maxCoeff() / element_node_mass);
   }
   // The hinges add their own bound (the largest eigenvalue of a sum is at most the sum of the
@@ -271,7 +342,7 @@ MembraneRunState Membrane::state() const {
   return {positions_,       velocities_,           forces_,           pressure_forces_,
           external_forces_, prescribed_velocities_, last_pressure_forces_, last_external_forces_,
           last_increment_,  have_last_step_,        energy_,           min_area_ratio_,
-          inverted_triangles_};
+          inverted_triangles_, hoop_growth_};
 }
 
 void Membrane::set_state(const MembraneRunState& s) {
@@ -294,6 +365,18 @@ void Membrane::set_state(const MembraneRunState& s) {
   energy_ = s.energy;
   min_area_ratio_ = s.min_area_ratio;
   inverted_triangles_ = s.inverted_triangles;
+  if (!s.hoop_growth.empty()) {
+    if (s.hoop_growth.size() != references_.size())
+      throw std::invalid_argument("Membrane::set_state: state has " + std::to_string(s.hoop_growth.size()) +
+                                  " hoop growth factors for " + std::to_string(references_.size()) + " triangles");
+    hoop_growth_ = s.hoop_growth;
+    bool grown = false;
+    for (const double g : hoop_growth_) grown = grown || g != 1.0;
+    if (grown) {
+      compute_hoop_directions();
+      for (unsigned int t = 0; t < references_.size(); ++t) grow_reference(t);
+    }
+  }
 }
 
 }  // namespace demfe::membrane_fe

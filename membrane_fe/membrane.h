@@ -46,6 +46,7 @@ struct MembraneRunState {
   MembraneEnergy energy;
   double min_area_ratio = 1.0;
   unsigned int inverted_triangles = 0;
+  std::vector<double> hoop_growth;  // per triangle (relieve_hoop_tension); empty: none
 };
 
 class Membrane {
@@ -87,6 +88,22 @@ class Membrane {
 
   // The running state, and its restoration (same mesh and parameters; throws
   // std::invalid_argument when the node count differs).
+  // Hoop-tension relief of a sleeve (the reference study expanded a row of membrane balls by
+  // 0.5 % when its mean bond stretch exceeded 1 %): triangles are grouped in bands of reference
+  // height `band_height` by their centroid; a band whose mean hoop stretch |F e_theta| exceeds
+  // 1 + threshold grows its reference circumferentially, g -> g (1 + increment). The elastic
+  // deformation is then F G^-1 with G = I + (g - 1) e_theta e_theta^T in the triangle's
+  // reference plane (and A0 -> g A0), so the band's hoop tension falls while its bridging over
+  // the voids, a local stretch, stays. Returns the number of bands grown. Sleeves only.
+  unsigned int relieve_hoop_tension(double threshold, double increment, double band_height);
+  // Circumferential growth factor g of each triangle (1 until relieved).
+  const std::vector<double>& hoop_growth() const { return hoop_growth_; }
+
+  // Unilateral support by a rigid body the membrane cannot enter (a platen): after advance(),
+  // puts node `node` back at height z with vertical velocity vz; the step's position increment
+  // follows, so the energy bookkeeping sees the move.
+  void support_node_at_height(unsigned int node, double z, double vz);
+
   MembraneRunState state() const;
   void set_state(const MembraneRunState& state);
 
@@ -159,6 +176,13 @@ class Membrane {
   std::vector<std::array<dealii::types::global_dof_index, 3>> node_dofs_;
   SurfaceMesh mesh_;
   std::vector<TriangleReference> references_;
+  // Hoop relief: the references as built, each triangle's unit hoop direction in its reference
+  // frame, and its growth factor (references_ = grown copies).
+  std::vector<TriangleReference> built_references_;
+  std::vector<Eigen::Vector2d> hoop_directions_;
+  std::vector<double> hoop_growth_;
+  void compute_hoop_directions();
+  void grow_reference(unsigned int triangle);
   std::vector<Hinge> hinges_;
   std::vector<double> masses_;
   std::vector<dealii::Point<3>> positions_;

@@ -25,6 +25,14 @@ void MembraneParameters::validate() const {
   require_positive("element size", element_size);
   if (!(damping >= 0.0) || !std::isfinite(damping))
     throw std::invalid_argument("FE membrane: damping must be non-negative, got " + format_number(damping));
+  if (!(hoop_relief_stretch >= 0.0) || !std::isfinite(hoop_relief_stretch))
+    throw std::invalid_argument("FE membrane: hoop relief stretch must be non-negative (0 = off), got " +
+                                format_number(hoop_relief_stretch));
+  if (!(hoop_relief_increment > 0.0 && hoop_relief_increment <= 0.1))
+    throw std::invalid_argument("FE membrane: hoop relief increment must be in (0, 0.1], got " +
+                                format_number(hoop_relief_increment));
+  if (hoop_relief_interval == 0)
+    throw std::invalid_argument("FE membrane: hoop relief interval must be at least 1 step, got 0");
 }
 
 void MembraneParameters::declare(dealii::ParameterHandler& prm) {
@@ -52,6 +60,15 @@ void MembraneParameters::declare(dealii::ParameterHandler& prm) {
   prm.declare_entry("wrinkling", "tension field", Selection("none|tension field"),
                     "Treatment of in-plane compression: none (elastic law carries it) or tension field "
                     "(wrinkled and slack regions carry no compressive principal stress).");
+  prm.declare_entry("hoop relief stretch", "0", Double(0.0),
+                    "Hoop-tension relief as the reference study's membrane had it [-]: a band of the sleeve "
+                    "(one element high) whose mean hoop stretch exceeds 1 + this value grows its reference "
+                    "circumference by 'hoop relief increment', so the sleeve's hoop tension stops adding to "
+                    "sigma3 as the specimen bulges. 0: off (the elastic sleeve). The study used 0.01.");
+  prm.declare_entry("hoop relief increment", "0.005", Double(0.0, 0.1),
+                    "Relative growth of a band's reference circumference per relief [-] (the study: 0.005).");
+  prm.declare_entry("hoop relief interval", "1000", dealii::Patterns::Integer(1),
+                    "Steps between two hoop-relief checks [-].");
   prm.declare_entry("pressure load", "follower", Selection("follower|dead"),
                     "Cell pressure on the current surface (follower) or on the reference surface (dead, "
                     "for verification only).");
@@ -70,6 +87,9 @@ MembraneParameters MembraneParameters::parse(dealii::ParameterHandler& prm) {
   p.bending = prm.get("bending") == "discrete hinge" ? Bending::discrete_hinge : Bending::none;
   p.wrinkling = prm.get("wrinkling") == "tension field" ? Wrinkling::tension_field : Wrinkling::none;
   p.pressure_load = prm.get("pressure load") == "dead" ? PressureLoad::dead : PressureLoad::follower;
+  p.hoop_relief_stretch = prm.get_double("hoop relief stretch");
+  p.hoop_relief_increment = prm.get_double("hoop relief increment");
+  p.hoop_relief_interval = static_cast<unsigned int>(prm.get_integer("hoop relief interval"));
   prm.leave_subsection();
   p.validate();
   return p;

@@ -29,6 +29,12 @@ struct MembraneParameters {
   Bending bending = Bending::none;
   Wrinkling wrinkling = Wrinkling::tension_field;
   PressureLoad pressure_load = PressureLoad::follower;
+  // Hoop-tension relief (Membrane::relieve_hoop_tension): checked every `hoop_relief_interval`
+  // steps; a band of the sleeve whose mean hoop stretch exceeds 1 + hoop_relief_stretch grows its
+  // reference circumference by the factor 1 + hoop_relief_increment. 0 stretch: off.
+  double hoop_relief_stretch = 0.0;     // [-]
+  double hoop_relief_increment = 0.005;  // [-]
+  unsigned int hoop_relief_interval = 1000;  // [steps]
 
   // Plate bending stiffness D = E H^3 / (12 (1 - nu^2)) with nu = 1/2 (incompressible) [N m].
   double bending_stiffness() const { return young_modulus * thickness * thickness * thickness / 9.0; }

@@ -1,0 +1,119 @@
+// Hoop-tension relief (Membrane::relieve_hoop_tension): a sleeve widened uniformly carries a hoop
+// tension that the relief removes step by step, leaving its axial state and its local stretches
+// alone, and a checkpointed membrane rebuilds its grown reference exactly.
+#include <gtest/gtest.h>
+
+#include <deal.II/grid/tria.h>
+
+#include <cmath>
+#include <vector>
+
+#include "membrane_fe/membrane.h"
+#include "membrane_fe/sleeve.h"
+
+using namespace demfe::membrane_fe;
+
+namespace {
+
+constexpr double R = 0.008, L = 0.016;  // [m]
+
+std::unique_ptr<Membrane> sleeve() {
+  SleeveGeometry g;
+  g.radius = R;
+  g.length = L;
+  g.z_bottom = 0.0;
+  g.element_size = 2.0 * M_PI * R / 32.0 * (1.0 + 1e-9);
+  dealii::Triangulation<2, 3> tria;
+  make_sleeve(tria, g);
+  MembraneParameters p;
+  p.young_modulus = 1.4e7;
+  p.wrinkling = Wrinkling::none;  // the elastic law, so that a relieved hoop shows as compression
+  return std::make_unique<Membrane>(tria, p);
+}
+
+// The sleeve widened radially by `lambda` (hoop stretch lambda, axial stretch 1).
+void widen(Membrane& m, double lambda) {
+  std::vector<dealii::Point<3>> x = m.reference_positions();
+  for (auto& p : x) p = dealii::Point<3>(lambda * p[0], lambda * p[1], p[2]);
+  m.set_positions(x);
+}
+
+// Net radial force of the internal forces on the nodes [N] (inward when the hoop is in tension).
+double radial_internal_force(Membrane& m) {
+  m.compute_forces(0.0);
+  double f = 0.0;
+  for (unsigned int a = 0; a < m.n_nodes(); ++a) {
+    const auto& x = m.positions()[a];
+    const double r = std::hypot(x[0], x[1]);
+    f += (m.forces()[a][0] * x[0] + m.forces()[a][1] * x[1]) / r;
+  }
+  return f;
+}
+
+}  // namespace
+
+TEST(HoopRelief, GrowsTheBandsUntilTheHoopStretchIsWithinTheThreshold) {
+  // Stretch 1.03, threshold 1 %, increments of 0.5 %: the k-th relief leaves 1.03/1.005^k, which
+  // first falls below 1.01 at k = 4 (1.0097); every band grows together (uniform widening).
+  auto m = sleeve();
+  widen(*m, 1.03);
+  const double band = 2.0 * M_PI * R / 32.0;
+  const double f0 = radial_internal_force(*m);
+  EXPECT_LT(f0, 0.0);  // hoop tension pulls the nodes in
+  unsigned int reliefs = 0;
+  while (m->relieve_hoop_tension(0.01, 0.005, band) > 0) ++reliefs;
+  EXPECT_EQ(reliefs, 4u);
+  for (const double g : m->hoop_growth()) EXPECT_NEAR(g, std::pow(1.005, 4), 1e-12);
+  // What is left of the hoop tension: an incompressible neo-Hookean sleeve at hoop stretch l
+  // (axial 1) carries the hoop force per axial length N = mu H (l^2 - l^-2)/l (Cauchy stress
+  // mu (l^2 - l^-2) times the current thickness H/l); grown by g it is the same at the elastic
+  // stretch l/g. The net radial pull 2 pi L N scales with N, so the ratio is N(l_e)/N(l).
+  // 1 %: the polygonal sleeve's chords and the hoop direction taken at the centroids.
+  const double le = 1.03 / std::pow(1.005, 4);
+  auto tension = [](double l) { return (l * l - 1.0 / (l * l)) / l; };
+  const double expected = tension(le) / tension(1.03);
+  EXPECT_NEAR(radial_internal_force(*m) / f0, expected, 0.01 * expected);
+  EXPECT_LT(radial_internal_force(*m) / f0, 0.4);
+}
+
+TEST(HoopRelief, LeavesUnstretchedBandsAndTheAxialStateAlone) {
+  // Only the lower half widened (nodes below L/2 at stretch 1.03, the rest at rest): the upper
+  // bands do not grow; an axial stretch alone grows nothing.
+  auto m = sleeve();
+  std::vector<dealii::Point<3>> x = m->reference_positions();
+  for (auto& p : x)
+    if (p[2] < 0.5 * L - 1e-9) p = dealii::Point<3>(1.03 * p[0], 1.03 * p[1], p[2]);
+  m->set_positions(x);
+  const double band = 2.0 * M_PI * R / 32.0;
+  EXPECT_GT(m->relieve_hoop_tension(0.01, 0.005, band), 0u);
+  for (unsigned int t = 0; t < m->triangles().size(); ++t) {
+    double zc = 0.0;
+    for (const unsigned int a : m->triangles()[t]) zc += m->reference_positions()[a][2] / 3.0;
+    if (zc > 0.5 * L + band) {
+      EXPECT_EQ(m->hoop_growth()[t], 1.0) << "triangle " << t;
+    }
+  }
+  auto axial = sleeve();
+  std::vector<dealii::Point<3>> y = axial->reference_positions();
+  for (auto& p : y) p = dealii::Point<3>(p[0], p[1], 1.2 * p[2]);
+  axial->set_positions(y);
+  EXPECT_EQ(axial->relieve_hoop_tension(0.01, 0.005, band), 0u);
+}
+
+TEST(HoopRelief, StateRoundTripRebuildsTheGrownReference) {
+  auto m = sleeve();
+  widen(*m, 1.03);
+  const double band = 2.0 * M_PI * R / 32.0;
+  m->relieve_hoop_tension(0.01, 0.005, band);
+  m->relieve_hoop_tension(0.01, 0.005, band);
+  m->compute_forces(0.0);
+  const MembraneRunState s = m->state();
+  auto fresh = sleeve();
+  fresh->set_state(s);
+  fresh->compute_forces(0.0);
+  for (unsigned int a = 0; a < m->n_nodes(); ++a)
+    for (int i = 0; i < 3; ++i) EXPECT_EQ(fresh->forces()[a][i], m->forces()[a][i]);
+  MembraneRunState bad = s;
+  bad.hoop_growth.pop_back();
+  EXPECT_THROW(fresh->set_state(bad), std::invalid_argument);
+}
