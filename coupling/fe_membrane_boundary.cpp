@@ -11,7 +11,7 @@ namespace demfe::coupling {
 FeMembraneBoundary::FeMembraneBoundary(const membrane_fe::MembraneParameters& membrane,
                                        const SphereMembraneSettings& contact, double radius,
                                        double z_bottom, double z_top)
-    : contact_(contact), contact_stiffness_(contact.normal_stiffness) {
+    : contact_(contact), contact_stiffness_(contact.normal_stiffness), radius_(radius) {
   membrane_fe::SleeveGeometry g;
   g.radius = radius;
   g.z_bottom = z_bottom;
@@ -29,6 +29,21 @@ FeMembraneBoundary::FeMembraneBoundary(const membrane_fe::MembraneParameters& me
   for (const auto& t : membrane_->triangles()) triangles_.push_back({t[0], t[1], t[2]});
   positions_.resize(membrane_->n_nodes());
   velocities_.resize(membrane_->n_nodes());
+  // Relief bands one element high: sqrt(2 A) is the edge of the sleeve's right triangles.
+  double area = 0.0;
+  for (const auto& r : membrane_->triangle_references()) area += r.area;
+  relief_band_height_ = std::sqrt(2.0 * area / static_cast<double>(membrane_->triangle_references().size()));
+}
+
+unsigned int FeMembraneBoundary::relieve_hoop_tension(std::uint64_t step) {
+  const auto& p = membrane_->parameters();
+  if (p.hoop_relief_stretch == 0.0 || step % p.hoop_relief_interval != 0) return 0;
+  return membrane_->relieve_hoop_tension(p.hoop_relief_stretch, p.hoop_relief_increment, relief_band_height_);
+}
+
+double FeMembraneBoundary::max_hoop_growth() const {
+  const auto& g = membrane_->hoop_growth();
+  return g.empty() ? 1.0 : *std::max_element(g.begin(), g.end());
 }
 
 void FeMembraneBoundary::set_cell_pressure(std::function<double(double)> pressure_of_time) {
@@ -56,7 +71,25 @@ void FeMembraneBoundary::contact(dem::ParticleStore& particles, double dt) {
 
 void FeMembraneBoundary::forces(double time) { membrane_->compute_forces(time); }
 
-void FeMembraneBoundary::advance(double dt) { membrane_->advance(dt); }
+void FeMembraneBoundary::advance(double dt) {
+  membrane_->advance(dt);
+  // The platens are solid: a sleeve node that ends the step inside one (beyond its face, within
+  // the specimen radius) is put back on the face and moves with it. Without this support the
+  // rows next to a ring fold over it into the platen once the sleeve there is compressed
+  // (docs/triaxial.md: shear at 1 MPa folded at the top ring).
+  const auto& x = membrane_->positions();
+  const auto& v = membrane_->velocities();
+  const unsigned bottom = membrane_->ring_nodes(0).front(), top = membrane_->ring_nodes(1).front();
+  const double z_bottom = x[bottom][2], z_top = x[top][2];
+  const double v_bottom = v[bottom][2], v_top = v[top][2];
+  for (unsigned n = 0; n < membrane_->n_nodes(); ++n) {
+    if (membrane_->is_constrained(n, 2) || std::hypot(x[n][0], x[n][1]) >= radius_) continue;
+    if (x[n][2] > z_top)
+      membrane_->support_node_at_height(n, z_top, v_top);
+    else if (x[n][2] < z_bottom)
+      membrane_->support_node_at_height(n, z_bottom, v_bottom);
+  }
+}
 
 void FeMembraneBoundary::follow_platens(double bottom_velocity_z, double top_velocity_z) {
   membrane_->set_ring_velocity(0, dealii::Tensor<1, 3>({0.0, 0.0, bottom_velocity_z}));
@@ -133,6 +166,7 @@ void FeMembraneBoundary::save(dem::StateWriter& out) const {
   out.put(s.energy);
   out.put(s.min_area_ratio);
   out.put(s.inverted_triangles);
+  out.put(s.hoop_growth);
   out.put(positions_);
   out.put(velocities_);
   out.put(nodal_forces_);
@@ -156,6 +190,7 @@ void FeMembraneBoundary::load(dem::StateReader& in) {
   in.get(s.energy);
   in.get(s.min_area_ratio);
   in.get(s.inverted_triangles);
+  s.hoop_growth = in.get<std::vector<double>>();
   try {
     membrane_->set_state(s);
   } catch (const std::invalid_argument& e) {

@@ -9,6 +9,7 @@
 //   membrane_integration  advance(dt): central difference; the end rings follow the platens
 #pragma once
 
+#include <cstdint>
 #include <functional>
 #include <memory>
 #include <string>
@@ -36,6 +37,13 @@ class FeMembraneBoundary {
   // Ring velocities: bottom ring with the bottom platen, top ring with the top platen [m/s].
   void follow_platens(double bottom_velocity_z, double top_velocity_z);
 
+  // Hoop-tension relief (Membrane::relieve_hoop_tension) when the scene asks for it (FE
+  // membrane/hoop relief stretch > 0) and `step` is a multiple of the relief interval, in bands
+  // one element high; returns the number of bands grown.
+  unsigned int relieve_hoop_tension(std::uint64_t step);
+  // Largest circumferential growth factor of the sleeve's reference [-].
+  double max_hoop_growth() const;
+
   // Stable step of the membrane (no safety factor) and of a node pressed by one contact spring
   // sqrt(m_node/k) (PFC-style bound for the penalty contact) [s].
   double stable_time_step() const;
@@ -51,6 +59,7 @@ class FeMembraneBoundary {
   // Centroid of the first inverted triangle [m] (where the guard reports the fold).
   Vec3 inverted_triangle_centroid() const;
   unsigned int node_count() const { return membrane_->n_nodes(); }
+  const std::vector<dealii::Point<3>>& node_positions() const { return membrane_->positions(); }
   std::size_t triangle_count() const { return membrane_->triangles().size(); }
 
   // Writes the next file of the membrane series (membrane.pvd in `directory`).
@@ -64,6 +73,8 @@ class FeMembraneBoundary {
   std::unique_ptr<membrane_fe::Membrane> membrane_;
   SphereMembraneContact contact_;
   double contact_stiffness_;
+  double radius_;                    // specimen (and platen) radius [m]
+  double relief_band_height_ = 0.0;  // [m]
   std::vector<Vec3> positions_, velocities_, nodal_forces_;
   std::vector<double> masses_;
   std::vector<std::array<unsigned, 3>> triangles_;

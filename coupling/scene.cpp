@@ -588,6 +588,11 @@ std::vector<std::string> Scene::effects_table() const {
                         ", damping " + fmt(fm.damping) + " 1/s, wrinkling " +
                         (fm.wrinkling == membrane_fe::Wrinkling::tension_field ? "tension field" : "none") +
                         ", bending " + (fm.bending == membrane_fe::Bending::discrete_hinge ? "discrete hinge" : "none") +
+                        ", hoop relief " +
+                        (fm.hoop_relief_stretch > 0.0 ? "above stretch 1 + " + fmt(fm.hoop_relief_stretch) + " by " +
+                                                            fmt(fm.hoop_relief_increment) + " every " +
+                                                            std::to_string(fm.hoop_relief_interval) + " steps"
+                                                      : std::string("off")) +
                         ", " + std::to_string(membrane_->triangle_count()) + " triangles"));
     const double n = membrane_penetration_number_;
     t.push_back(row("penetration",
@@ -1049,6 +1054,8 @@ RunStatus Scene::run(const RunOptions& options) {
                                    "p_Pa", "eta", "eps_v", "eps_r", "eps_q", "dilatancy", "volume_m3",
                                    "membrane_contacts", "membrane_min_area_ratio", "envelope_volume_m3",
                                    "membrane_penetration_m"});
+  const bool hoop_relief = membrane_ && prm_.fe_membrane.hoop_relief_stretch > 0.0;
+  if (hoop_relief) columns.push_back("membrane_hoop_growth");
   if (energy)
     columns.insert(columns.end(), {"strain_J", "slip_J", "damping_J", "viscous_J", "wall_work_J",
                                    "body_work_J", "energy_balance_J"});
@@ -1115,6 +1122,7 @@ RunStatus Scene::run(const RunOptions& options) {
                          m.eps_r, m.eps_q, dilatancy, m.volume, static_cast<double>(membrane_->contact_count()),
                          membrane_->min_area_ratio(), m.envelope_volume, m.membrane_penetration});
     }
+    if (hoop_relief) v.push_back(membrane_->max_hoop_growth());
     if (energy) {
       const auto& en = sys.energy();
       v.insert(v.end(), {en.strain, en.slip_dissipated, en.damping_dissipated,
@@ -1204,7 +1212,10 @@ RunStatus Scene::run(const RunOptions& options) {
                          " (try a stiffer Membrane contact/normal stiffness or a smaller FE membrane/element size)");
       }
     });
-    loop.attach("membrane_forces", [&] { membrane_->forces(sys.time()); });
+    loop.attach("membrane_forces", [&] {
+      membrane_->relieve_hoop_tension(sys.step_count());
+      membrane_->forces(sys.time());
+    });
   }
   loop.attach("integration", [&] { sys.integrate(); });
   if (membrane_) loop.attach("membrane_integration", [&] { membrane_->advance(sys.time_step()); });

@@ -50,6 +50,7 @@ add_executable(membrane_unit_tests
   unit/test_membrane_material.cpp
   unit/test_membrane_output.cpp
   unit/test_membrane_shortening.cpp
+  unit/test_membrane_hoop_relief.cpp
   unit/test_sleeve.cpp
 )
 target_link_libraries(membrane_unit_tests PRIVATE membrane_fe GTest::gtest)
@@ -70,7 +71,7 @@ target_compile_definitions(cli_unit_tests PRIVATE
 gtest_discover_tests(cli_unit_tests PROPERTIES LABELS unit TIMEOUT ${DEMFE_UNIT_TIMEOUT} ENVIRONMENT OMP_NUM_THREADS=1
                      DISCOVERY_TIMEOUT 60 WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
 
-add_executable(coupling_unit_tests unit/test_sphere_membrane_contact.cpp)
+add_executable(coupling_unit_tests unit/test_sphere_membrane_contact.cpp unit/test_fe_membrane_boundary.cpp)
 target_link_libraries(coupling_unit_tests PRIVATE coupling GTest::gtest_main)
 demfe_target_options(coupling_unit_tests)
 demfe_use_dealii(coupling_unit_tests)
