@@ -74,9 +74,10 @@ void FeMembraneBoundary::forces(double time) { membrane_->compute_forces(time); 
 void FeMembraneBoundary::advance(double dt) {
   membrane_->advance(dt);
   // The platens are solid: a sleeve node that ends the step inside one (beyond its face, within
-  // the specimen radius) is put back on the face and moves with it. Without this support the
-  // rows next to a ring fold over it into the platen once the sleeve there is compressed
-  // (docs/triaxial.md: shear at 1 MPa folded at the top ring).
+  // the specimen radius) is put back on the face and moves with it. A slack sleeve overtaken
+  // by a fast ring would otherwise enter the platen (test_fe_membrane_boundary.cpp). It does
+  // not cure the fold next to the top ring in the 1 MPa shear, which happens within the
+  // sleeve (docs/triaxial.md).
   const auto& x = membrane_->positions();
   const auto& v = membrane_->velocities();
   const unsigned bottom = membrane_->ring_nodes(0).front(), top = membrane_->ring_nodes(1).front();
