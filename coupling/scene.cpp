@@ -450,7 +450,13 @@ void Scene::generate_by_radius_expansion(RunLog& log) {
     throw SceneError("Specimen/voids ratio = " + fmt(sp.voids_ratio) +
                      " is denser than this grading packs here without locked-in stress (mean stress " +
                      fmt(rep.residual_mean_stress) + " Pa after expansion > Specimen/residual stress limit = " +
-                     fmt(limit) + " Pa); the densest achievable voids ratio is about " + fmt(densest, 3));
+                     fmt(limit) + " Pa); the densest achievable voids ratio is about " + fmt(densest, 3) +
+                     (rep.unbalanced_ratio > sp.relaxation_ratio
+                          ? " with this relaxation, which stopped at Specimen/max relaxation steps = " +
+                                std::to_string(sp.max_relaxation_steps) + " (unbalanced ratio " +
+                                fmt(rep.unbalanced_ratio) +
+                                "): frictionless grains go on rearranging, and more steps may release the stress"
+                          : std::string()));
   }
   sys.set_friction(0, prm_.grains.friction);
   const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
@@ -755,14 +761,14 @@ Scene::Measurements Scene::measure() const {
       m.e_voxel = dem::voxel_count(p, region, voxel_cell_).voids_ratio();
     }
   }
-  // Measurement spheres (PFC3D): seven spheres of radius 0.4 x min(D, H) at mid-height, one on
-  // the axis and six on a ring at half the radius; their mean is an independent check of the
-  // platen and wall stresses.
+  // Measurement spheres: the stress of the solid each holds (dem::measurement_sphere_stress),
+  // an independent check of the platen, wall and membrane stresses. It needs no porosity, so the
+  // membrane's penetration into the surface voids, which lowers the specimen's mean e, does not
+  // enter it.
   m.sphere_zz = m.sphere_rr = nan;
   if (membrane_ && !p.empty()) {
     // Inside the membrane: three spheres on the axis at H/4, H/2 and 3H/4, kept 1.5 d_max clear of
-    // the sleeve and the platens so that no grain they count touches either. Their porosity is
-    // their own (exact lens volumes): the specimen's mean e includes the membrane's penetration.
+    // the sleeve and the platens so that no grain they count touches either.
     const double zb = w.planes[bottom_wall_].point.z();
     const double dmax = 2.0 * p.max_radius();
     const double rs = std::min({0.4 * std::min(prm_.container.diameter, m.height),
@@ -771,8 +777,7 @@ Scene::Measurements Scene::measure() const {
       m.sphere_zz = m.sphere_rr = 0.0;
       for (int k = 1; k <= 3; ++k) {
         const dem::Vec3 c(0.0, 0.0, zb + 0.25 * k * m.height);
-        const double porosity = 1.0 - dem::solid_fraction_in_sphere(p, c, rs);
-        const dem::Mat3 st = dem::measurement_sphere_stress(sys, c, rs, porosity);
+        const dem::Mat3 st = dem::measurement_sphere_stress(sys, c, rs);
         m.sphere_zz += st(2, 2) / 3.0;
         m.sphere_rr += 0.5 * (st(0, 0) + st(1, 1)) / 3.0;
       }
@@ -784,15 +789,18 @@ Scene::Measurements Scene::measure() const {
     m.membrane_penetration =
         (m.envelope_volume - m.volume) / (2.0 * std::sqrt(M_PI * m.volume * m.height));
   } else if (has_cylinder_ && !p.empty()) {
+    // In the rigid cylinder: seven spheres of radius r_s = 0.4 min(D, H) at mid-height, one on
+    // the axis and six on a ring at half the radius, or nearer the axis where r_s would reach
+    // out of the cylinder (R - r_s; the part of a sphere outside would count as void).
+    const double R = 0.5 * prm_.container.diameter;
     const double rs = 0.4 * std::min(prm_.container.diameter, m.height);
     const double zc = 0.5 * (w.planes[top_wall_].point.z() + w.planes[bottom_wall_].point.z());
-    const double ring = 0.25 * prm_.container.diameter;
-    const double e = std::isfinite(m.e_voxel) ? m.e_voxel : m.e;
+    const double ring = std::min(0.5 * R, R - rs);
     m.sphere_zz = m.sphere_rr = 0.0;
     for (int k = 0; k < 7; ++k) {
       const double phi = M_PI / 3.0 * k;
       const dem::Vec3 c = k == 0 ? dem::Vec3(0.0, 0.0, zc) : dem::Vec3(ring * std::cos(phi), ring * std::sin(phi), zc);
-      const dem::Mat3 st = dem::measurement_sphere_stress(sys, c, rs, e / (1.0 + e));
+      const dem::Mat3 st = dem::measurement_sphere_stress(sys, c, rs);
       m.sphere_zz += st(2, 2) / 7.0;
       m.sphere_rr += 0.5 * (st(0, 0) + st(1, 1)) / 7.0;
     }

@@ -89,59 +89,48 @@ Mat3 average_stress(const System& s, double volume) {
   return symmetric(sum / volume);
 }
 
-Mat3 measurement_sphere_stress(const System& s, const Vec3& centre, double radius, double porosity) {
+namespace {
+// Volume [m^3] a sphere of radius a at distance d from the centre of a sphere of radius R has
+// inside it: the lens of the two (e.g. Weisstein, "Sphere-Sphere Intersection"),
+// V = pi (R + a - d)^2 (d^2 + 2 d a - 3 a^2 + 2 d R + 6 a R - 3 R^2) / (12 d).
+double lens_volume(double R, double a, double d) {
+  if (d >= R + a) return 0.0;
+  if (d <= std::abs(R - a)) {  // one sphere inside the other
+    const double s = std::min(R, a);
+    return 4.0 / 3.0 * M_PI * s * s * s;
+  }
+  const double g = R + a - d;
+  return M_PI * g * g * (d * d + 2.0 * d * a - 3.0 * a * a + 2.0 * d * R + 6.0 * a * R - 3.0 * R * R) / (12.0 * d);
+}
+}  // namespace
+
+Mat3 measurement_sphere_stress(const System& s, const Vec3& centre, double radius) {
   if (!(radius > 0.0)) throw std::invalid_argument("measurement sphere radius must be positive");
-  if (!(porosity >= 0.0 && porosity < 1.0)) throw std::invalid_argument("porosity must be in [0, 1)");
   const ParticleStore& p = s.particles();
-  const double r2 = radius * radius;
-  auto inside = [&](std::uint32_t i) { return (p.position[i] - centre).squaredNorm() <= r2; };
+  std::vector<double> inside(p.size());
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    const double a = p.radius[i];
+    inside[i] = lens_volume(radius, a, (p.position[i] - centre).norm()) / (4.0 / 3.0 * M_PI * a * a * a);
+  }
   Mat3 sum = Mat3::Zero();
   const auto& pairs = s.pair_list();
   for (std::size_t c = 0; c < pairs.size(); ++c) {
     const Vec3& f = s.pair_force(c);  // on j; -f on i
-    if (f.squaredNorm() == 0.0) continue;
     const std::uint32_t i = pairs[c].i, j = pairs[c].j;
+    if (f.squaredNorm() == 0.0 || inside[i] + inside[j] == 0.0) continue;
     const Vec3 d = p.position[j] - p.position[i];
     const double dist = d.norm();
     const Vec3 n = d / dist;
     const double overlap = p.radius[i] + p.radius[j] - dist;
     const Vec3 xc = p.position[i] + (p.radius[i] - 0.5 * overlap) * n;
-    if (inside(i)) sum += (xc - p.position[i]) * (-f).transpose();
-    if (inside(j)) sum += (xc - p.position[j]) * f.transpose();
+    sum += inside[i] * (xc - p.position[i]) * (-f).transpose() + inside[j] * (xc - p.position[j]) * f.transpose();
   }
-  double solid = 0.0;
-  for (std::uint32_t i = 0; i < p.size(); ++i)
-    if (inside(i)) solid += 4.0 / 3.0 * M_PI * std::pow(p.radius[i], 3);
   for (const auto& wc : s.wall_contacts())
-    if (wc.force_on_particle.squaredNorm() > 0.0 && inside(wc.particle))
-      sum += wc.arm * wc.force_on_particle.transpose();
+    if (wc.force_on_particle.squaredNorm() > 0.0) sum += inside[wc.particle] * wc.arm * wc.force_on_particle.transpose();
   s.bonds().for_each_load(p, [&](std::size_t ia, std::size_t ib, const Vec3& xc, const Vec3& f) {
-    if (inside(static_cast<std::uint32_t>(ia))) sum += (xc - p.position[ia]) * (-f).transpose();
-    if (inside(static_cast<std::uint32_t>(ib))) sum += (xc - p.position[ib]) * f.transpose();
+    sum += inside[ia] * (xc - p.position[ia]) * (-f).transpose() + inside[ib] * (xc - p.position[ib]) * f.transpose();
   });
-  if (solid == 0.0) return Mat3::Zero();
-  return symmetric(-(1.0 - porosity) / solid * sum);
-}
-
-double solid_fraction_in_sphere(const ParticleStore& p, const Vec3& centre, double radius) {
-  if (!(radius > 0.0)) throw std::invalid_argument("solid_fraction_in_sphere: radius must be positive");
-  const double R = radius;
-  double solid = 0.0;
-  for (std::size_t i = 0; i < p.size(); ++i) {
-    const double a = p.radius[i];
-    const double d = (p.position[i] - centre).norm();
-    if (d >= R + a) continue;
-    if (d <= std::abs(R - a)) {  // one sphere inside the other
-      const double s = std::min(R, a);
-      solid += 4.0 / 3.0 * M_PI * s * s * s;
-      continue;
-    }
-    // Lens of two spheres at distance d (e.g. Weisstein, "Sphere-Sphere Intersection"):
-    // V = pi (R + a - d)^2 (d^2 + 2 d a - 3 a^2 + 2 d R + 6 a R - 3 R^2) / (12 d).
-    const double g = R + a - d;
-    solid += M_PI * g * g * (d * d + 2.0 * d * a - 3.0 * a * a + 2.0 * d * R + 6.0 * a * R - 3.0 * R * R) / (12.0 * d);
-  }
-  return solid / (4.0 / 3.0 * M_PI * R * R * R);
+  return symmetric(-sum / (4.0 / 3.0 * M_PI * radius * radius * radius));
 }
 
 double envelope_volume(const ParticleStore& p, double z_min, double z_max, double cell, double ball) {

@@ -46,17 +46,12 @@ VoxelCount voxel_count(const ParticleStore& p, const CylinderRegion& region, dou
 // grain–wall contacts (f on the particle, l from the contact point to the centre); symmetrised.
 Mat3 average_stress(const System& s, double volume);
 
-// Stress in a measurement sphere (PFC3D): sigma = -((1 - n)/sum_p V_p) sum_p sum_c (x_c - x_p) (x) F_c
-// (contacts and intact bonds) over the particles p whose centres lie in the sphere, n the
-// porosity there (e.g. the
-// specimen's, e/(1+e)); symmetrised. The porosity weighting makes the estimate independent of
-// how many centres a small sphere happens to contain.
-Mat3 measurement_sphere_stress(const System& s, const Vec3& centre, double radius, double porosity);
-
-// Solid volume fraction inside a sphere: the exact sphere–sphere intersection (lens) volumes of
-// all particles with the sphere, over the sphere's volume (grain overlaps, a fraction of a
-// percent of the solid, are counted twice). Gives a measurement sphere its local porosity.
-double solid_fraction_in_sphere(const ParticleStore& p, const Vec3& centre, double radius);
+// Stress in a measurement sphere S from the solid it holds: each particle's stress
+// sigma_p = -(1/V_p) sum_c (x_c - x_p) (x) F_c, weighted by the part of its volume inside S,
+// sigma = (1/V_S) sum_p |p n S| sigma_p (exact lens volumes; voids carry no stress). Needs no
+// porosity and changes smoothly as particles cross the sphere's surface; over a region holding
+// the whole sample it is the average stress tensor. Symmetrised.
+Mat3 measurement_sphere_stress(const System& s, const Vec3& centre, double radius);
 
 // Envelope volume of the specimen between z_min and z_max [m^3]: the volume under the surface a
 // ball of radius `ball` sweeps when rolled over the outside of the grains. In slices of height

@@ -44,23 +44,6 @@ TEST(Voxel, CountsOverlapOnce) {
   EXPECT_GT(std::abs(v.solid_volume() - solid_volume(p)), 0.5 * lens);
 }
 
-TEST(SolidFraction, LensVolumesInAMeasurementSphere) {
-  // A grain wholly inside the sphere counts (a/R)^3; a grain of the sphere's own radius centred
-  // on its surface counts the lens of two equal spheres at distance R, 5 pi R^3/12, i.e. 5/16 of
-  // the sphere; a grain outside counts nothing.
-  const double R = 2e-3, a = 0.5e-3;
-  ParticleStore p;
-  p.add(Vec3(0.5e-3, 0, 0), a, 1.0, 0);
-  EXPECT_NEAR(solid_fraction_in_sphere(p, Vec3::Zero(), R), std::pow(a / R, 3), 1e-14);
-  ParticleStore q;
-  q.add(Vec3(0, 0, R), R, 1.0, 0);
-  q.add(Vec3(0, 3 * R, 0), a, 1.0, 0);
-  EXPECT_NEAR(solid_fraction_in_sphere(q, Vec3::Zero(), R), 5.0 / 16.0, 1e-14);
-  // A sphere inside a grain is all solid.
-  EXPECT_NEAR(solid_fraction_in_sphere(q, Vec3(0, 0, R), 0.1 * R), 1.0, 1e-14);
-  EXPECT_THROW(solid_fraction_in_sphere(q, Vec3::Zero(), 0.0), std::invalid_argument);
-}
-
 namespace {
 // Area of the star of a disc of radius s whose centre is at distance c > s from the origin
 // (the convex hull of the origin and the disc): two tangent triangles, L s with L = sqrt(c^2 - s^2),
@@ -146,13 +129,21 @@ TEST(Stress, AverageAndMeasurementSphereOfAUniaxialChain) {
   const Mat3 sigma = average_stress(sys, V);
   EXPECT_NEAR(sigma(2, 2), F * H / V, 1e-9 * F * H / V);
   EXPECT_NEAR(sigma(0, 0), 0.0, 1e-12);
-  // Measurement sphere around the middle particle only: its two contacts, arms r - U, weighted
-  // by (1 - n)/V_p with the given porosity n.
-  const double rs = 1.5 * r, n = 0.4;
-  const Mat3 ms = measurement_sphere_stress(sys, sys.particles().position[2], rs, n);
-  const double expected = (1.0 - n) * 2.0 * (r - U) * F / (4.0 / 3.0 * M_PI * r * r * r);
-  EXPECT_NEAR(ms(2, 2), expected, 1e-9 * expected);
   EXPECT_NEAR(coordination_number(sys), 2.0 * 4 / 5, 1e-12);
+  // Measurement sphere: one of radius r on the middle particle holds all of it and, of each
+  // neighbour (centre 2r - 2U away), the lens of two spheres of radius r: two caps of height U,
+  // 2 pi U^2 (3r - U)/3. The middle particle and both neighbours carry V_p sigma_p = 2 (r - U) F.
+  const double Vp = 4.0 / 3.0 * M_PI * r * r * r;
+  const double lens = 2.0 * M_PI * U * U * (3.0 * r - U) / 3.0;
+  const Mat3 by_volume = measurement_sphere_stress(sys, sys.particles().position[2], r);
+  const double expected_by_volume = (1.0 + 2.0 * lens / Vp) * 2.0 * (r - U) * F / Vp;
+  EXPECT_NEAR(by_volume(2, 2), expected_by_volume, 1e-9 * expected_by_volume);
+  EXPECT_NEAR(by_volume(0, 0), 0.0, 1e-12);
+  // A sphere holding the whole column: V_S sigma = sum_p V_p sigma_p = V sigma_average, here F H.
+  const double Rs = 10.0 * r;
+  const Mat3 whole = measurement_sphere_stress(sys, Vec3(0, 0, 0.5 * H), Rs);
+  EXPECT_NEAR(whole(2, 2) * 4.0 / 3.0 * M_PI * Rs * Rs * Rs, F * H, 1e-9 * F * H);
+  EXPECT_THROW(measurement_sphere_stress(sys, Vec3::Zero(), 0.0), std::invalid_argument);
 }
 
 TEST(Grading, ByMassAndByNumber) {
