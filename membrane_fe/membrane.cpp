@@ -4,8 +4,10 @@
 
 #include <Eigen/Eigenvalues>
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
+#include <map>
 #include <stdexcept>
 #include <string>
 
@@ -74,6 +76,19 @@ Membrane::Membrane(const dealii::Triangulation<2, 3>& reference, const MembraneP
     hinges_ = make_hinges(eigen_positions(mesh_.nodes), mesh_.triangles, parameters_.bending_stiffness());
   built_references_ = references_;
   hoop_growth_.assign(references_.size(), 1.0);
+  // Edge neighbours of every triangle, for the fold check in compute_forces.
+  std::map<std::pair<unsigned int, unsigned int>, unsigned int> first_on_edge;
+  triangle_neighbours_.assign(mesh_.triangles.size(), {});
+  for (unsigned int t = 0; t < mesh_.triangles.size(); ++t)
+    for (int e = 0; e < 3; ++e) {
+      const unsigned int a = mesh_.triangles[t][e], b = mesh_.triangles[t][(e + 1) % 3];
+      const auto [it, inserted] = first_on_edge.emplace(std::minmax(a, b), t);
+      if (!inserted) {
+        triangle_neighbours_[t].push_back(it->second);
+        triangle_neighbours_[it->second].push_back(t);
+      }
+    }
+  current_normals_.resize(mesh_.triangles.size());
 }
 
 void Membrane::grow_reference(unsigned int t) {
@@ -223,8 +238,7 @@ void Membrane::compute_forces(double time) {
     const Eigen::Vector3d twice_area = (x.col(1) - x.col(0)).cross(x.col(2) - x.col(0));
     const double area_ratio = 0.5 * twice_area.norm() / ref.area;
     min_ratio = std::min(min_ratio, area_ratio);
-    // Inverted: the current normal points against the reference normal (the triangle folded over).
-    if (twice_area.dot(ref.normal) <= 0.0 && inverted++ == 0) first_inverted = t;
+    current_normals_[t] = twice_area.normalized();
     if (!(area_ratio > 1e-6))
       throw std::runtime_error("membrane triangle " + std::to_string(t) + " has collapsed: area ratio " +
                                format_number(area_ratio) + " at time " + format_number(time));
@@ -236,6 +250,16 @@ void Membrane::compute_forces(double time) {
           parameters_.pressure_load == PressureLoad::follower ? x : reference_triangle_positions(t), p);
       for (int a = 0; a < 3; ++a) pressure_forces_[ref.nodes[a]] += to_tensor(fp.col(a));
     }
+  }
+  // Inverted: the triangle faces against the surface around it, its normal pointing away from
+  // the sum of its edge neighbours' normals (a node pushed through the opposite edge, or a sheet
+  // folded flat onto itself). Against the reference normal instead, a sleeve lying flat on a
+  // platen face (turned by 90 degrees, as next to the end rings at large strain) would count.
+  for (unsigned int t = 0; t < references_.size(); ++t) {
+    Eigen::Vector3d around = Eigen::Vector3d::Zero();
+    for (const unsigned int u : triangle_neighbours_[t]) around += current_normals_[u];
+    if (triangle_neighbours_[t].empty()) around = references_[t].normal;
+    if (current_normals_[t].dot(around) <= 0.0 && inverted++ == 0) first_inverted = t;
   }
   double bending = 0.0;
   HingeForces fh;

@@ -153,7 +153,7 @@ class Membrane {
   double elastic_energy() const;
   // Smallest ratio of current to reference triangle area in the last compute_forces.
   double min_area_ratio() const { return min_area_ratio_; }
-  // Triangles whose current normal points against their reference normal in the last
+  // Triangles whose current normal points away from those of their edge neighbours in the last
   // compute_forces (folded over: a stability guard stops the run).
   unsigned int inverted_triangles() const { return inverted_triangles_; }
   // Index of the first of them (meaningful when inverted_triangles() > 0).
@@ -184,6 +184,8 @@ class Membrane {
   void compute_hoop_directions();
   void grow_reference(unsigned int triangle);
   std::vector<Hinge> hinges_;
+  std::vector<std::vector<unsigned int>> triangle_neighbours_;  // across each shared edge
+  std::vector<Eigen::Vector3d> current_normals_;              // unit, from the last compute_forces
   std::vector<double> masses_;
   std::vector<dealii::Point<3>> positions_;
   std::vector<dealii::Tensor<1, 3>> velocities_;

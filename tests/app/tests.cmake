@@ -113,7 +113,7 @@ demfe_kill_resume_test(two_threads ${CMAKE_CURRENT_SOURCE_DIR}/data/tiny.prm 4
   --set "Platen compression/target axial strain=0.006" --set "Output/checkpoint interval=500")
 
 # The inverted-membrane guard end to end: a very soft sleeve (E = 0.1 MPa) at 100 kPa folds into
-# a void between the grains (measured at step 24469); the run stops there, naming the fold.
+# a void between the grains (measured at step 24170); the run stops there, naming the fold.
 # When the membrane learns to carry this case (bending, platen contact), this test must change.
 add_test(NAME app.guard_inverted_membrane
   COMMAND ${CMAKE_COMMAND} -DDEMFE=$<TARGET_FILE:demfe> -DSCENE=${_app}/triaxial_hydrostatic_short.prm
