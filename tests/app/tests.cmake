@@ -105,6 +105,18 @@ add_test(NAME app.hardcase_oedometer_64MPa
     --set "Oedometer/unloading stress=-1" --set "Numerics/guard interval=1" --set "Output/energy accounting=true"
     --set "Output/history interval=1000")
 set_tests_properties(app.hardcase_oedometer_64MPa PROPERTIES LABELS "app;hardcase" TIMEOUT ${DEMFE_APP_TIMEOUT})
+# 64 MPa on the FE membrane: the short hydrostatic scene with the cell pressure raised 640-fold
+# and the sleeve stiffened as much (E = 0.9 GPa, a very stiff membrane), so sigma3 d/(E t) stays
+# 0.48. Every guard at every step; consolidated when the platens and the membrane contacts read
+# 64 MPa within 3 % (the membrane reads 2-3 % low at this pressure on 1.5 mm elements, measured
+# -2.3 %); no grain lost. About 20 s.
+add_test(NAME app.hardcase_membrane_64MPa
+  COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/tools/check_hard_case.py
+    ${CMAKE_CURRENT_BINARY_DIR}/app_runs/hardcase_membrane_64MPa --stage-tolerance 0.03 --demfe $<TARGET_FILE:demfe>
+    --scene ${_app}/triaxial_hydrostatic_short.prm --set "Triaxial/cell pressure=64e6"
+    --set "FE membrane/Young modulus=8.96e8" --set "Triaxial/tolerance=0.03" --set "Numerics/guard interval=1"
+    --set "Output/history interval=1000")
+set_tests_properties(app.hardcase_membrane_64MPa PROPERTIES LABELS "app;hardcase" TIMEOUT ${DEMFE_APP_TIMEOUT})
 # Two threads on 4000 grains (the parallel loops run: more than 4096 items): the killed and
 # resumed run equals the uninterrupted one bit for bit, so the result depends neither on the
 # interruption nor on how the threads were scheduled.

@@ -10,7 +10,9 @@ With --demfe and --scene the scene is run into RUN_DIR first (a failed run fails
 - every stage of stages.csv reached its target: |sigma_v - target| <= stage tolerance * target;
 - with energy accounting, the balance closes: |balance_end - balance_start| <= energy tolerance
   * wall work (the energy the platens put in);
-- the particle count did not change (rigid grains: nothing may get lost).
+- the particle count did not change (rigid grains: nothing may get lost);
+- with an FE membrane, its contacts carry the cell pressure at the end:
+  |sigma3_membrane - sigma3| <= stage tolerance * sigma3.
 Exit 0 when all hold, 1 with the first failure.
 """
 import argparse
@@ -60,6 +62,12 @@ def main():
     if len(counts) != 1:
         print(f"particle count changed: {sorted(counts)}")
         return 1
+    if "sigma3_membrane_Pa" in history[-1]:
+        s3, s3m = float(history[-1]["sigma3_Pa"]), float(history[-1]["sigma3_membrane_Pa"])
+        print(f"membrane contacts {s3m:.6g} Pa against the cell pressure {s3:.6g} Pa")
+        if not abs(s3m - s3) <= a.stage_tolerance * s3:
+            print("the membrane does not carry the cell pressure")
+            return 1
     if "energy_balance_J" in history[0]:
         drift = float(history[-1]["energy_balance_J"]) - float(history[0]["energy_balance_J"])
         work = float(history[-1]["wall_work_J"])
