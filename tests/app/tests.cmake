@@ -124,6 +124,22 @@ demfe_kill_resume_test(two_threads ${CMAKE_CURRENT_SOURCE_DIR}/data/tiny.prm 4
   --kills 2 --set "Specimen/particle count=4000" --set "Scene/threads=2"
   --set "Platen compression/target axial strain=0.006" --set "Output/checkpoint interval=500")
 
+# A target voids ratio denser than the grading packs: the run stops with exit code 2 naming the
+# densest voids ratio reached by shrinking the grains (0.797 for these 2 mm grains in
+# 15 mm x 7 mm, measured). When the relaxation stopped at its step limit the message says so and
+# suggests more steps; when it converged it does not.
+foreach(_case "relaxed;20000;about 0\\.[0-9]+\n$"
+              "capped;100;about 0\\.[0-9]+ with this relaxation, which stopped at Specimen/max relaxation steps = 100 ")
+  list(GET _case 0 _name)
+  list(GET _case 1 _steps)
+  list(GET _case 2 _regex)
+  add_test(NAME app.too_dense_specimen_${_name}
+    COMMAND ${CMAKE_COMMAND} -DDEMFE=$<TARGET_FILE:demfe> -DMODE=run -DSCENE=${_app}/oedometer_short.prm
+      "-DEXTRA=--output ${CMAKE_CURRENT_BINARY_DIR}/app_runs/too_dense_specimen_${_name} --set \"Specimen/voids ratio=0.5\" --set \"Specimen/max relaxation steps=${_steps}\""
+      "-DREGEX=is denser than this grading packs here without locked-in stress .* the densest achievable voids ratio is ${_regex}"
+      -P ${CMAKE_CURRENT_SOURCE_DIR}/app/expect_input_error.cmake)
+  set_tests_properties(app.too_dense_specimen_${_name} PROPERTIES LABELS app TIMEOUT 120)
+endforeach()
 # The inverted-membrane guard end to end: a very soft sleeve (E = 0.1 MPa) at 100 kPa folds into
 # a void between the grains (measured at step 24170); the run stops there, naming the fold.
 # When the membrane learns to carry this case (bending, platen contact), this test must change.
