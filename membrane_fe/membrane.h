@@ -86,8 +86,6 @@ class Membrane {
   void set_positions(const std::vector<dealii::Point<3>>& positions);
   void set_velocities(const std::vector<dealii::Tensor<1, 3>>& velocities);
 
-  // The running state, and its restoration (same mesh and parameters; throws
-  // std::invalid_argument when the node count differs).
   // Hoop-tension relief of a sleeve (the reference study expanded a row of membrane balls by
   // 0.5 % when its mean bond stretch exceeded 1 %): triangles are grouped in bands of reference
   // height `band_height` by their centroid; a band whose mean hoop stretch |F e_theta| exceeds
@@ -104,6 +102,8 @@ class Membrane {
   // follows, so the energy bookkeeping sees the move.
   void support_node_at_height(unsigned int node, double z, double vz);
 
+  // The running state, and its restoration (same mesh and parameters; throws
+  // std::invalid_argument when the node count differs).
   MembraneRunState state() const;
   void set_state(const MembraneRunState& state);
 

@@ -15,6 +15,7 @@
 #include "membrane_fe/membrane.h"
 #include "membrane_fe/quasi_static_solver.h"
 #include "membrane_fe/sleeve.h"
+#include "tests/unit/sleeve_fixtures.h"
 
 using namespace demfe::membrane_fe;
 
@@ -251,11 +252,7 @@ TEST(HingeBending, PinchedRingDeflectsWithinTheHingeMeshBiasOfTimoshenkosClosedF
   const double R = 0.019, L = 0.02;
   const unsigned int around = 64;
   dealii::Triangulation<2, 3> tria;
-  SleeveGeometry g;
-  g.radius = R;
-  g.length = L;
-  g.z_bottom = 0.0;
-  g.element_size = 2.0 * M_PI * R / around * (1.0 + 1e-9);
+  const SleeveGeometry g = sleeve_with_segments(R, L, around);
   make_sleeve(tria, g);
   const SleeveResolution res = sleeve_resolution(g);
   ASSERT_EQ(res.around, around);
@@ -301,12 +298,7 @@ TEST(HingeBending, ExplicitRunConservesEnergyWithinTheStableStep) {
   // membrane's); at 0.9 of it the run stays bounded over 3000 steps with kinetic + elastic
   // (membrane + bending) energy constant to O(dt^2): halving dt quarters the drift.
   dealii::Triangulation<2, 3> tria;
-  SleeveGeometry g;
-  g.radius = 0.019;
-  g.length = 0.038;
-  g.z_bottom = 0.0;
-  g.element_size = 2.0 * M_PI * g.radius / 32.0 * (1.0 + 1e-9);
-  make_sleeve(tria, g);
+  make_sleeve(tria, sleeve_with_segments(0.019, 0.038, 32));
   MembraneParameters p = bending_membrane();
   p.thickness = 3e-3;
   MembraneParameters pure = p;

@@ -11,6 +11,7 @@
 
 #include "membrane_fe/membrane.h"
 #include "membrane_fe/sleeve.h"
+#include "tests/unit/sleeve_fixtures.h"
 
 using namespace demfe::membrane_fe;
 
@@ -21,14 +22,7 @@ constexpr double H = 0.3e-3;    // [m]
 constexpr double R = 0.019;     // [m]
 constexpr double rho = 1000.0;  // [kg/m^3]
 
-SleeveGeometry small_sleeve() {
-  SleeveGeometry g;
-  g.radius = R;
-  g.length = 2.0 * R;
-  g.z_bottom = 0.0;
-  g.element_size = 2.0 * M_PI * R / 32.0 * (1.0 + 1e-9);  // 32 segments around
-  return g;
-}
+SleeveGeometry small_sleeve() { return sleeve_with_segments(R, 2.0 * R, 32); }
 
 std::unique_ptr<Membrane> make_membrane(Wrinkling wrinkling = Wrinkling::none, double damping = 0.0) {
   dealii::Triangulation<2, 3> tria;

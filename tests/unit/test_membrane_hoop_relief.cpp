@@ -10,6 +10,7 @@
 
 #include "membrane_fe/membrane.h"
 #include "membrane_fe/sleeve.h"
+#include "tests/unit/sleeve_fixtures.h"
 
 using namespace demfe::membrane_fe;
 
@@ -18,13 +19,8 @@ namespace {
 constexpr double R = 0.008, L = 0.016;  // [m]
 
 std::unique_ptr<Membrane> sleeve() {
-  SleeveGeometry g;
-  g.radius = R;
-  g.length = L;
-  g.z_bottom = 0.0;
-  g.element_size = 2.0 * M_PI * R / 32.0 * (1.0 + 1e-9);
   dealii::Triangulation<2, 3> tria;
-  make_sleeve(tria, g);
+  make_sleeve(tria, sleeve_with_segments(R, L, 32));
   MembraneParameters p;
   p.young_modulus = 1.4e7;
   p.wrinkling = Wrinkling::none;  // the elastic law, so that a relieved hoop shows as compression

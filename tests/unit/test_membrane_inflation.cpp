@@ -17,6 +17,7 @@
 #include "membrane_fe/membrane.h"
 #include "membrane_fe/quasi_static_solver.h"
 #include "membrane_fe/sleeve.h"
+#include "tests/unit/sleeve_fixtures.h"
 
 using namespace demfe::membrane_fe;
 
@@ -32,11 +33,8 @@ double cylinder_pressure(double lambda) { return mu * H / R * (1.0 - std::pow(la
 // rings held axially, rigid rotation about z and translation removed by holding y of the ring
 // nodes at angle 0 and x of those at angle pi/2 (the uniform solution leaves them there).
 std::unique_ptr<Membrane> make_inflation_sleeve(unsigned int around, PressureLoad load, double damping = 0.0) {
-  SleeveGeometry g;
-  g.radius = R;
-  g.element_size = 2.0 * M_PI * R / around * (1.0 + 1e-9);
+  SleeveGeometry g = sleeve_with_segments(R, 0.0, around);
   g.length = 4.0 * g.element_size;
-  g.z_bottom = 0.0;
   dealii::Triangulation<2, 3> tria;
   make_sleeve(tria, g);
   MembraneParameters p;

@@ -23,6 +23,7 @@
 #include "membrane_fe/membrane.h"
 #include "membrane_fe/output.h"
 #include "membrane_fe/sleeve.h"
+#include "tests/unit/sleeve_fixtures.h"
 
 using namespace demfe::membrane_fe;
 
@@ -45,11 +46,7 @@ struct ShorteningRun {
 };
 
 ShorteningRun shorten(Wrinkling wrinkling, Bending bending = Bending::none) {
-  SleeveGeometry g;
-  g.radius = R;
-  g.length = L;
-  g.z_bottom = 0.0;
-  g.element_size = 2.0 * M_PI * R / 32.0 * (1.0 + 1e-9);
+  const SleeveGeometry g = sleeve_with_segments(R, L, 32);
   dealii::Triangulation<2, 3> tria;
   make_sleeve(tria, g);
   MembraneParameters p;
