@@ -138,7 +138,7 @@ struct ContactResult {
 //   3. cap at the Coulomb limit  |F_s| <= mu F_n  (sliding).
 // Optional viscous dashpots (critical ratio beta): F_d = -2 beta sqrt(m k) V in normal and shear.
 template <class Law>
-inline ContactResult resolve_contact(const Coefficients& coefficients, const ContactKinematics& k,
+[[gnu::always_inline]] inline ContactResult resolve_contact(const Coefficients& coefficients, const ContactKinematics& k,
                                      double dt, double viscous_ratio, Vec3& shear_force) {
   ContactResult out;
   const NormalResponse nr = Law::respond(coefficients, k.overlap);

@@ -9,6 +9,10 @@
 #include <string>
 #include <unordered_map>
 
+#ifdef _OPENMP
+#include <omp.h>
+#endif
+
 namespace demfe::dem {
 
 namespace {
@@ -137,7 +141,8 @@ void System::rebuild_lists() {
   }
   for (auto it = releases_.begin(); it != releases_.end();)
     it = it->second.end <= steps_ ? releases_.erase(it) : std::next(it);
-  pair_out_.assign(pairs_.size(), PairOutput{});
+  pair_force_.assign(pairs_.size(), Vec3::Zero());
+  pair_stiffness_.assign(pairs_.size(), PairStiffness{});
 
   // CSR incidence, in contact order (the gather order that makes sums thread-independent).
   incidence_begin_.assign(n + 1, 0);
@@ -218,82 +223,136 @@ void System::compute_forces() {
   }
 }
 
+// One sphere–sphere contact of the pair list: geometry, then the law (resolve_contact). Returns
+// false, with the history cleared, when the pair does not touch. Inlined into both force loops.
+template <class Law>
+[[gnu::always_inline]] inline bool System::evaluate_pair(PairContact& pc, double dt, double beta,
+                                                         PairOutput& out) const {
+  const ParticleStore& p = particles_;
+  const std::uint32_t i = pc.i, j = pc.j;
+  const Vec3 d = p.position[j] - p.position[i];
+  const double ri = p.radius[i], rj = p.radius[j];
+  const double dist2 = d.squaredNorm();
+  const double touch = ri + rj;
+  if (dist2 >= touch * touch || dist2 == 0.0) {
+    pc.shear_force.setZero();  // contact open: its history ends
+    return false;
+  }
+  const double dist = std::sqrt(dist2);
+  ContactKinematics k;
+  k.normal = d / dist;
+  k.overlap = touch - dist;
+  // Contact point in the middle of the overlap lens.
+  const Vec3 xc = p.position[i] + (ri - 0.5 * k.overlap) * k.normal;
+  if (pc.release_overlap > 0.0 && steps_ < pc.release_end) {
+    k.overlap -= pc.release_overlap * static_cast<double>(pc.release_end - steps_) / pc.release_steps;
+    if (k.overlap <= 0.0) {
+      pc.shear_force.setZero();
+      return false;
+    }
+  }
+  const Vec3 arm_i = xc - p.position[i], arm_j = xc - p.position[j];
+  k.relative_velocity = (p.velocity[j] + p.angular_velocity[j].cross(arm_j)) -
+                        (p.velocity[i] + p.angular_velocity[i].cross(arm_i));
+  if (beta > 0.0) {  // the effective mass only enters the dashpots
+    const double mi = 1.0 / p.inv_inertial_mass[i], mj = 1.0 / p.inv_inertial_mass[j];
+    k.mass_eff = mi * mj / (mi + mj);
+  } else {
+    k.mass_eff = 0.0;
+  }
+  k.friction = std::min(materials_[p.material[i]].friction, materials_[p.material[j]].friction);
+  const ContactResult r = resolve_contact<Law>(pc.coefficients, k, dt, beta, pc.shear_force);
+  out.force_on_j = r.force_on_b;
+  out.torque_i = arm_i.cross(-r.force_on_b);
+  out.torque_j = arm_j.cross(r.force_on_b);
+  out.stiffness = {r.tangent_stiffness, r.shear_stiffness};
+  out.energy = {r.strain_energy, r.slip_dissipation, r.viscous_dissipation};
+  return true;
+}
+
 template <class Law>
 void System::compute_forces_impl(const Law&) {
   ParticleStore& p = particles_;
   const double dt = dt_;
   const double beta = settings_.viscous_damping;
+  const bool energy = settings_.track_energy;
   const std::size_t npairs = pairs_.size();
+  const std::size_t n = p.size();
   std::size_t active = 0;
+  double strain = 0.0, slip = 0.0, viscous = 0.0;
+#ifdef _OPENMP
+  const bool parallel = npairs > kParallelThreshold && omp_get_max_threads() > 1;
+#else
+  const bool parallel = false;
+#endif
 
-#pragma omp parallel for reduction(+ : active) schedule(static) if (npairs > kParallelThreshold)
-  for (std::size_t c = 0; c < npairs; ++c) {
-    PairContact& pc = pairs_[c];
-    PairOutput& out = pair_out_[c];
-    const std::uint32_t i = pc.i, j = pc.j;
-    const Vec3 d = p.position[j] - p.position[i];
-    const double ri = p.radius[i], rj = p.radius[j];
-    const double dist2 = d.squaredNorm();
-    const double touch = ri + rj;
-    if (dist2 >= touch * touch || dist2 == 0.0) {
-      pc.shear_force.setZero();  // contact open: its history ends
-      out = PairOutput{};
-      continue;
-    }
-    const double dist = std::sqrt(dist2);
-    ContactKinematics k;
-    k.normal = d / dist;
-    k.overlap = touch - dist;
-    // Contact point in the middle of the overlap lens.
-    const Vec3 xc = p.position[i] + (ri - 0.5 * k.overlap) * k.normal;
-    if (pc.release_overlap > 0.0 && steps_ < pc.release_end) {
-      k.overlap -= pc.release_overlap * static_cast<double>(pc.release_end - steps_) / pc.release_steps;
-      if (k.overlap <= 0.0) {
-        pc.shear_force.setZero();
-        out = PairOutput{};
+  if (!parallel) {
+    // One thread: each contact adds its force and torques to its two particles at once. Every
+    // particle receives its contributions in increasing contact order starting from zero, exactly
+    // as the gather below sums them, so both paths give the same bits.
+    std::fill(p.force.begin(), p.force.end(), Vec3::Zero());
+    std::fill(p.torque.begin(), p.torque.end(), Vec3::Zero());
+    for (std::size_t c = 0; c < npairs; ++c) {
+      PairContact& pc = pairs_[c];
+      PairOutput o;
+      if (!evaluate_pair<Law>(pc, dt, beta, o)) {
+        pair_force_[c].setZero();
+        pair_stiffness_[c] = PairStiffness{};
         continue;
       }
-    }
-    ++active;
-    const Vec3 arm_i = xc - p.position[i], arm_j = xc - p.position[j];
-    k.relative_velocity = (p.velocity[j] + p.angular_velocity[j].cross(arm_j)) -
-                          (p.velocity[i] + p.angular_velocity[i].cross(arm_i));
-    const double mi = 1.0 / p.inv_inertial_mass[i], mj = 1.0 / p.inv_inertial_mass[j];
-    k.mass_eff = mi * mj / (mi + mj);
-    const Material& ma = materials_[p.material[i]];
-    const Material& mb = materials_[p.material[j]];
-    k.friction = std::min(ma.friction, mb.friction);
-    const ContactResult r = resolve_contact<Law>(pc.coefficients, k, dt, beta, pc.shear_force);
-    out.force_on_j = r.force_on_b;
-    out.torque_i = arm_i.cross(-r.force_on_b);
-    out.torque_j = arm_j.cross(r.force_on_b);
-    out.tangent_stiffness = r.tangent_stiffness;
-    out.shear_stiffness = r.shear_stiffness;
-    out.strain = r.strain_energy;
-    out.slip = r.slip_dissipation;
-    out.viscous = r.viscous_dissipation;
-  }
-  active_contacts_ = active;
-
-  // Gather per particle in the fixed incidence order.
-  const std::size_t n = p.size();
-#pragma omp parallel for schedule(static) if (n > kParallelThreshold)
-  for (std::size_t i = 0; i < n; ++i) {
-    Vec3 f = Vec3::Zero(), t = Vec3::Zero();
-    for (std::uint32_t e = incidence_begin_[i]; e < incidence_begin_[i + 1]; ++e) {
-      const std::uint32_t entry = incidence_[e];
-      const PairOutput& o = pair_out_[entry >> 1];
-      if (entry & 1u) {
-        f += o.force_on_j;
-        t += o.torque_j;
-      } else {
-        f -= o.force_on_j;
-        t += o.torque_i;
+      ++active;
+      p.force[pc.i] -= o.force_on_j;
+      p.torque[pc.i] += o.torque_i;
+      p.force[pc.j] += o.force_on_j;
+      p.torque[pc.j] += o.torque_j;
+      pair_force_[c] = o.force_on_j;
+      pair_stiffness_[c] = o.stiffness;
+      if (energy) {
+        strain += o.energy.strain;
+        slip += o.energy.slip;
+        viscous += o.energy.viscous;
       }
     }
-    p.force[i] = f;
-    p.torque[i] = t;
+  } else {
+    // Threads: forces into per-contact slots, then gathered per particle in the fixed incidence
+    // order, so that the sums do not depend on the number of threads.
+    pair_torque_.resize(npairs);
+    if (energy) pair_energy_.resize(npairs);
+#pragma omp parallel for reduction(+ : active) schedule(static)
+    for (std::size_t c = 0; c < npairs; ++c) {
+      PairOutput o;
+      if (!evaluate_pair<Law>(pairs_[c], dt, beta, o)) o = PairOutput{};
+      else ++active;
+      pair_force_[c] = o.force_on_j;
+      pair_stiffness_[c] = o.stiffness;
+      pair_torque_[c] = {o.torque_i, o.torque_j};
+      if (energy) pair_energy_[c] = o.energy;
+    }
+#pragma omp parallel for schedule(static) if (n > kParallelThreshold)
+    for (std::size_t i = 0; i < n; ++i) {
+      Vec3 f = Vec3::Zero(), t = Vec3::Zero();
+      for (std::uint32_t e = incidence_begin_[i]; e < incidence_begin_[i + 1]; ++e) {
+        const std::uint32_t entry = incidence_[e];
+        const std::uint32_t c = entry >> 1;
+        if (entry & 1u) {
+          f += pair_force_[c];
+          t += pair_torque_[c].j;
+        } else {
+          f -= pair_force_[c];
+          t += pair_torque_[c].i;
+        }
+      }
+      p.force[i] = f;
+      p.torque[i] = t;
+    }
+    if (energy)
+      for (const auto& e : pair_energy_) {
+        strain += e.strain;
+        slip += e.slip;
+        viscous += e.viscous;
+      }
   }
+  active_contacts_ = active;
 
   // Sphere–wall contacts: wall = body A (infinite mass), particle = body B.
   const std::size_t nplanes = walls_.planes.size();
@@ -407,13 +466,7 @@ void System::compute_forces_impl(const Law&) {
   pending_plane_moves_.clear();
   pending_cylinder_moves_.clear();
 
-  if (settings_.track_energy) {
-    double strain = 0.0, slip = 0.0, viscous = 0.0;
-    for (const auto& o : pair_out_) {
-      strain += o.strain;
-      slip += o.slip;
-      viscous += o.viscous;
-    }
+  if (energy) {
     for (const auto& wc : wall_contacts_) {
       strain += wc.strain;
       slip += wc.slip;
@@ -575,11 +628,11 @@ std::vector<double> System::critical_steps(std::vector<char>& touching) const {
   // exist: then every particle gets the reference contact below.
   const std::size_t npairs = lists_valid_ ? pairs_.size() : 0;
   for (std::size_t c = 0; c < npairs; ++c) {
-    const PairOutput& o = pair_out_[c];
+    const PairStiffness& o = pair_stiffness_[c];
     const bool releasing = pairs_[c].release_overlap > 0.0 && steps_ < pairs_[c].release_end;
-    if (o.tangent_stiffness == 0.0 && !releasing) continue;
+    if (o.tangent == 0.0 && !releasing) continue;
     const std::uint32_t i = pairs_[c].i, j = pairs_[c].j;
-    double kt = o.tangent_stiffness, ks = o.shear_stiffness;
+    double kt = o.tangent, ks = o.shear;
     if (hertz && releasing) {
       // An overlap being released stiffens the contact until the next evaluation: take the
       // stiffness at the full geometric overlap, the most it can reach.
@@ -719,7 +772,7 @@ double System::unbalanced_force_ratio() const {
   double unbalanced = 0.0, contact = 0.0;
   for (std::size_t i = 0; i < p.size(); ++i)
     unbalanced += (p.force[i] + p.mass[i] * settings_.gravity).norm();
-  for (const auto& o : pair_out_) contact += o.force_on_j.norm();
+  for (const auto& f : pair_force_) contact += f.norm();
   for (const auto& wc : wall_contacts_) contact += wc.force_on_particle.norm();
   return contact > 0.0 ? unbalanced / contact : 0.0;
 }
@@ -799,7 +852,8 @@ void System::save(StateWriter& out) const {
   out.section("contacts");
   out.put_map(releases_);
   out.put(pairs_);
-  out.put(pair_out_);
+  out.put(pair_force_);
+  out.put(pair_stiffness_);
   out.put(incidence_begin_);
   out.put(incidence_);
   out.put(wall_contacts_);
@@ -837,7 +891,8 @@ void System::load(StateReader& in) {
   in.section("contacts");
   in.get_map(releases_);
   in.get(pairs_);
-  in.get(pair_out_);
+  in.get(pair_force_);
+  in.get(pair_stiffness_);
   in.get(incidence_begin_);
   in.get(incidence_);
   in.get(wall_contacts_);
@@ -866,6 +921,6 @@ void System::load(StateReader& in) {
   for (const auto& c : wall_contacts_)
     if (c.particle >= n || c.wall >= walls_.size())
       throw StateError("checkpoint wall contact refers to a particle or wall that does not exist");
-  if (pair_out_.size() != pairs_.size()) throw StateError("checkpoint contact outputs do not match the contacts");
+  if (pair_force_.size() != pairs_.size() || pair_stiffness_.size() != pairs_.size()) throw StateError("checkpoint contact outputs do not match the contacts");
 }
 }  // namespace demfe::dem

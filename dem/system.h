@@ -7,8 +7,9 @@
 //   compute_bond_forces() cementation bonds, added to the contact forces (nothing without bonds)
 //   integrate()          gravity, local damping, leapfrog update of velocities and positions
 //   move_walls()         walls advance with their current velocity
-// Forces of each contact are computed in parallel into per-contact slots and then gathered per
-// particle in the fixed contact order, so results do not depend on the number of threads.
+// On one thread each contact adds its forces to its particles directly; on several, forces go
+// into per-contact slots and are gathered per particle in the fixed contact order. Both sum in
+// the same order, so results do not depend on the number of threads.
 #pragma once
 
 #include <cstdint>
@@ -144,7 +145,7 @@ class System {
   // next neighbour update or force computation).
   bool contact_lists_current() const { return lists_valid_; }
   // Force on j of pair-list entry c from the last compute_forces() (zero when not touching).
-  const Vec3& pair_force(std::size_t c) const { return pair_out_[c].force_on_j; }
+  const Vec3& pair_force(std::size_t c) const { return pair_force_[c]; }
   // A particle's contact with a wall, with its history and the output of the last step.
   struct WallContact {
     std::uint32_t particle = 0;
@@ -192,14 +193,27 @@ class System {
   // Per-particle critical steps; touching[i] says whether particle i has a contact.
   std::vector<double> critical_steps(std::vector<char>& touching) const;
 
+  // Per-contact outputs of the last compute_forces(), indexed like pairs_ (zero when apart).
+  struct PairStiffness {
+    double tangent = 0.0;  // dF_n/dU [N/m]
+    double shear = 0.0;    // k_s [N/m]
+  };
+  struct PairEnergy {
+    double strain = 0.0, slip = 0.0, viscous = 0.0;  // [J]
+  };
+  struct PairTorques {
+    Vec3 i = Vec3::Zero(), j = Vec3::Zero();  // [N m]
+  };
   struct PairOutput {
     Vec3 force_on_j = Vec3::Zero();
     Vec3 torque_i = Vec3::Zero();
     Vec3 torque_j = Vec3::Zero();
-    double tangent_stiffness = 0.0;
-    double shear_stiffness = 0.0;
-    double strain = 0.0, slip = 0.0, viscous = 0.0;
+    PairStiffness stiffness;
+    PairEnergy energy;
   };
+  template <class Law>
+  bool evaluate_pair(PairContact& pc, double dt, double beta, PairOutput& out) const;
+
   std::vector<Material> materials_;
   ContactLaw law_;
   KernelSettings settings_;
@@ -215,7 +229,10 @@ class System {
   };
   std::unordered_map<std::uint64_t, OverlapRelease> releases_;  // by pair_key
   std::vector<PairContact> pairs_;
-  std::vector<PairOutput> pair_out_;
+  std::vector<Vec3> pair_force_;               // force on j [N]
+  std::vector<PairStiffness> pair_stiffness_;  // for the critical time step
+  std::vector<PairTorques> pair_torque_;       // threaded force loop only (gather)
+  std::vector<PairEnergy> pair_energy_;        // threaded force loop with energy accounting only
   std::vector<std::uint32_t> incidence_begin_;  // CSR: contacts of each particle
   std::vector<std::uint32_t> incidence_;        // entry = 2*contact + (particle is j)
   std::vector<WallContact> wall_contacts_;
