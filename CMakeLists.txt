@@ -17,7 +17,9 @@ option(DEMFE_BUILD_TESTS "Build the test suite" ON)
 option(DEMFE_BUILD_BENCHMARKS "Build the benchmarks (not run by ctest)" ON)
 
 set(DEMFE_WARNINGS -Wall -Wextra -Wpedantic -Wshadow -Wno-unknown-pragmas)
-set(DEMFE_OPT $<$<CONFIG:Release>:-O3>)
+# -fno-math-errno: std::sqrt becomes the bare instruction, without the branch that sets errno for
+# negative arguments (nothing here reads errno after maths calls; results are unchanged).
+set(DEMFE_OPT $<$<CONFIG:Release>:-O3> -fno-math-errno)
 if(DEMFE_NATIVE)
   list(APPEND DEMFE_OPT -march=native)
 endif()

@@ -1,9 +1,11 @@
 // DEM kernel benchmarks (issue "DEM kernel"). They report, they assert nothing.
-//   BM_DenseHertzCylinder/threads   full steps of a dense packing of 20000 Hertz–Mindlin spheres
+//   BM_DenseHertzCylinder/threads/sort
+//                                   full steps of a dense packing of 20000 Hertz–Mindlin spheres
 //                                   (d = 2 mm, G = 28 GPa, nu = 0.25, mu = 0.5, rho = 2650) made
 //                                   by radius expansion in a cylinder and compressed by the top
 //                                   platen; step 0.25 of the Rayleigh step; neighbour rebuilds,
-//                                   damping and walls included.
+//                                   damping and walls included; sort = spatial sort interval
+//                                   (0: particles stay in the random order of the generation).
 //   BM_NeighbourSearch/ratio/levels broad phase of a frozen 20000-sphere packing with a
 //                                   fractal-like grading (N(>d) ~ d^-2.5) of size ratio 1..1000;
 //                                   levels = 64 the hierarchical grid, 1 a single uniform grid.
@@ -77,7 +79,9 @@ void BM_DenseHertzCylinder(benchmark::State& state) {
   const auto packing = dense_packing();
   Material g = quartz(), w = quartz();
   w.friction = 0.0;
-  System sys({g, w}, HertzMindlin{}, KernelSettings{});
+  KernelSettings ks;
+  ks.spatial_sort_interval = static_cast<int>(state.range(1));
+  System sys({g, w}, HertzMindlin{}, ks);
   const CylinderRegion region = dense_region();
   add_container(sys, region);
   for (const auto& s : packing) sys.add_particle(s.position, s.radius, 0);
@@ -171,7 +175,10 @@ void BM_ContactForces(benchmark::State& state) {
 
 }  // namespace
 
-BENCHMARK(BM_DenseHertzCylinder)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->MinTime(3.0)->UseRealTime();
+BENCHMARK(BM_DenseHertzCylinder)
+    ->ArgsProduct({{1, 2}, {0, 10}})
+    ->ArgNames({"threads", "sort"})
+    ->Unit(benchmark::kMillisecond)->MinTime(3.0)->UseRealTime();
 BENCHMARK(BM_NeighbourSearch)
     ->ArgsProduct({{1, 10, 100, 1000}, {64, 1}})
     ->Unit(benchmark::kMillisecond)

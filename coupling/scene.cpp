@@ -155,6 +155,7 @@ Scene::Scene(const SceneParameters& parameters, const std::string& scene_directo
   ks.local_damping = prm_.numerics.local_damping;
   ks.viscous_damping = prm_.numerics.viscous_damping;
   ks.skin_fraction = prm_.numerics.skin_fraction;
+  ks.spatial_sort_interval = static_cast<int>(prm_.numerics.spatial_sort_interval);
   ks.time_step_safety = prm_.numerics.time_step_safety;
   ks.time_step_update_interval = static_cast<int>(prm_.numerics.time_step_update_interval);
   ks.fixed_time_step = prm_.numerics.fixed_time_step;

@@ -219,6 +219,12 @@ void NumericsSection::declare(ParameterHandler& prm) {
   prm.declare_entry("skin fraction", "0.1", Double(1e-3, 2.0),
                     "Verlet skin of the neighbour lists as a fraction of the smallest radius [-]; "
                     "lists are rebuilt when a particle has moved half the skin.");
+  prm.declare_entry("spatial sort interval", "0", Integer(0),
+                    "Neighbour-list rebuilds between spatial sorts of the particles (Z-order of "
+                    "cells of the smallest diameter, so that neighbours in space are neighbours in "
+                    "memory) [-]; 0 = never. A speed knob only: it changes the order of sums "
+                    "(round-off), not the physics. Worth it from about 10000 grains, whose arrays "
+                    "outgrow the processor caches (docs/performance.md); 10 is a good value.");
   prm.declare_entry("gravity", "0", Double(0.0, 1e4),
                     "Gravitational acceleration acting along -z [m/s^2].");
   prm.declare_entry("guard interval", "10", Integer(1),
@@ -244,6 +250,7 @@ void NumericsSection::parse(ParameterHandler& prm) {
   fixed_time_step = prm.get_double("fixed time step");
   density_scaling_step = prm.get_double("density scaling step");
   skin_fraction = prm.get_double("skin fraction");
+  spatial_sort_interval = static_cast<unsigned int>(prm.get_integer("spatial sort interval"));
   gravity = prm.get_double("gravity");
   guard_interval = static_cast<unsigned int>(prm.get_integer("guard interval"));
   guard_step_travel = prm.get_double("guard step travel");

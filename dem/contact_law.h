@@ -137,7 +137,9 @@ struct ContactResult {
 //   2. add the increment  dF_s = -k_s dU_s,  dU_s = V_s dt  (V_s: tangential relative velocity);
 //   3. cap at the Coulomb limit  |F_s| <= mu F_n  (sliding).
 // Optional viscous dashpots (critical ratio beta): F_d = -2 beta sqrt(m k) V in normal and shear.
-template <class Law>
+// with_energy = false skips the strain energy and the dissipations (left zero), which only the
+// energy accounting reads.
+template <class Law, bool with_energy = true>
 [[gnu::always_inline]] inline ContactResult resolve_contact(const Coefficients& coefficients, const ContactKinematics& k,
                                      double dt, double viscous_ratio, Vec3& shear_force) {
   ContactResult out;
@@ -164,7 +166,8 @@ template <class Law>
   const double mag_sq = shear_force.squaredNorm();
   if (mag_sq > limit * limit) {
     const double mag = std::sqrt(mag_sq);
-    if (nr.shear_stiffness > 0.0) out.slip_dissipation = limit * (mag - limit) / nr.shear_stiffness;
+    if (with_energy && nr.shear_stiffness > 0.0)
+      out.slip_dissipation = limit * (mag - limit) / nr.shear_stiffness;
     shear_force *= limit / mag;
   }
 
@@ -178,14 +181,16 @@ template <class Law>
     const double fdn = std::max(-cn * vn, -fn);
     fn += fdn;
     fs_damp = -cs * vs;
-    out.viscous_dissipation = -(fdn * vn + fs_damp.dot(vs)) * dt;
+    if (with_energy) out.viscous_dissipation = -(fdn * vn + fs_damp.dot(vs)) * dt;
   }
   out.force_on_b = fn * n + shear_force + fs_damp;
   out.tangent_stiffness = nr.tangent_stiffness;
   out.shear_stiffness = nr.shear_stiffness;
-  out.strain_energy = nr.strain_energy;
-  if (nr.shear_stiffness > 0.0)
-    out.strain_energy += 0.5 * shear_force.squaredNorm() / nr.shear_stiffness;
+  if (with_energy) {
+    out.strain_energy = nr.strain_energy;
+    if (nr.shear_stiffness > 0.0)
+      out.strain_energy += 0.5 * shear_force.squaredNorm() / nr.shear_stiffness;
+  }
   return out;
 }
 

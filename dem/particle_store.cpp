@@ -90,6 +90,45 @@ void ParticleStore::remove(std::size_t i) {
   }
 }
 
+namespace {
+template <class T>
+void permute(std::vector<T>& v, const std::vector<std::size_t>& order) {
+  std::vector<T> out(v.size());
+  for (std::size_t k = 0; k < order.size(); ++k) out[k] = v[order[k]];
+  v.swap(out);
+}
+}  // namespace
+
+void ParticleStore::reorder(const std::vector<std::size_t>& order) {
+  if (order.size() != size()) throw std::invalid_argument("ParticleStore::reorder: order has the wrong length");
+  std::vector<char> seen(size(), 0);
+  for (const std::size_t i : order) {
+    if (i >= size() || seen[i]) throw std::invalid_argument("ParticleStore::reorder: order is not a permutation");
+    seen[i] = 1;
+  }
+  permute(position, order);
+  permute(velocity, order);
+  permute(angular_velocity, order);
+  permute(force, order);
+  permute(torque, order);
+  permute(radius, order);
+  permute(mass, order);
+  permute(inertia, order);
+  permute(inv_inertial_mass, order);
+  permute(inv_inertial_inertia, order);
+  permute(material, order);
+  permute(global_id, order);
+  permute(flags, order);
+  if (cumulative_rotation_enabled_) permute(cumulative_rotation, order);
+  if (breakage_enabled_) {
+    permute(strength, order);
+    permute(generation, order);
+    permute(origin, order);
+    permute(octahedral_stress, order);
+  }
+  for (std::size_t k = 0; k < size(); ++k) index_of_id_[global_id[k]] = k;
+}
+
 std::size_t ParticleStore::index_of(GlobalId id) const {
   const auto it = index_of_id_.find(id);
   return it == index_of_id_.end() ? npos : it->second;

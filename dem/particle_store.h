@@ -36,6 +36,10 @@ class ParticleStore {
   std::size_t size() const { return radius.size(); }
   bool empty() const { return radius.empty(); }
 
+  // Reorders the particles: the particle at local index order[k] moves to index k (order is a
+  // permutation of 0..size()-1). Every array moves, the optional ones included; global ids stay.
+  void reorder(const std::vector<std::size_t>& order);
+
   // Local index of a global id, or npos.
   std::size_t index_of(GlobalId id) const;
 

@@ -116,7 +116,7 @@ RadiusExpansionReport expand_radii(System& s, const std::vector<double>& diamete
   auto cell_of = [&](double x) { return static_cast<long>(std::floor(x / cell)); };
   std::uniform_real_distribution<double> u(0.0, 1.0);
   const std::size_t first = s.particles().size();
-  std::vector<std::size_t> ids;
+  std::vector<GlobalId> ids;  // global ids: local indices change when the system sorts
   for (const double rf : final_r) {
     const double r = f0 * rf;
     const double rho_max = region.radius - r;
@@ -146,7 +146,7 @@ RadiusExpansionReport expand_radii(System& s, const std::vector<double>& diamete
       if (!free) continue;
       const std::size_t idx = s.add_particle(x, r, material);
       grid[key(ci, cj, ck)].push_back(idx);
-      ids.push_back(idx);
+      ids.push_back(s.particles().global_id[idx]);
       placed = true;
     }
     if (!placed)
@@ -159,15 +159,16 @@ RadiusExpansionReport expand_radii(System& s, const std::vector<double>& diamete
   const std::uint64_t steps0 = s.step_count();
   for (unsigned inc = 1; inc <= settings.increments; ++inc) {
     const double f = f0 + (1.0 - f0) * inc / settings.increments;
-    for (std::size_t k = 0; k < ids.size(); ++k) s.set_radius(ids[k], f * final_r[k]);
+    for (std::size_t k = 0; k < ids.size(); ++k) s.set_radius(s.particles().index_of(ids[k]), f * final_r[k]);
     for (unsigned c = 0; c < settings.cycles_per_increment; ++c) s.step();
   }
   relax(s, settings.relaxation_ratio, settings.max_relaxation_steps);
   // The specimen starts at rest: particles rattling in free flight keep their speed (local
   // damping acts on forces only), so their motion is removed here.
-  for (std::size_t k = 0; k < ids.size(); ++k) {
-    s.particles().velocity[ids[k]].setZero();
-    s.particles().angular_velocity[ids[k]].setZero();
+  for (const GlobalId id : ids) {
+    const std::size_t i = s.particles().index_of(id);
+    s.particles().velocity[i].setZero();
+    s.particles().angular_velocity[i].setZero();
   }
   rep.particles = s.particles().size() - first;
   rep.steps = s.step_count() - steps0;

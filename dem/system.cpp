@@ -63,7 +63,7 @@ void System::set_time_step(double dt) {
 Vec3 System::shear_history(GlobalId a, GlobalId b) const {
   const std::uint64_t key = pair_key(a, b);
   for (const auto& c : pairs_)
-    if (pair_key(c.gid_i, c.gid_j) == key) return c.shear_force;
+    if (pair_key(c.gid_i, c.gid_j) == key) return c.gid_j == b ? c.shear_force : Vec3(-c.shear_force);
   return Vec3::Zero();
 }
 
@@ -92,14 +92,16 @@ void System::update_neighbours() {
   if (lists_valid_ && reference_position_.size() == n) {
     // Rebuild when any particle has moved (or grown) by more than half the skin: two particles
     // approaching each other then close at most the full skin, so no contact is missed.
-    double worst = 0.0;
-#pragma omp parallel for reduction(max : worst) schedule(static) if (n > kParallelThreshold)
+    // Moved |dx| plus growth g below skin/2 <=> |dx|^2 < (skin/2 - g)^2 with skin/2 - g > 0.
+    const double half_skin = 0.5 * skin_;
+    int stale = 0;
+#pragma omp parallel for reduction(max : stale) schedule(static) if (n > kParallelThreshold)
     for (std::size_t i = 0; i < n; ++i) {
-      const double moved = (particles_.position[i] - reference_position_[i]).norm() +
-                           std::max(0.0, particles_.radius[i] - reference_radius_[i]);
-      worst = std::max(worst, moved);
+      const double room = half_skin - std::max(0.0, particles_.radius[i] - reference_radius_[i]);
+      if (!(room > 0.0) || (particles_.position[i] - reference_position_[i]).squaredNorm() >= room * room)
+        stale = 1;
     }
-    if (worst < 0.5 * skin_) return;
+    if (!stale) return;
   }
   rebuild_lists();
 }
@@ -109,16 +111,21 @@ void System::rebuild_lists() {
   const std::size_t n = particles_.size();
   skin_ = settings_.skin_fraction * particles_.min_radius();
 
-  // Keep histories by global-id key.
+  // Keep histories by global-id key, as the force on the particle with the larger id: a pair's
+  // local order (which of the two is j) changes when particles are removed or sorted.
+  auto on_larger_id = [](const PairContact& c) { return c.gid_i < c.gid_j ? c.shear_force : Vec3(-c.shear_force); };
   std::unordered_map<std::uint64_t, Vec3> old_pairs;
   old_pairs.reserve(pairs_.size());
   for (const auto& c : pairs_)
-    if (c.shear_force.squaredNorm() > 0.0) old_pairs.emplace(pair_key(c.gid_i, c.gid_j), c.shear_force);
+    if (c.shear_force.squaredNorm() > 0.0) old_pairs.emplace(pair_key(c.gid_i, c.gid_j), on_larger_id(c));
   std::unordered_map<std::uint64_t, Vec3> old_walls;
   for (const auto& c : wall_contacts_)
     if (c.shear_force.squaredNorm() > 0.0)
       old_walls.emplace((static_cast<std::uint64_t>(c.gid) << 16) | c.wall, c.shear_force);
 
+  if (settings_.spatial_sort_interval > 0 &&
+      (rebuilds_ - 1) % static_cast<std::size_t>(settings_.spatial_sort_interval) == 0)
+    sort_particles_spatially();
   grid_.find_pairs(particles_, skin_, candidate_scratch_);
   pairs_.resize(candidate_scratch_.size());
   for (std::size_t c = 0; c < candidate_scratch_.size(); ++c) {
@@ -129,6 +136,7 @@ void System::rebuild_lists() {
     pc.gid_j = particles_.global_id[pc.j];
     const auto it = old_pairs.find(pair_key(pc.gid_i, pc.gid_j));
     pc.shear_force = it == old_pairs.end() ? Vec3::Zero() : it->second;
+    if (pc.gid_i > pc.gid_j) pc.shear_force = -pc.shear_force;  // on j, the smaller id
     pc.release_overlap = 0.0;
     if (!releases_.empty()) {
       const auto rel = releases_.find(pair_key(pc.gid_i, pc.gid_j));
@@ -143,22 +151,6 @@ void System::rebuild_lists() {
     it = it->second.end <= steps_ ? releases_.erase(it) : std::next(it);
   pair_force_.assign(pairs_.size(), Vec3::Zero());
   pair_stiffness_.assign(pairs_.size(), PairStiffness{});
-
-  // CSR incidence, in contact order (the gather order that makes sums thread-independent).
-  incidence_begin_.assign(n + 1, 0);
-  for (const auto& c : pairs_) {
-    ++incidence_begin_[c.i + 1];
-    ++incidence_begin_[c.j + 1];
-  }
-  for (std::size_t i = 0; i < n; ++i) incidence_begin_[i + 1] += incidence_begin_[i];
-  incidence_.resize(incidence_begin_[n]);
-  {
-    std::vector<std::uint32_t> fill(incidence_begin_.begin(), incidence_begin_.end() - 1);
-    for (std::size_t c = 0; c < pairs_.size(); ++c) {
-      incidence_[fill[pairs_[c].i]++] = static_cast<std::uint32_t>(2 * c);
-      incidence_[fill[pairs_[c].j]++] = static_cast<std::uint32_t>(2 * c + 1);
-    }
-  }
 
   // Wall candidates: every particle within radius + skin of a wall surface. Walls move, so the
   // margin also covers a wall travelling up to skin/2 before the next rebuild is forced.
@@ -194,6 +186,46 @@ void System::rebuild_lists() {
   lists_valid_ = true;
 }
 
+namespace {
+// Spreads the low 21 bits of v so that there are two zero bits between each (Morton code).
+std::uint64_t spread_bits(std::uint64_t v) {
+  v &= 0x1fffffu;
+  v = (v | v << 32) & 0x1f00000000ffffu;
+  v = (v | v << 16) & 0x1f0000ff0000ffu;
+  v = (v | v << 8) & 0x100f00f00f00f00fu;
+  v = (v | v << 4) & 0x10c30c30c30c30c3u;
+  v = (v | v << 2) & 0x1249249249249249u;
+  return v;
+}
+}  // namespace
+
+void System::sort_particles_spatially() {
+  const ParticleStore& p = particles_;
+  const std::size_t n = p.size();
+  if (n < 2) return;
+  Vec3 lo = p.position[0], hi = p.position[0];
+  for (const Vec3& x : p.position) {
+    lo = lo.cwiseMin(x);
+    hi = hi.cwiseMax(x);
+  }
+  // Cells of the smallest diameter, coarser only where 2^21 cells per axis would not span the
+  // packing; the Z-order of cells is itself hierarchical, so larger particles sort well too.
+  const double extent = (hi - lo).maxCoeff();
+  const double cell = std::max(2.0 * p.min_radius(), extent / static_cast<double>((1u << 21) - 1));
+  std::vector<std::pair<std::uint64_t, std::size_t>> keys(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    const Vec3 c = (p.position[i] - lo) / cell;
+    keys[i] = {spread_bits(static_cast<std::uint64_t>(c.x())) |
+                   spread_bits(static_cast<std::uint64_t>(c.y())) << 1 |
+                   spread_bits(static_cast<std::uint64_t>(c.z())) << 2,
+               i};
+  }
+  std::sort(keys.begin(), keys.end());  // ties by index: deterministic
+  std::vector<std::size_t> order(n);
+  for (std::size_t k = 0; k < n; ++k) order[k] = keys[k].second;
+  particles_.reorder(order);
+}
+
 // ---------------------------------------------------------------- forces
 
 template <class Law>
@@ -225,7 +257,7 @@ void System::compute_forces() {
 
 // One sphere–sphere contact of the pair list: geometry, then the law (resolve_contact). Returns
 // false, with the history cleared, when the pair does not touch. Inlined into both force loops.
-template <class Law>
+template <class Law, bool with_energy>
 [[gnu::always_inline]] inline bool System::evaluate_pair(PairContact& pc, double dt, double beta,
                                                          PairOutput& out) const {
   const ParticleStore& p = particles_;
@@ -261,7 +293,7 @@ template <class Law>
     k.mass_eff = 0.0;
   }
   k.friction = std::min(materials_[p.material[i]].friction, materials_[p.material[j]].friction);
-  const ContactResult r = resolve_contact<Law>(pc.coefficients, k, dt, beta, pc.shear_force);
+  const ContactResult r = resolve_contact<Law, with_energy>(pc.coefficients, k, dt, beta, pc.shear_force);
   out.force_on_j = r.force_on_b;
   out.torque_i = arm_i.cross(-r.force_on_b);
   out.torque_j = arm_j.cross(r.force_on_b);
@@ -270,32 +302,60 @@ template <class Law>
   return true;
 }
 
-template <class Law>
-void System::compute_forces_impl(const Law&) {
+// Sphere–sphere contacts: particle forces and torques, per-contact outputs; returns the summed
+// energies of the contacts (zero without energy accounting).
+// Sphere–sphere contacts: particle forces and torques, per-contact outputs; returns the summed
+// energies of the contacts (zero without energy accounting).
+//
+// The pair list is sorted by its first particle i (< j). It is cut into one chunk per thread at
+// particle boundaries, with about equal numbers of pairs: chunk t holds the pairs whose i lies in
+// the particle range [first_t, first_t+1). Each contact adds its forces to its particles at once;
+// only a j beyond the chunk's range belongs to another chunk, and its share is kept and added
+// after all chunks, in chunk and pair order. Every sum thus has a fixed order for a given number
+// of threads (bit-identical runs), and on one thread it is simply the pair order. With spatially
+// sorted particles the chunks are compact regions and few contacts cross.
+template <class Law, bool energy>
+System::PairEnergy System::compute_pair_forces() {
   ParticleStore& p = particles_;
   const double dt = dt_;
   const double beta = settings_.viscous_damping;
-  const bool energy = settings_.track_energy;
   const std::size_t npairs = pairs_.size();
   const std::size_t n = p.size();
-  std::size_t active = 0;
-  double strain = 0.0, slip = 0.0, viscous = 0.0;
+  std::size_t chunks = 1;
 #ifdef _OPENMP
-  const bool parallel = npairs > kParallelThreshold && omp_get_max_threads() > 1;
-#else
-  const bool parallel = false;
+  if (npairs > kParallelThreshold) chunks = static_cast<std::size_t>(std::max(1, omp_get_max_threads()));
 #endif
+  chunk_particle_.assign(chunks + 1, n);
+  chunk_pair_.assign(chunks + 1, npairs);
+  chunk_particle_[0] = 0;
+  chunk_pair_[0] = 0;
+  for (std::size_t t = 1; t < chunks; ++t) {
+    const std::size_t c = npairs * t / chunks;
+    const std::size_t first = std::max<std::size_t>(chunk_particle_[t - 1], c < npairs ? pairs_[c].i : n);
+    chunk_particle_[t] = first;
+    chunk_pair_[t] = static_cast<std::size_t>(
+        std::lower_bound(pairs_.begin(), pairs_.end(), first,
+                         [](const PairContact& pc, std::size_t i) { return pc.i < i; }) -
+        pairs_.begin());
+  }
+  if (crossing_.size() < chunks) crossing_.resize(chunks);
+  std::vector<PairEnergy> chunk_energy(chunks);
+  std::vector<std::size_t> chunk_active(chunks, 0);
 
-  if (!parallel) {
-    // One thread: each contact adds its force and torques to its two particles at once. Every
-    // particle receives its contributions in increasing contact order starting from zero, exactly
-    // as the gather below sums them, so both paths give the same bits.
-    std::fill(p.force.begin(), p.force.end(), Vec3::Zero());
-    std::fill(p.torque.begin(), p.torque.end(), Vec3::Zero());
-    for (std::size_t c = 0; c < npairs; ++c) {
+  auto run_chunk = [&](std::size_t t) {
+    const std::size_t last = chunk_particle_[t + 1];
+    std::fill(p.force.begin() + static_cast<std::ptrdiff_t>(chunk_particle_[t]),
+              p.force.begin() + static_cast<std::ptrdiff_t>(last), Vec3::Zero());
+    std::fill(p.torque.begin() + static_cast<std::ptrdiff_t>(chunk_particle_[t]),
+              p.torque.begin() + static_cast<std::ptrdiff_t>(last), Vec3::Zero());
+    std::vector<CrossingShare>& crossing = crossing_[t];
+    crossing.clear();
+    PairEnergy e;
+    std::size_t active = 0;
+    for (std::size_t c = chunk_pair_[t]; c < chunk_pair_[t + 1]; ++c) {
       PairContact& pc = pairs_[c];
       PairOutput o;
-      if (!evaluate_pair<Law>(pc, dt, beta, o)) {
+      if (!evaluate_pair<Law, energy>(pc, dt, beta, o)) {
         pair_force_[c].setZero();
         pair_stiffness_[c] = PairStiffness{};
         continue;
@@ -303,56 +363,54 @@ void System::compute_forces_impl(const Law&) {
       ++active;
       p.force[pc.i] -= o.force_on_j;
       p.torque[pc.i] += o.torque_i;
-      p.force[pc.j] += o.force_on_j;
-      p.torque[pc.j] += o.torque_j;
+      if (pc.j < last) {
+        p.force[pc.j] += o.force_on_j;
+        p.torque[pc.j] += o.torque_j;
+      } else {
+        crossing.push_back({pc.j, o.force_on_j, o.torque_j});
+      }
       pair_force_[c] = o.force_on_j;
       pair_stiffness_[c] = o.stiffness;
-      if (energy) {
-        strain += o.energy.strain;
-        slip += o.energy.slip;
-        viscous += o.energy.viscous;
+      if constexpr (energy) {
+        e.strain += o.energy.strain;
+        e.slip += o.energy.slip;
+        e.viscous += o.energy.viscous;
       }
     }
+    chunk_energy[t] = e;
+    chunk_active[t] = active;
+  };
+  if (chunks == 1) {
+    run_chunk(0);
   } else {
-    // Threads: forces into per-contact slots, then gathered per particle in the fixed incidence
-    // order, so that the sums do not depend on the number of threads.
-    pair_torque_.resize(npairs);
-    if (energy) pair_energy_.resize(npairs);
-#pragma omp parallel for reduction(+ : active) schedule(static)
-    for (std::size_t c = 0; c < npairs; ++c) {
-      PairOutput o;
-      if (!evaluate_pair<Law>(pairs_[c], dt, beta, o)) o = PairOutput{};
-      else ++active;
-      pair_force_[c] = o.force_on_j;
-      pair_stiffness_[c] = o.stiffness;
-      pair_torque_[c] = {o.torque_i, o.torque_j};
-      if (energy) pair_energy_[c] = o.energy;
+#pragma omp parallel for schedule(static, 1)
+    for (std::size_t t = 0; t < chunks; ++t) run_chunk(t);
+  }
+  PairEnergy total;
+  std::size_t active = 0;
+  for (std::size_t t = 0; t < chunks; ++t) {
+    for (const CrossingShare& x : crossing_[t]) {
+      p.force[x.particle] += x.force;
+      p.torque[x.particle] += x.torque;
     }
-#pragma omp parallel for schedule(static) if (n > kParallelThreshold)
-    for (std::size_t i = 0; i < n; ++i) {
-      Vec3 f = Vec3::Zero(), t = Vec3::Zero();
-      for (std::uint32_t e = incidence_begin_[i]; e < incidence_begin_[i + 1]; ++e) {
-        const std::uint32_t entry = incidence_[e];
-        const std::uint32_t c = entry >> 1;
-        if (entry & 1u) {
-          f += pair_force_[c];
-          t += pair_torque_[c].j;
-        } else {
-          f -= pair_force_[c];
-          t += pair_torque_[c].i;
-        }
-      }
-      p.force[i] = f;
-      p.torque[i] = t;
-    }
-    if (energy)
-      for (const auto& e : pair_energy_) {
-        strain += e.strain;
-        slip += e.slip;
-        viscous += e.viscous;
-      }
+    total.strain += chunk_energy[t].strain;
+    total.slip += chunk_energy[t].slip;
+    total.viscous += chunk_energy[t].viscous;
+    active += chunk_active[t];
   }
   active_contacts_ = active;
+  return total;
+}
+
+template <class Law>
+void System::compute_forces_impl(const Law&) {
+  ParticleStore& p = particles_;
+  const double dt = dt_;
+  const double beta = settings_.viscous_damping;
+  const bool energy = settings_.track_energy;
+  const PairEnergy pair_energy =
+      energy ? compute_pair_forces<Law, true>() : compute_pair_forces<Law, false>();
+  double strain = pair_energy.strain, slip = pair_energy.slip, viscous = pair_energy.viscous;
 
   // Sphere–wall contacts: wall = body A (infinite mass), particle = body B.
   const std::size_t nplanes = walls_.planes.size();
@@ -406,7 +464,8 @@ void System::compute_forces_impl(const Law&) {
                                                 : walls_.cylinders[wc.wall - nplanes].material;
     k.friction = std::min(materials_[p.material[i]].friction,
                           materials_[static_cast<std::size_t>(wall_material)].friction);
-    const ContactResult res = resolve_contact<Law>(wc.coefficients, k, dt, beta, wc.shear_force);
+    const ContactResult res = energy ? resolve_contact<Law, true>(wc.coefficients, k, dt, beta, wc.shear_force)
+                                     : resolve_contact<Law, false>(wc.coefficients, k, dt, beta, wc.shear_force);
     wc.force_on_particle = res.force_on_b;
     wc.arm = arm;
     wc.torque = arm.cross(res.force_on_b);
@@ -487,6 +546,7 @@ void System::integrate() {
   const double alpha = settings_.local_damping;
   const Vec3 g = settings_.gravity;
   const bool rot_track = p.has_cumulative_rotation();
+  const bool energy = settings_.track_energy;
   double damp = 0.0, body = 0.0;
 
   // Leapfrog: v(t+dt/2) = v(t-dt/2) + dt (F + F_d)/m, x(t+dt) = x(t) + dt v(t+dt/2).
@@ -513,19 +573,19 @@ void System::integrate() {
       w += (dt * p.inv_inertial_inertia[i]) * (t + td);
       // Work of the damping forces over the step, with the mid-step velocity (v_old+v_new)/2:
       // exact for the kinetic-energy change of the leapfrog update.
-      damp -= 0.5 * dt * (fd.dot(v_old + v) + td.dot(w_old + w));
+      if (energy) damp -= 0.5 * dt * (fd.dot(v_old + v) + td.dot(w_old + w));
     } else {
       v += (dt * p.inv_inertial_mass[i]) * f;
       w += (dt * p.inv_inertial_inertia[i]) * t;
     }
     p.position[i] += dt * v;
-    body += p.mass[i] * g.dot(v) * dt;
+    if (energy) body += p.mass[i] * g.dot(v) * dt;
     if (rot_track) p.cumulative_rotation[i] += dt * w;
   }
   time_ += dt;
   ++steps_;
   ++steps_since_dt_;
-  if (settings_.track_energy) {
+  if (energy) {
     energy_.damping_dissipated += damp;
     energy_.body_work += body;
     energy_.kinetic = kinetic_energy();
@@ -854,8 +914,6 @@ void System::save(StateWriter& out) const {
   out.put(pairs_);
   out.put(pair_force_);
   out.put(pair_stiffness_);
-  out.put(incidence_begin_);
-  out.put(incidence_);
   out.put(wall_contacts_);
   out.put(reference_position_);
   out.put(reference_radius_);
@@ -893,8 +951,6 @@ void System::load(StateReader& in) {
   in.get(pairs_);
   in.get(pair_force_);
   in.get(pair_stiffness_);
-  in.get(incidence_begin_);
-  in.get(incidence_);
   in.get(wall_contacts_);
   in.get(reference_position_);
   in.get(reference_radius_);

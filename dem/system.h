@@ -7,9 +7,9 @@
 //   compute_bond_forces() cementation bonds, added to the contact forces (nothing without bonds)
 //   integrate()          gravity, local damping, leapfrog update of velocities and positions
 //   move_walls()         walls advance with their current velocity
-// On one thread each contact adds its forces to its particles directly; on several, forces go
-// into per-contact slots and are gathered per particle in the fixed contact order. Both sum in
-// the same order, so results do not depend on the number of threads.
+// Each contact adds its forces to its particles directly; threads take chunks of the pair list
+// (compute_pair_forces), and every sum has a fixed order for a given thread count: runs are
+// bit-identical for one thread count, and agree to round-off between thread counts.
 #pragma once
 
 #include <cstdint>
@@ -38,6 +38,8 @@ struct KernelSettings {
   double reference_overlap = 0.005;  // Hertz: overlap/R~ at which the step's stiffness is taken
                                      // at least (new contacts, particles in flight) [-]
   bool track_energy = false;         // energy accounting (costs a serial pass per step)
+  int spatial_sort_interval = 0;     // neighbour-list rebuilds between spatial sorts of the
+                                     // particles (0: never); see System::update_neighbours
 };
 
 // Running energy tallies [J] (DESIGN §3, issue "energy accounting"). Balance:
@@ -87,6 +89,10 @@ class System {
   KernelSettings& settings() { return settings_; }
 
   // Kernel operations (the phases of a step).
+  // Rebuilds the contact lists when needed. Every spatial_sort_interval-th rebuild first puts the
+  // particles in Z-order (Morton order of their cells), so that particles close in space are
+  // close in memory: local indices change then, global ids never. Code that keeps particles
+  // across steps must keep global ids.
   void update_neighbours();
   void compute_forces();
   // Bond forces and moments (after compute_forces(), which resets the particle forces).
@@ -174,7 +180,7 @@ class System {
   };
   std::vector<ActiveRelease> active_releases(GlobalId id) const;
 
-  // History lookup by global ids (zero vector when the pair has none).
+  // History lookup by global ids: the shear force on b from a [N] (zero when the pair has none).
   Vec3 shear_history(GlobalId a, GlobalId b) const;
 
   // Checkpoint of the whole kernel state: particles, walls, contact lists with their histories
@@ -190,20 +196,25 @@ class System {
   template <class Law>
   void prepare_coefficients(const Law&);
   void rebuild_lists();
+  void sort_particles_spatially();
   // Per-particle critical steps; touching[i] says whether particle i has a contact.
   std::vector<double> critical_steps(std::vector<char>& touching) const;
 
-  // Per-contact outputs of the last compute_forces(), indexed like pairs_ (zero when apart).
   struct PairStiffness {
-    double tangent = 0.0;  // dF_n/dU [N/m]
+    double tangent = 0.0;  // dF_n/dU [N/m], for the critical time step
     double shear = 0.0;    // k_s [N/m]
   };
+  // Energies of contacts [J] (energy accounting).
   struct PairEnergy {
     double strain = 0.0, slip = 0.0, viscous = 0.0;  // [J]
   };
-  struct PairTorques {
-    Vec3 i = Vec3::Zero(), j = Vec3::Zero();  // [N m]
+  // The share of a contact for a particle of a later chunk (see compute_pair_forces).
+  struct CrossingShare {
+    std::uint32_t particle = 0;
+    Vec3 force = Vec3::Zero();   // [N]
+    Vec3 torque = Vec3::Zero();  // [N m]
   };
+  // What one contact gives its particles in a step.
   struct PairOutput {
     Vec3 force_on_j = Vec3::Zero();
     Vec3 torque_i = Vec3::Zero();
@@ -211,8 +222,10 @@ class System {
     PairStiffness stiffness;
     PairEnergy energy;
   };
-  template <class Law>
+  template <class Law, bool with_energy>
   bool evaluate_pair(PairContact& pc, double dt, double beta, PairOutput& out) const;
+  template <class Law, bool energy>
+  PairEnergy compute_pair_forces();
 
   std::vector<Material> materials_;
   ContactLaw law_;
@@ -230,11 +243,9 @@ class System {
   std::unordered_map<std::uint64_t, OverlapRelease> releases_;  // by pair_key
   std::vector<PairContact> pairs_;
   std::vector<Vec3> pair_force_;               // force on j [N]
-  std::vector<PairStiffness> pair_stiffness_;  // for the critical time step
-  std::vector<PairTorques> pair_torque_;       // threaded force loop only (gather)
-  std::vector<PairEnergy> pair_energy_;        // threaded force loop with energy accounting only
-  std::vector<std::uint32_t> incidence_begin_;  // CSR: contacts of each particle
-  std::vector<std::uint32_t> incidence_;        // entry = 2*contact + (particle is j)
+  std::vector<PairStiffness> pair_stiffness_;  // of the last compute_forces(), for the time step
+  std::vector<std::size_t> chunk_particle_, chunk_pair_;  // per thread chunk: first particle, pair
+  std::vector<std::vector<CrossingShare>> crossing_;       // per chunk
   std::vector<WallContact> wall_contacts_;
   std::vector<Vec3> reference_position_;
   std::vector<double> reference_radius_;

@@ -1,5 +1,5 @@
 # App regression tests. Tolerances: the run is deterministic for a given build and thread count
-# (per-contact force slots gathered in a fixed order), so values agree to the last bits on the
+# (every force sum has a fixed order, System::compute_pair_forces), so values agree to the last bits on the
 # same machine kind; 1e-6 relative absorbs libm differences between machines, with absolute
 # floors at the scale of each quantity's round-off (stresses near zero early in the run).
 set(_app ${CMAKE_CURRENT_SOURCE_DIR}/app)
@@ -46,9 +46,11 @@ demfe_app_test(oedometer_cemented_short ${_app}/oedometer_cemented_short.prm ${_
   "step=0,0;sigma_target_Pa=0,0;sigma_v_Pa=1e-6,1;K0=1e-6,1e-9;e=1e-9,0;particles=0,0;breakages=0,0;intact_bonds=0,0")
 
 # Physics of the pair (same specimen, same grains): the cemented line lies above the uncemented
-# one at every stage. Before any crushing the bonded skeleton is stiffer (the smallest margin,
-# at the first stage, is 0.0057); after the uncemented grains crush the margin grows to ~0.1.
-# 0.003 leaves room for round-off between machines and fails if the bonds stop carrying load.
+# one before crushing (stiffer bonded skeleton; smallest margin 0.0057 at the first stage), at
+# the last stage (0.13) and on average (0.030); while the grains crush, the stage of an
+# avalanche in a 100-grain specimen is a matter of the realization (at 2.5 MPa the cemented
+# specimen crushes first here), see tests/tools/check_line_above.py. 0.003 leaves room for
+# round-off between machines and fails if the bonds stop carrying load.
 set_tests_properties(app.oedometer_crushing_short app.oedometer_cemented_short PROPERTIES FIXTURES_SETUP cemented_pair)
 add_test(NAME app.cemented_line_above_uncemented
   COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/tools/check_line_above.py

@@ -2,6 +2,10 @@
 // a resting column carries exactly its weight.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <map>
+#include <random>
+
 
 #ifdef _OPENMP
 #include <omp.h>
@@ -61,24 +65,126 @@ INSTANTIATE_TEST_SUITE_P(DampingOnOff, EnergyBalance,
                          ::testing::Values(std::make_pair(0.0, 0.0), std::make_pair(0.7, 0.0),
                                            std::make_pair(0.0, 0.2)));
 
-TEST(System, ResultsDoNotDependOnThreadCount) {
+// 13^3 grains on a jittered lattice, compressed for 2000 steps: about 7000 pairs, above the
+// size from which the force loop runs in parallel chunks (System::compute_pair_forces).
+System compressed_lattice(int sort_interval) {
+  Material g;
+  g.friction = 0.5;
+  KernelSettings s;
+  s.spatial_sort_interval = sort_interval;
+  System sys({g, g}, LinearSpring{}, s);
+  const int n = 13;
+  const double sp = 2.05e-3;
+  fixtures::add_jittered_lattice(sys, n, sp, 1e-3, 0.02e-3, 0.02, 3);
+  fixtures::add_box_walls(sys, n * sp, 2.0, 1);
+  sys.update_time_step();
+  for (int k = 0; k < 2000; ++k) sys.step();
+  return sys;
+}
+
+std::map<GlobalId, Vec3> forces_by_id(const System& sys) {
+  std::map<GlobalId, Vec3> out;
+  for (std::size_t i = 0; i < sys.particles().size(); ++i) out[sys.particles().global_id[i]] = sys.particles().force[i];
+  return out;
+}
+
+// Largest contact force [N]: a particle's net force is a small remainder of forces this large,
+// so round-off in the net force is measured against it.
+double max_contact_force(const System& sys) {
+  double m = 0.0;
+  for (std::size_t c = 0; c < sys.pair_list().size(); ++c) m = std::max(m, sys.pair_force(c).norm());
+  return m;
+}
+
+// The same state stepped with one and with two threads: the forces differ by round-off only
+// (two threads add the shares of contacts crossing between their chunks in another order), and
+// two runs with two threads are identical to the bit.
+TEST(System, ThreadsChangeRoundOffOnlyAndRunsRepeatBitForBit) {
 #ifdef _OPENMP
   const int saved = omp_get_max_threads();
-  std::vector<Vec3> pos[2];
+  omp_set_num_threads(2);
+  const System start = compressed_lattice(5);
+  ASSERT_GT(start.pair_list().size(), 4096u);
+  ASSERT_GT(start.contact_count(), 3000u);
+  std::map<GlobalId, Vec3> f[2];
+  double scale = 0.0;
   for (int t = 0; t < 2; ++t) {
     omp_set_num_threads(t + 1);
-    System sys = compressed_box(0.7, 0.0);
-    sys.update_time_step();
-    for (int k = 0; k < 3000; ++k) sys.step();
-    pos[t] = sys.particles().position;
+    System sys = start;
+    sys.step();
+    f[t] = forces_by_id(sys);
+    scale = max_contact_force(sys);
   }
+  omp_set_num_threads(2);
+  const System again = compressed_lattice(5);
   omp_set_num_threads(saved);
-  // Per-contact slots gathered in a fixed order: bit-identical, not just close.
-  ASSERT_EQ(pos[0].size(), pos[1].size());
-  for (std::size_t i = 0; i < pos[0].size(); ++i) EXPECT_EQ(pos[0][i], pos[1][i]) << i;
+  ASSERT_EQ(again.particles().size(), start.particles().size());
+  for (std::size_t i = 0; i < start.particles().size(); ++i) {
+    EXPECT_EQ(again.particles().position[i], start.particles().position[i]) << i;
+    EXPECT_EQ(again.particles().force[i], start.particles().force[i]) << i;
+  }
+  // A particle's force is a sum of at most ~12 contact forces: reordering it changes the last
+  // bits, a few 1e-16 of the largest contact force; 1e-14 leaves a margin.
+  ASSERT_GT(scale, 0.0);
+  for (const auto& [id, v] : f[0]) EXPECT_LE((v - f[1].at(id)).norm(), 1e-14 * scale) << "particle " << id;
 #else
   GTEST_SKIP() << "built without OpenMP";
 #endif
+}
+
+// The spatial sort only renumbers particles: a sorted copy of a state continues with the same
+// forces up to round-off, keeps every contact history, and puts particles that are close in
+// space close in memory.
+TEST(System, SpatialSortChangesTheOrderNotThePhysics) {
+  const double sp = 2.05e-3;  // lattice spacing [m]
+  // Sites shuffled, so that consecutive indices start far apart in space.
+  Material g;
+  g.friction = 0.5;
+  System plain({g, g}, LinearSpring{}, KernelSettings{});
+  const int n = 8;
+  std::vector<Vec3> sites;
+  for (int i = 0; i < n; ++i)
+    for (int j = 0; j < n; ++j)
+      for (int k = 0; k < n; ++k) sites.emplace_back((i + 0.5) * sp, (j + 0.5) * sp, (k + 0.5) * sp);
+  std::mt19937_64 rng(11);
+  std::shuffle(sites.begin(), sites.end(), rng);
+  for (const Vec3& x : sites) plain.add_particle(x, 1.03e-3, 0);  // lattice neighbours overlap
+  fixtures::add_box_walls(plain, n * sp, 2.0, 1);
+  plain.update_time_step();
+  for (int k = 0; k < 3000; ++k) plain.step();
+  ASSERT_GT(plain.contact_count(), 1000u);
+  auto mean_gap = [](const System& s) {
+    double sum = 0.0;
+    for (std::size_t i = 1; i < s.particles().size(); ++i)
+      sum += (s.particles().position[i] - s.particles().position[i - 1]).norm();
+    return sum / static_cast<double>(s.particles().size() - 1);
+  };
+  System sorted = plain;
+  sorted.settings().spatial_sort_interval = 1;
+  sorted.particles_changed();  // next step rebuilds the lists, and sorts
+  sorted.step();
+  plain.particles_changed();
+  plain.step();
+  // Shuffled lattice: consecutive particles about 5 spacings apart (mean distance of two random
+  // points in a cube is 0.66 of its edge); Z-order: close to one spacing.
+  EXPECT_GT(mean_gap(plain), 3.0 * sp);
+  EXPECT_LT(mean_gap(sorted), 1.6 * sp);
+  std::size_t moved = 0;
+  for (std::size_t i = 0; i < plain.particles().size(); ++i)
+    moved += plain.particles().global_id[i] != sorted.particles().global_id[i];
+  EXPECT_GT(moved, plain.particles().size() / 2);
+  const auto fp = forces_by_id(plain), fs = forces_by_id(sorted);
+  const double scale = max_contact_force(plain);  // round-off as in the thread test above
+  ASSERT_GT(scale, 0.0);
+  for (const auto& [id, v] : fp) EXPECT_LE((v - fs.at(id)).norm(), 1e-14 * scale) << "particle " << id;
+  // Every history carried over (keyed by global ids), to round-off.
+  std::size_t sliding_or_sheared = 0;
+  for (const auto& c : plain.pair_list()) {
+    const Vec3 h = c.shear_force, hs = sorted.shear_history(c.gid_i, c.gid_j);
+    sliding_or_sheared += h.squaredNorm() > 0.0;
+    EXPECT_LE((h - hs).norm(), 1e-14 * scale);
+  }
+  EXPECT_GT(sliding_or_sheared, 500u);
 }
 
 TEST(System, RestingColumnCarriesItsWeight) {
