@@ -11,11 +11,14 @@ namespace demfe::coupling {
 FeMembraneBoundary::FeMembraneBoundary(const membrane_fe::MembraneParameters& membrane,
                                        const SphereMembraneSettings& contact, double radius,
                                        double z_bottom, double z_top)
-    : contact_(contact), contact_stiffness_(contact.normal_stiffness), radius_(radius) {
+    : contact_(contact),
+      contact_stiffness_(contact.normal_stiffness),
+      radius_(radius),
+      overlap_(0.5 * membrane.extra_length * (z_top - z_bottom)) {
   membrane_fe::SleeveGeometry g;
   g.radius = radius;
-  g.z_bottom = z_bottom;
-  g.length = z_top - z_bottom;
+  g.z_bottom = z_bottom - overlap_;
+  g.length = z_top - z_bottom + 2.0 * overlap_;
   g.element_size = membrane.element_size;
   dealii::Triangulation<2, 3> tria;
   if (membrane.mesh_file.empty())
@@ -27,6 +30,18 @@ FeMembraneBoundary::FeMembraneBoundary(const membrane_fe::MembraneParameters& me
   membrane_->clamp_ring(1);
   masses_ = membrane_->nodal_masses();
   for (const auto& t : membrane_->triangles()) triangles_.push_back({t[0], t[1], t[2]});
+  const auto& x0 = membrane_->reference_positions();
+  for (unsigned ring = 0; ring < 2; ++ring) {
+    // Shoelace formula over the ring polygon (rings are clamped, so the area stays).
+    const auto& loop = membrane_->ring_nodes(ring);
+    double twice_area = 0.0;
+    for (std::size_t k = 0; k < loop.size(); ++k) {
+      const auto& a = x0[loop[k]];
+      const auto& b = x0[loop[(k + 1) % loop.size()]];
+      twice_area += a[0] * b[1] - b[0] * a[1];
+    }
+    ring_area_[ring] = 0.5 * std::abs(twice_area);
+  }
   positions_.resize(membrane_->n_nodes());
   velocities_.resize(membrane_->n_nodes());
   // Relief bands one element high: sqrt(2 A) is the edge of the sleeve's right triangles.
@@ -71,24 +86,37 @@ void FeMembraneBoundary::contact(dem::ParticleStore& particles, double dt) {
 
 void FeMembraneBoundary::forces(double time) { membrane_->compute_forces(time); }
 
+double FeMembraneBoundary::volume() const {
+  return membrane_->enclosed_volume() - (ring_area_[0] + ring_area_[1]) * overlap_;
+}
+
 void FeMembraneBoundary::advance(double dt) {
   membrane_->advance(dt);
   // The platens are solid: a sleeve node that ends the step inside one (beyond its face, within
-  // the specimen radius) is put back on the face and moves with it. A slack sleeve overtaken
-  // by a fast ring would otherwise enter the platen (test_fe_membrane_boundary.cpp). It does
-  // not cure the fold next to the top ring in the 1 MPa shear, which happens within the
-  // sleeve (docs/triaxial.md).
+  // the specimen radius) is put back on the nearer of its surfaces, the face (moving with the
+  // platen) or the side. A slack sleeve overtaken by a fast ring would otherwise enter the
+  // platen (test_fe_membrane_boundary.cpp), and the sleeve's overlap lies on the side.
   const auto& x = membrane_->positions();
   const auto& v = membrane_->velocities();
   const unsigned bottom = membrane_->ring_nodes(0).front(), top = membrane_->ring_nodes(1).front();
-  const double z_bottom = x[bottom][2], z_top = x[top][2];
+  const double z_bottom = x[bottom][2] + overlap_, z_top = x[top][2] - overlap_;
   const double v_bottom = v[bottom][2], v_top = v[top][2];
   for (unsigned n = 0; n < membrane_->n_nodes(); ++n) {
-    if (membrane_->is_constrained(n, 2) || std::hypot(x[n][0], x[n][1]) >= radius_) continue;
-    if (x[n][2] > z_top)
-      membrane_->support_node_at_height(n, z_top, v_top);
-    else if (x[n][2] < z_bottom)
-      membrane_->support_node_at_height(n, z_bottom, v_bottom);
+    if (membrane_->is_constrained(n, 2)) continue;
+    const double depth_side = radius_ - std::hypot(x[n][0], x[n][1]);
+    if (depth_side <= 0.0) continue;
+    const double depth_top = x[n][2] - z_top, depth_bottom = z_bottom - x[n][2];
+    if (depth_top > 0.0) {
+      if (overlap_ == 0.0 || depth_top < depth_side)
+        membrane_->support_node_at_height(n, z_top, v_top);
+      else
+        membrane_->support_node_at_radius(n, radius_);
+    } else if (depth_bottom > 0.0) {
+      if (overlap_ == 0.0 || depth_bottom < depth_side)
+        membrane_->support_node_at_height(n, z_bottom, v_bottom);
+      else
+        membrane_->support_node_at_radius(n, radius_);
+    }
   }
 }
 

@@ -9,6 +9,7 @@
 //   membrane_integration  advance(dt): central difference; the end rings follow the platens
 #pragma once
 
+#include <array>
 #include <cstdint>
 #include <functional>
 #include <memory>
@@ -25,8 +26,10 @@ namespace demfe::coupling {
 
 class FeMembraneBoundary {
  public:
-  // A sleeve of the given radius between the platen heights z_bottom and z_top [m]; its rings
-  // are clamped (o-rings) and move with the platens.
+  // A sleeve of the given radius about a specimen between the platen faces at z_bottom and z_top
+  // [m]. With FE membrane/extra length > 0 the sleeve reaches `overlap` = extra length (z_top -
+  // z_bottom)/2 beyond each face, along the platen's side; its rings are clamped there (o-rings)
+  // and move with the platens.
   FeMembraneBoundary(const membrane_fe::MembraneParameters& membrane, const SphereMembraneSettings& contact,
                      double radius, double z_bottom, double z_top);
 
@@ -49,7 +52,10 @@ class FeMembraneBoundary {
   double stable_time_step() const;
   double contact_time_step() const;
 
-  double volume() const { return membrane_->enclosed_volume(); }
+  // Volume of the specimen [m^3]: the volume the sleeve encloses between its rings less the two
+  // platen ends within it (the ring polygon's area times the overlap, as the sleeve lies on the
+  // platens' sides there).
+  double volume() const;
   // Radial stress the grains exert on the membrane: radial components of the contact reactions
   // on the nodes over the current lateral area 2 pi r_mean l, r_mean = sqrt(V/(pi l)) [Pa].
   double measured_radial_stress(double height) const;
@@ -74,6 +80,8 @@ class FeMembraneBoundary {
   SphereMembraneContact contact_;
   double contact_stiffness_;
   double radius_;                    // specimen (and platen) radius [m]
+  double overlap_ = 0.0;             // length of sleeve along each platen's side [m]
+  std::array<double, 2> ring_area_{};  // area of the bottom and top ring polygons [m^2]
   double relief_band_height_ = 0.0;  // [m]
   std::vector<Vec3> positions_, velocities_, nodal_forces_;
   std::vector<double> masses_;

@@ -199,13 +199,19 @@ void TriaxialProgram::apply(dem::System& system) {
     pressure_ = ramp * settings_.cell_pressure;
     const double sigma_top = top.force.dot(-top.normal) / area_;
     const double sigma_bottom = bottom.force.dot(-bottom.normal) / area_;
+    // The servo drives the top platen so that the mean platen stress sigma_v = (sigma_top +
+    // sigma_bottom)/2 -- the sigma1 of the measurements -- reaches the cell pressure. The two
+    // platens differ by the axial load the membrane puts on the grains (its contacts on the
+    // draped sleeve are not radial), a few percent in a small specimen; a servo on the top
+    // platen alone would leave the bottom one outside the tolerance for good.
+    const double sigma_v = 0.5 * (sigma_top + sigma_bottom);
     servo_.target_stress = pressure_;
-    const double v = servo_.update(sigma_top, area_, top.stiffness, system.time_step());
+    const double v = servo_.update(sigma_v, area_, top.stiffness, system.time_step());
     top.velocity = v * top.normal;
     const double band = settings_.tolerance * settings_.cell_pressure;
     const double s3 = membrane_.measured_radial_stress(height);
-    const bool within = ramp == 1.0 && std::abs(sigma_top - pressure_) <= band &&
-                        std::abs(sigma_bottom - pressure_) <= band && std::abs(s3 - pressure_) <= band;
+    const bool within =
+        ramp == 1.0 && std::abs(sigma_v - pressure_) <= band && std::abs(s3 - pressure_) <= band;
     hold_ = within ? hold_ + 1 : 0;
     if (hold_ >= settings_.hold_steps) {
       consolidated_ = true;

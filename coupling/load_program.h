@@ -117,8 +117,9 @@ class OedometerProgram : public LoadProgram {
 
 // Triaxial test (DESIGN §6): isotropic consolidation to the cell pressure sigma3 -- the
 // membrane pressure ramps up over `pressure_ramp_steps` while the top platen is servo-controlled
-// to sigma3 (the cell pressure on the top cap) -- until platen stresses and the radial stress
-// measured on the membrane are all within tolerance * sigma3 for `hold_steps` steps; then shear
+// so that the mean platen stress reaches sigma3 (the cell pressure on the top cap) -- until the
+// mean platen stress and the radial stress measured on the membrane are both within tolerance *
+// sigma3 for `hold_steps` steps; then shear
 // by the top platen moving down, speed ramped up over `shear_ramp_steps`, bottom platen fixed,
 // until the axial strain (from the consolidated height) reaches the target. The membrane's end
 // rings follow the platens.

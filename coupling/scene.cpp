@@ -219,6 +219,7 @@ Scene::Scene(const SceneParameters& parameters, const std::string& scene_directo
     cs.normal_stiffness = membrane_contact_stiffness_;
     cs.friction = prm_.membrane_contact.friction;
     cs.viscous_ratio = prm_.membrane_contact.viscous_ratio;
+    cs.skin_fraction = prm_.numerics.skin_fraction;
     membrane_fe::MembraneParameters membrane = prm_.fe_membrane;
     if (!membrane.mesh_file.empty()) membrane.mesh_file = scene_file_path(scene_directory, membrane.mesh_file);
     try {

@@ -218,7 +218,9 @@ void NumericsSection::declare(ParameterHandler& prm) {
                     "Accuracy knob: watch inertial_number and kinetic_to_work in history.csv.");
   prm.declare_entry("skin fraction", "0.1", Double(1e-3, 2.0),
                     "Verlet skin of the neighbour lists as a fraction of the smallest radius [-]; "
-                    "lists are rebuilt when a particle has moved half the skin.");
+                    "lists are rebuilt when a particle has moved half the skin. The sphere-membrane contact "
+                    "keeps its candidate triangles with the same skin, until particles and membrane nodes "
+                    "have moved a skin together.");
   prm.declare_entry("spatial sort interval", "0", Integer(0),
                     "Neighbour-list rebuilds between spatial sorts of the particles (Z-order of "
                     "cells of the smallest diameter, so that neighbours in space are neighbours in "
@@ -483,8 +485,8 @@ void TriaxialSection::declare(ParameterHandler& prm) {
   prm.declare_entry("pressure ramp steps", "20000", Integer(0),
                     "Steps over which the cell pressure rises from 0 to sigma3 [-].");
   prm.declare_entry("tolerance", "0.02", Double(1e-6, 0.5),
-                    "Consolidation ends when platen stresses and the radial stress measured on "
-                    "the membrane are within this fraction of sigma3 [-].");
+                    "Consolidation ends when the mean platen stress (sigma_top + sigma_bottom)/2 and the "
+                    "radial stress measured on the membrane are within this fraction of sigma3 [-].");
   prm.declare_entry("hold steps", "500", Integer(1),
                     "Consecutive steps within tolerance that end consolidation [-].");
   prm.declare_entry("max consolidation steps", "3000000", Integer(1),

@@ -138,6 +138,8 @@ SphereMembraneContact::SphereMembraneContact(const SphereMembraneSettings& s) : 
   require(s.friction >= 0.0 && std::isfinite(s.friction), "friction must be >= 0 and finite");
   require(s.viscous_ratio >= 0.0 && std::isfinite(s.viscous_ratio),
           "viscous_ratio must be >= 0 and finite");
+  require(s.skin_fraction >= 0.0 && std::isfinite(s.skin_fraction),
+          "skin_fraction must be >= 0 and finite (a fraction of the smallest radius)");
   if (settings_.shear_stiffness == 0.0) settings_.shear_stiffness = settings_.normal_stiffness;
 }
 
@@ -190,6 +192,56 @@ void SphereMembraneContact::build_grid(const MembraneSurface& surface, double in
   g.start[0] = 0;
 }
 
+bool SphereMembraneContact::lists_hold(const dem::ParticleStore& p, const MembraneSurface& surface) const {
+  const CandidateLists& l = lists_;
+  const std::vector<Vec3>& nodes = *surface.positions;
+  if (l.global_id.size() != p.size() || l.node_position.size() != nodes.size() ||
+      l.triangle_count != surface.triangles->size() || p.max_radius() != l.r_max)
+    return false;
+  double particle_move2 = 0.0, node_move2 = 0.0;
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    if (p.global_id[i] != l.global_id[i] || p.radius[i] != l.radius[i]) return false;
+    particle_move2 = std::max(particle_move2, (p.position[i] - l.particle_position[i]).squaredNorm());
+  }
+  for (std::size_t n = 0; n < nodes.size(); ++n)
+    node_move2 = std::max(node_move2, (nodes[n] - l.node_position[n]).squaredNorm());
+  return std::sqrt(particle_move2) + std::sqrt(node_move2) <= l.skin;
+}
+
+void SphereMembraneContact::build_lists(const dem::ParticleStore& p, const MembraneSurface& surface) {
+  CandidateLists& l = lists_;
+  l.r_max = p.max_radius();
+  l.skin = settings_.skin_fraction * p.min_radius();
+  build_grid(surface, l.r_max + l.skin);
+  TriangleGrid& g = grid_;
+  l.start.assign(1, 0);
+  l.triangles.clear();
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    const Vec3 lo = p.position[i].array() - p.radius[i], hi = p.position[i].array() + p.radius[i];
+    const std::size_t first = l.triangles.size();
+    for_each_cell(lo, hi, g.origin, g.cell, [&](std::uint64_t h) {
+      const std::uint64_t b = h & g.mask;
+      for (std::size_t e = g.start[b]; e < g.start[b + 1]; ++e) {
+        const unsigned t = g.triangles[e];
+        if (g.visited[t] == i + 1) continue;
+        g.visited[t] = i + 1;
+        if ((lo.array() > g.box_max[t].array()).any() || (hi.array() < g.box_min[t].array()).any()) continue;
+        l.triangles.push_back(t);
+      }
+    });
+    // Ascending triangle order: the narrow phase then sees the same candidates in the same order
+    // whenever the lists were built, so the forces do not depend on the skin.
+    std::sort(l.triangles.begin() + static_cast<std::ptrdiff_t>(first), l.triangles.end());
+    l.start.push_back(l.triangles.size());
+  }
+  l.global_id = p.global_id;
+  l.radius = p.radius;
+  l.particle_position = p.position;
+  l.node_position = *surface.positions;
+  l.triangle_count = surface.triangles->size();
+  ++list_builds_;
+}
+
 void SphereMembraneContact::compute(dem::ParticleStore& p, const MembraneSurface& surface,
                                     double dt, std::vector<Vec3>& nodal_forces) {
   if (!surface.positions || !surface.velocities || !surface.masses || !surface.triangles)
@@ -221,8 +273,7 @@ void SphereMembraneContact::compute(dem::ParticleStore& p, const MembraneSurface
 
   if (!p.empty() && !tris.empty()) {
     const double r_max = p.max_radius();
-    build_grid(surface, r_max);
-    TriangleGrid& g = grid_;
+    if (!lists_hold(p, surface)) build_lists(p, surface);
     const dem::Coefficients friction_coefficients{settings_.normal_stiffness,
                                                   settings_.shear_stiffness};
     const dem::Coefficients normal_only{settings_.normal_stiffness, 0.0};
@@ -230,28 +281,27 @@ void SphereMembraneContact::compute(dem::ParticleStore& p, const MembraneSurface
     std::vector<Candidate> candidates;
     std::vector<std::size_t> contacts;
     for (std::size_t i = 0; i < p.size(); ++i) {
+      if (lists_.start[i] == lists_.start[i + 1]) continue;
       const Vec3& x = p.position[i];
       const double r = p.radius[i];
 
-      // Broad phase: triangles whose box inflated by r_max overlaps the sphere box, i.e. every
-      // triangle within r + r_max of the centre (that reach is what the penetration check sees);
-      // then the closest point on each of them.
+      // Broad phase: of the particle's candidate triangles, those whose box inflated by r_max
+      // overlaps the sphere box, i.e. every triangle within r + r_max of the centre (that reach
+      // is what the penetration check sees); then the closest point on each of them.
       candidates.clear();
       const Vec3 lo = x.array() - r, hi = x.array() + r;
-      for_each_cell(lo, hi, g.origin, g.cell, [&](std::uint64_t h) {
-        const std::uint64_t b = h & g.mask;
-        for (std::size_t e = g.start[b]; e < g.start[b + 1]; ++e) {
-          const unsigned t = g.triangles[e];
-          if (g.visited[t] == i + 1) continue;
-          g.visited[t] = i + 1;
-          if ((lo.array() > g.box_max[t].array()).any() ||
-              (hi.array() < g.box_min[t].array()).any())
-            continue;
-          const auto& tri = tris[t];
-          const ClosestPoint cp = closest_point_on_triangle(x, xn[tri[0]], xn[tri[1]], xn[tri[2]]);
-          candidates.push_back({t, cp, (x - cp.point).norm(), feature_of(t, tri, cp)});
-        }
-      });
+      for (std::size_t e = lists_.start[i]; e < lists_.start[i + 1]; ++e) {
+        const unsigned t = lists_.triangles[e];
+        const auto& tri = tris[t];
+        const Vec3& a = xn[tri[0]];
+        const Vec3& b = xn[tri[1]];
+        const Vec3& c = xn[tri[2]];
+        const Vec3 box_min = a.cwiseMin(b).cwiseMin(c).array() - r_max;
+        const Vec3 box_max = a.cwiseMax(b).cwiseMax(c).array() + r_max;
+        if ((lo.array() > box_max.array()).any() || (hi.array() < box_min.array()).any()) continue;
+        const ClosestPoint cp = closest_point_on_triangle(x, a, b, c);
+        candidates.push_back({t, cp, (x - cp.point).norm(), feature_of(t, tri, cp)});
+      }
       if (candidates.empty()) continue;
 
       // Penetration: the centre is outside if it lies on the outer side of its closest triangle.

@@ -40,6 +40,11 @@ struct SphereMembraneSettings {
   double shear_stiffness = 0.0;   // [N/m]; 0 means equal to normal_stiffness
   double friction = 0.0;          // Coulomb coefficient [-]
   double viscous_ratio = 0.0;     // critical damping ratio with m_eff = 1/(1/m_s + 1/m_w) [-]
+  // Verlet skin of the broad phase as a fraction of the smallest particle radius [-] (the scene
+  // passes Numerics/neighbour skin): each particle's candidate triangles are kept until the
+  // particles and the nodes have moved, together, more than the skin. The contacts found do not
+  // depend on it; 0 searches afresh every step.
+  double skin_fraction = 0.0;
 };
 
 // A sphere whose centre lies outside the membrane (on the outer side of its closest triangle).
@@ -62,6 +67,7 @@ class SphereMembraneContact {
   void compute(dem::ParticleStore& p, const MembraneSurface& surface, double dt, std::vector<Vec3>& nodal_forces);
 
   std::size_t contact_count() const { return contact_count_; }         // contacts of the last compute
+  std::uint64_t broad_phase_builds() const { return list_builds_; }    // candidate-list builds so far
   double normal_force_sum() const { return normal_force_sum_; }        // sum of |F_n| of the last compute [N]
   double strain_energy() const { return strain_energy_; }              // sum 1/2 k U^2 + 1/2 |F_s|^2/k_s [J]
   double slip_dissipation() const { return slip_dissipation_; }        // of the last compute [J]
@@ -74,8 +80,8 @@ class SphereMembraneContact {
   void load(dem::StateReader& in);
 
  private:
-  // Hashed uniform grid over the triangle boxes inflated by the largest particle radius, stored
-  // as compressed buckets (bucket b holds triangles[start[b] .. start[b+1])).
+  // Hashed uniform grid over the triangle boxes inflated by the largest particle radius and the
+  // skin, stored as compressed buckets (bucket b holds triangles[start[b] .. start[b+1])).
   struct TriangleGrid {
     double cell = 0.0;                 // cell edge [m]
     Vec3 origin = Vec3::Zero();        // lower corner of all inflated boxes [m]
@@ -87,6 +93,23 @@ class SphereMembraneContact {
   };
   void build_grid(const MembraneSurface& surface, double inflation);
 
+  // Per particle, the triangles whose box inflated by r_max + skin overlapped the particle's box
+  // when the lists were built (particle k: triangles[start[k] .. start[k+1]), ascending), with
+  // the state they were built at. They hold every triangle within reach of the particle now
+  // while the largest particle displacement plus the largest node displacement since then is at
+  // most the skin (each box has moved by no more than its own points).
+  struct CandidateLists {
+    std::vector<std::size_t> start;
+    std::vector<unsigned> triangles;
+    std::vector<dem::GlobalId> global_id;
+    std::vector<double> radius;
+    std::vector<Vec3> particle_position, node_position;
+    std::size_t triangle_count = 0;
+    double r_max = 0.0, skin = 0.0;
+  };
+  bool lists_hold(const dem::ParticleStore& p, const MembraneSurface& surface) const;
+  void build_lists(const dem::ParticleStore& p, const MembraneSurface& surface);
+
   struct History {
     Vec3 shear_force = Vec3::Zero();  // on the sphere [N]
     std::uint64_t step = 0;           // last compute that used it
@@ -94,6 +117,8 @@ class SphereMembraneContact {
 
   SphereMembraneSettings settings_;
   TriangleGrid grid_;
+  CandidateLists lists_;
+  std::uint64_t list_builds_ = 0;
   std::unordered_map<dem::GlobalId, History> history_;
   std::uint64_t step_ = 0;
   std::size_t contact_count_ = 0;

@@ -316,6 +316,20 @@ void Membrane::support_node_at_height(unsigned int node, double z, double vz) {
   velocities_[node][2] = vz;
 }
 
+void Membrane::support_node_at_radius(unsigned int node, double radius) {
+  if (node >= n_nodes()) throw std::invalid_argument("support_node_at_radius: no node " + std::to_string(node));
+  dealii::Point<3>& x = positions_[node];
+  const double r = std::hypot(x[0], x[1]);
+  if (!(r > 0.0)) return;  // on the axis: no radial direction to push along
+  const dealii::Tensor<1, 3> e_r({x[0] / r, x[1] / r, 0.0});
+  const dealii::Tensor<1, 3> move = (radius - r) * e_r;
+  if (!last_increment_.empty()) last_increment_[node] += move;
+  x += move;
+  dealii::Tensor<1, 3>& v = velocities_[node];
+  const double v_r = v * e_r;
+  if (v_r < 0.0) v -= v_r * e_r;
+}
+
 void Membrane::step(double time, double dt) {
   compute_forces(time);
   advance(dt);

@@ -101,6 +101,9 @@ class Membrane {
   // puts node `node` back at height z with vertical velocity vz; the step's position increment
   // follows, so the energy bookkeeping sees the move.
   void support_node_at_height(unsigned int node, double z, double vz);
+  // The same for a platen's side, a cylinder of radius `radius` about the z axis: puts node `node`
+  // back on it along its radial direction and removes the inward radial velocity.
+  void support_node_at_radius(unsigned int node, double radius);
 
   // The running state, and its restoration (same mesh and parameters; throws
   // std::invalid_argument when the node count differs).

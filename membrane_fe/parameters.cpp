@@ -23,6 +23,9 @@ void MembraneParameters::validate() const {
   require_positive("thickness", thickness);
   require_positive("density", density);
   require_positive("element size", element_size);
+  if (!(extra_length >= 0.0 && extra_length <= 1.0))
+    throw std::invalid_argument("FE membrane: extra length must be in [0, 1] (a fraction of the specimen height), got " +
+                                format_number(extra_length));
   if (!(damping >= 0.0) || !std::isfinite(damping))
     throw std::invalid_argument("FE membrane: damping must be non-negative, got " + format_number(damping));
   if (!(hoop_relief_stretch >= 0.0) || !std::isfinite(hoop_relief_stretch))
@@ -47,10 +50,17 @@ void MembraneParameters::declare(dealii::ParameterHandler& prm) {
   prm.declare_entry("element size", "2.5e-3", Double(0.0),
                     "Target edge length of the triangles of the sleeve mesh [m]; an accuracy knob "
                     "(the polygonal sleeve of radius R errs in hoop force by about (h/2R)^2/2).");
+  prm.declare_entry("extra length", "0.2", Double(0.0, 1.0),
+                    "How much longer the sleeve is than the specimen, as a fraction of the specimen height "
+                    "[-]: half of the extra length lies on each platen's side, whose o-ring clamps the end "
+                    "ring there, so the sleeve turns round the platen edge instead of ending at it (with "
+                    "the rings at the faces, 0, the 100 kPa main job folds at 14 % axial strain). A mesh "
+                    "file must span the longer sleeve.");
   prm.declare_entry("mesh file", "", dealii::Patterns::Anything(),
                     "Gmsh mesh (.msh, format 2 or 4, ASCII) of the sleeve's triangles, its nodes on the "
-                    "specimen's cylinder and its two boundary loops at the platens; relative to the scene "
-                    "file. Empty: the sleeve is generated with 'element size'.");
+                    "specimen's cylinder and its two boundary loops where the rings are clamped (at the "
+                    "platen faces for extra length 0); relative to the scene file. Empty: the sleeve is "
+                    "generated with 'element size'.");
   prm.declare_entry("damping", "0", Double(0.0),
                     "Mass-proportional damping coefficient alpha of the explicit dynamics [1/s]: "
                     "nodal force -alpha m v; alpha = 2 omega damps the mode omega critically.");
@@ -83,6 +93,7 @@ MembraneParameters MembraneParameters::parse(dealii::ParameterHandler& prm) {
   p.density = prm.get_double("density");
   p.element_size = prm.get_double("element size");
   p.damping = prm.get_double("damping");
+  p.extra_length = prm.get_double("extra length");
   p.mesh_file = prm.get("mesh file");
   p.bending = prm.get("bending") == "discrete hinge" ? Bending::discrete_hinge : Bending::none;
   p.wrinkling = prm.get("wrinkling") == "tension field" ? Wrinkling::tension_field : Wrinkling::none;

@@ -24,6 +24,9 @@ struct MembraneParameters {
   double thickness = 3.0e-4;      // reference thickness H [m]
   double density = 1000.0;        // [kg/m^3]
   double element_size = 2.5e-3;   // target edge length of the sleeve mesh [m]
+  // How much longer the sleeve is than the specimen, as a fraction of the specimen height [-]:
+  // half of it lies on each platen's side, where the end ring is clamped (DESIGN §4: 20 %).
+  double extra_length = 0.2;
   std::string mesh_file;          // Gmsh file of the sleeve (read_sleeve); empty: make_sleeve
   double damping = 0.0;           // mass-proportional damping coefficient alpha [1/s]
   Bending bending = Bending::none;

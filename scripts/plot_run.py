@@ -9,6 +9,11 @@ post-yield lines are drawn over the points. Creep stages (creep_time_s) -> log e
 stages.csv with intact_bonds (bonds) -> intact bonds against sigma_v (intact_bonds.png).
 packing_*MPa.csv and packing_final.csv (breakage) -> grading curves by mass (grading.png) and
 the number-based N(L>d) against d on log-log axes (fractal.png).
+history.csv of a triaxial run (q_Pa) -> q-eps_a (q_eps_a.png), eps_v-eps_a (eps_v_eps_a.png) and
+stress ratio against dilatancy eta-D (eta_D.png) over the shear (the rows after the consolidation
+stage of stages.csv), and the sigma3 check (sigma3_check.png): the radial stress measured on the
+membrane contacts and by the measurement spheres over the applied cell pressure, against the step,
+with the 1 % and 2 % bands.
 """
 import glob
 import json
@@ -42,6 +47,54 @@ def save(fig, path):
     plt.close(fig)
 
 
+def finite(rows, *names):
+    return [r for r in rows if all(math.isfinite(float(r[n])) for n in names)]
+
+
+def plot_triaxial(run_dir, history, stages):
+    consolidated_step = int(stages[0]["step"]) if stages else None
+    shear = [r for r in history if consolidated_step is not None and int(r["step"]) > consolidated_step]
+    if shear:
+        for name, scale, label, png in (("q_Pa", 1e-3, "deviator stress q [kPa]", "q_eps_a.png"),
+                                        ("eps_v", 1.0, "volumetric strain eps_v [-] (compression > 0)",
+                                         "eps_v_eps_a.png")):
+            fig, ax = plt.subplots()
+            ax.plot(column(shear, "eps_a"), [v * scale for v in column(shear, name)], marker=".")
+            ax.set_xlabel("axial strain eps_a [-]")
+            ax.set_ylabel(label)
+            ax.grid(True)
+            save(fig, os.path.join(run_dir, png))
+        rows = finite(shear, "dilatancy", "eta")
+        if rows:
+            fig, ax = plt.subplots()
+            ax.plot(column(rows, "dilatancy"), column(rows, "eta"), marker=".", linestyle="none")
+            ax.set_xlabel("dilatancy D = -d eps_v / d eps_q [-]")
+            ax.set_ylabel("stress ratio eta = q / p' [-]")
+            ax.grid(True)
+            save(fig, os.path.join(run_dir, "eta_D.png"))
+    loaded = [r for r in history if float(r["sigma3_Pa"]) > 0.0]
+    if loaded:
+        fig, ax = plt.subplots()
+        steps = column(loaded, "step")
+        for name, label in (("sigma3_membrane_Pa", "membrane contacts"),
+                            ("sphere_sigma_rr_Pa", "measurement spheres, sigma_rr")):
+            rows = finite(loaded, name)
+            if rows:
+                ax.plot(column(rows, "step"), [float(r[name]) / float(r["sigma3_Pa"]) for r in rows],
+                        marker=".", label=label)
+        for band, style in ((0.01, ":"), (0.02, "--")):
+            for sign in (1, -1):
+                ax.axhline(1 + sign * band, color="grey", linestyle=style, linewidth=0.8)
+        if consolidated_step is not None:
+            ax.axvline(consolidated_step, color="black", linewidth=0.8, label="end of consolidation")
+        ax.set_xlim(min(steps), max(steps))
+        ax.set_xlabel("step")
+        ax.set_ylabel("measured radial stress / applied sigma3 [-]")
+        ax.legend()
+        ax.grid(True)
+        save(fig, os.path.join(run_dir, "sigma3_check.png"))
+
+
 def main(run_dir):
     history = read(os.path.join(run_dir, "history.csv"))
     if history and "sigma_v_Pa" in history[0]:
@@ -51,6 +104,11 @@ def main(run_dir):
         ax.set_ylabel("sigma_v [MPa]")
         ax.grid(True)
         save(fig, os.path.join(run_dir, "sigma_v_eps_a.png"))
+
+    if history and "q_Pa" in history[0]:
+        # A triaxial run's stages.csv holds its consolidation, not oedometer stages.
+        plot_triaxial(run_dir, history, read(os.path.join(run_dir, "stages.csv")))
+        return
 
     analysis = None
     if os.path.exists(os.path.join(run_dir, "analysis.json")):

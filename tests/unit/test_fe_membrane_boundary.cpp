@@ -6,6 +6,7 @@
 // platen face, and nodes do come to rest on the faces.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 
@@ -19,6 +20,7 @@ TEST(FeMembraneBoundary, PlatensSupportTheSleeveWhileItShortens) {
   membrane_fe::MembraneParameters mp;
   mp.element_size = 1.0e-3;
   mp.damping = 2000.0;
+  mp.extra_length = 0.0;  // rings at the platen faces
   coupling::SphereMembraneSettings cs;
   cs.normal_stiffness = 1e5;
   coupling::FeMembraneBoundary membrane(mp, cs, R, 0.0, L);
@@ -50,4 +52,62 @@ TEST(FeMembraneBoundary, PlatensSupportTheSleeveWhileItShortens) {
   // The support did act: sleeve nodes off the rings came to rest on a platen face.
   EXPECT_GT(resting, 0);
   std::printf("[ measured ] node-steps resting on the platen faces: %ld\n", resting);
+}
+
+// A sleeve 20 % longer than the specimen (FE membrane/extra length = 0.2) reaches 0.1 L along
+// each platen's side. Unloaded, the specimen volume is the ring polygon's area times L exactly
+// (the sleeve between its rings is a prism of that polygon; the platen ends within it are taken
+// off). Under a cell pressure with no grains the sleeve between the platen edges collapses
+// inward while its overlap lies on the platens' sides: no node ever ends a step inside a platen,
+// and the overlap nodes rest on the side at r = R.
+TEST(FeMembraneBoundary, ALongerSleeveLiesOnThePlatenSides) {
+  const double R = 5e-3, L = 10e-3;  // [m]
+  membrane_fe::MembraneParameters mp;
+  mp.element_size = 0.5e-3;  // rows within the 1 mm overlap
+  mp.damping = 2000.0;
+  mp.extra_length = 0.2;
+  coupling::SphereMembraneSettings cs;
+  cs.normal_stiffness = 1e5;
+  coupling::FeMembraneBoundary membrane(mp, cs, R, 0.0, L);
+  const double overlap = 0.1 * L;
+  double ring_z_min = 1.0, ring_z_max = -1.0;
+  for (const auto& x : membrane.node_positions()) {
+    ring_z_min = std::min(ring_z_min, x[2]);
+    ring_z_max = std::max(ring_z_max, x[2]);
+  }
+  EXPECT_NEAR(ring_z_min, -overlap, 1e-15);
+  EXPECT_NEAR(ring_z_max, L + overlap, 1e-15);
+  // Polygon of n segments inscribed in the circle: A = (n/2) R^2 sin(2 pi/n); the node count of
+  // a ring is the number of nodes at the bottom height.
+  unsigned n = 0;
+  for (const auto& x : membrane.node_positions()) n += std::abs(x[2] - ring_z_min) < 1e-12 ? 1 : 0;
+  const double polygon = 0.5 * n * R * R * std::sin(2.0 * M_PI / n);
+  // Round-off only: the volume is a sum of a few thousand products of lengths ~R.
+  EXPECT_NEAR(membrane.volume() / (polygon * L), 1.0, 1e-12);
+
+  membrane.set_cell_pressure([](double) { return 2e3; });  // [Pa]
+  const double dt = 0.5 * membrane.stable_time_step();
+  dem::ParticleStore no_grains;
+  double worst = 0.0;
+  long on_side = 0;  // node-steps on a platen side, off the rings
+  const int steps = static_cast<int>(0.004 / dt);
+  for (int k = 0; k < steps; ++k) {
+    membrane.follow_platens(0.0, 0.0);
+    membrane.contact(no_grains, dt);
+    membrane.forces(k * dt);
+    membrane.advance(dt);
+    for (const auto& x : membrane.node_positions()) {
+      const double depth_side = R - std::hypot(x[0], x[1]);
+      const double depth_face = std::max(x[2] - L, -x[2]);
+      worst = std::max(worst, std::min(depth_side, depth_face));
+      const bool ring = std::abs(x[2] - ring_z_min) < 1e-12 || std::abs(x[2] - ring_z_max) < 1e-12;
+      if (!ring && depth_face > 0.0 && std::abs(depth_side) < 1e-12) ++on_side;
+    }
+  }
+  EXPECT_LE(worst, 1e-15) << "a node ended a step inside a platen";
+  EXPECT_GT(on_side, 0);
+  // The sleeve between the edges has collapsed inward: the specimen volume it encloses fell.
+  EXPECT_LT(membrane.volume(), 0.9 * polygon * L);
+  std::printf("[ measured ] node-steps on the platen sides: %ld, volume ratio %.3f\n", on_side,
+              membrane.volume() / (polygon * L));
 }

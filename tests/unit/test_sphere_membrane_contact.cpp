@@ -3,8 +3,10 @@
 // penetration errors, settings checks and the broad phase at scale.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <random>
 
 #include "coupling/sphere_membrane_contact.h"
@@ -486,8 +488,11 @@ TEST(SphereMembraneContact, BroadPhaseFindsEveryContactAtScale) {
 // Curved mesh (a cylinder seen from inside, where the surface is concave): a sphere has a contact
 // exactly when some triangle is closer than its radius, as a brute-force search over all
 // triangles says.
-TEST(SphereMembraneContact, BroadPhaseAgreesWithBruteForceOnACylinder) {
-  Mesh mesh;
+// A cylinder of radius 0.5 m and height 0.6 m seen from inside (where the surface is concave),
+// 48 x 12 quads split into triangles, and 2000 spheres of mixed radii from an overlap of 85 % of r
+// to clear of the wall.
+namespace {
+void cylinder_with_spheres(Mesh& mesh, ParticleStore& p) {
   const int nt = 48, nz = 12;
   const double R = 0.5, H = 0.6;
   for (int j = 0; j <= nz; ++j)
@@ -504,7 +509,6 @@ TEST(SphereMembraneContact, BroadPhaseAgreesWithBruteForceOnACylinder) {
   std::mt19937 rng(3);
   std::uniform_real_distribution<double> ang(0, 2 * M_PI), z(0.1, H - 0.1), rad(0.01, 0.04),
       gap(0.15, 1.5);
-  ParticleStore p;
   for (int q = 0; q < 2000; ++q) {
     const double r = rad(rng), a = ang(rng);
     // From an overlap of 85 % of r to clear of the wall, the centre always inside the inscribed
@@ -512,6 +516,13 @@ TEST(SphereMembraneContact, BroadPhaseAgreesWithBruteForceOnACylinder) {
     const double rho = R - r * gap(rng);
     p.add(Vec3(rho * std::cos(a), rho * std::sin(a), z(rng)), r, 2650.0, 0);
   }
+}
+}  // namespace
+
+TEST(SphereMembraneContact, BroadPhaseAgreesWithBruteForceOnACylinder) {
+  Mesh mesh;
+  ParticleStore p;
+  cylinder_with_spheres(mesh, p);
   SphereMembraneContact contact(stiff());
   std::vector<Vec3> nodal;
   contact.compute(p, mesh.surface(), 1e-6, nodal);
@@ -530,4 +541,67 @@ TEST(SphereMembraneContact, BroadPhaseAgreesWithBruteForceOnACylinder) {
   }
   EXPECT_GT(touching, 500u);
   EXPECT_GE(contact.contact_count(), touching);
+}
+
+// The candidate triangles kept over a skin change nothing: over 300 steps in which the spheres
+// travel round the axis (arcs of 15 to 30 smallest radii, over the polygon's edges and vertices,
+// so contacts open and close) and sink inward a little, while the membrane nodes vibrate, the
+// contact with a skin gives forces, torques and nodal reactions bit-identical to one that
+// searches afresh every step, building its lists a few times. The skin (8 r_min) is larger than
+// the r_max reach that the lists also carry, so lists kept too long would miss contacts.
+TEST(SphereMembraneContact, SkinKeepsCandidatesWithoutChangingTheForces) {
+  Mesh mesh;
+  ParticleStore p;
+  cylinder_with_spheres(mesh, p);
+  ParticleStore q = p;
+  SphereMembraneSettings fresh = stiff(0.3), kept = stiff(0.3);
+  kept.skin_fraction = 8.0;
+  SphereMembraneContact every_step(fresh), with_skin(kept);
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  const int steps = 300;
+  const double dt = 1e-4, r_min = p.min_radius();
+  std::uniform_real_distribution<double> arc(15.0, 30.0), sink(0.0, 0.5);
+  const std::vector<Vec3> start = p.position;
+  std::vector<double> turn(p.size()), inward(p.size());  // per step [rad], [m]
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    const double rho = std::hypot(start[i].x(), start[i].y());
+    turn[i] = (u(rng) < 0.0 ? -1.0 : 1.0) * arc(rng) * r_min / rho / steps;
+    inward[i] = sink(rng) * r_min / steps;
+  }
+  const std::vector<Vec3> x0 = mesh.x;
+  std::vector<Vec3> nodal_a, nodal_b;
+  std::size_t min_contacts = p.size(), max_contacts = 0;
+  for (int k = 0; k < steps; ++k) {
+    for (std::size_t i = 0; i < p.size(); ++i) {
+      const double rho = std::hypot(start[i].x(), start[i].y()) - (k + 1) * inward[i];
+      const double angle = std::atan2(start[i].y(), start[i].x()) + (k + 1) * turn[i];
+      p.position[i] = Vec3(rho * std::cos(angle), rho * std::sin(angle), start[i].z());
+      q.position[i] = p.position[i];
+      p.force[i].setZero();
+      p.torque[i].setZero();
+      q.force[i].setZero();
+      q.torque[i].setZero();
+    }
+    for (std::size_t n = 0; n < mesh.x.size(); ++n) {
+      const Vec3 radial(x0[n].x(), x0[n].y(), 0.0);
+      mesh.x[n] = x0[n] + 0.002 * r_min * std::sin(0.1 * k + n) * radial.normalized();
+      mesh.v[n] = 0.0002 * r_min / dt * std::cos(0.1 * k + n) * radial.normalized();
+    }
+    every_step.compute(p, mesh.surface(), dt, nodal_a);
+    with_skin.compute(q, mesh.surface(), dt, nodal_b);
+    for (std::size_t i = 0; i < p.size(); ++i) {
+      ASSERT_EQ(p.force[i], q.force[i]) << "particle " << i << " at step " << k;
+      ASSERT_EQ(p.torque[i], q.torque[i]) << "particle " << i << " at step " << k;
+    }
+    for (std::size_t n = 0; n < nodal_a.size(); ++n) ASSERT_EQ(nodal_a[n], nodal_b[n]) << "node " << n;
+    min_contacts = std::min(min_contacts, with_skin.contact_count());
+    max_contacts = std::max(max_contacts, with_skin.contact_count());
+  }
+  EXPECT_EQ(every_step.broad_phase_builds(), static_cast<std::uint64_t>(steps));
+  EXPECT_LT(with_skin.broad_phase_builds(), static_cast<std::uint64_t>(steps / 10));
+  EXPECT_GT(with_skin.broad_phase_builds(), 1u);  // the travel did outgrow the skin
+  EXPECT_LT(min_contacts + 50, max_contacts);      // contacts did open and close
+  std::printf("[ measured ] list builds with the skin: %llu of %d steps; contacts %zu..%zu\n",
+              static_cast<unsigned long long>(with_skin.broad_phase_builds()), steps, min_contacts, max_contacts);
 }
