@@ -336,17 +336,31 @@ void Membrane::step(double time, double dt) {
 }
 
 double Membrane::stable_time_step() const {
+  // Per triangle the larger of two stiffness bounds: the tangent of the membrane's own law in
+  // the current configuration, and the elastic law's at the reference. The first follows a
+  // stretched taut triangle; the second stands for a wrinkled or slack one, which carries
+  // (almost) nothing now but stiffens to about its reference value when pulled taut again.
+  // The elastic law at the current shape would not do for a slack triangle: crumpled to a tenth
+  // of its area its C33 = (A0/A)^2 makes it a hundred times stiffer than any state it can carry
+  // under tension-field theory, and the step a tenth of what it needs to be (measured in the
+  // main job's shear, docs/triaxial.md).
   const NeoHookeanMembrane elastic(material_.shear_modulus(), Wrinkling::none);
   double omega_squared_max = 0.0;
   Eigen::SelfAdjointEigenSolver<TriangleStiffness> eig;
   for (unsigned int t = 0; t < references_.size(); ++t) {
     const TriangleReference& ref = references_[t];
-    const TriangleStiffness K = internal_stiffness(ref, triangle_positions(t), elastic, parameters_.thickness);
-    eig.compute(K, Eigen::EigenvaluesOnly);
+    eig.compute(internal_stiffness(ref, triangle_positions(t), material_, parameters_.thickness),
+                Eigen::EigenvaluesOnly);
+    double lambda_max = eig.eigenvalues().maxCoeff();
+    if (material_.wrinkling() != Wrinkling::none) {
+      eig.compute(internal_stiffness(ref, reference_triangle_positions(t), elastic, parameters_.thickness),
+                  Eigen::EigenvaluesOnly);
+      lambda_max = std::max(lambda_max, eig.eigenvalues().maxCoeff());
+    }
     // The lumped masses stay those of the reference as built (hoop relief grows the reference,
     // not the material).
     const double element_node_mass = parameters_.density * parameters_.thickness * built_references_[t].area / 3.0;
-    omega_squared_max = std::max(omega_squared_max, eig.eigenvalues().maxCoeff() / element_node_mass);
+    omega_squared_max = std::max(omega_squared_max, lambda_max / element_node_mass);
   }
   // The hinges add their own bound (the largest eigenvalue of a sum is at most the sum of the
   // largest eigenvalues, Weyl).

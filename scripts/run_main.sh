@@ -5,4 +5,4 @@ set -euo pipefail
 root="$(cd "$(dirname "$0")/.." && pwd)"
 "$root/scripts/build.sh" "$root/build"
 cd "$root"
-exec "$root/build/apps/demfe" run "$root/apps/scenes/compression_small.prm" "$@"
+exec "$root/build/apps/demfe" run "$root/apps/scenes/triaxial_default.prm" "$@"

@@ -163,6 +163,41 @@ TEST(MembraneDynamics, StableStepBoundsTheCentralDifference) {
   EXPECT_TRUE(blew_up);
 }
 
+// A tension-field sleeve crumpled to 0.6 of its height and 0.6 of its radius (every triangle
+// slack at 0.36 of its area) has the stable step of its reference state: it carries nothing, and
+// pulled taut again it is about as stiff as at the reference (the elastic law at the crumpled
+// shape would say 1/0.36^2 = 7.7 times stiffer). Inflated from there at 0.95 of that step it
+// passes back through the wrinkled into the taut states without the central difference
+// growing: the kinetic energy stays within the pressure work done on it.
+TEST(MembraneDynamics, CrumpledSleeveKeepsTheStableStepOfItsTautStates) {
+  auto m = make_membrane(Wrinkling::tension_field, 200.0);
+  const double dt_reference = m->stable_time_step();
+  std::vector<dealii::Point<3>> crumpled = m->reference_positions();
+  for (auto& x : crumpled) x = dealii::Point<3>(0.6 * x[0], 0.6 * x[1], 0.6 * x[2]);
+  m->set_positions(crumpled);
+  EXPECT_NEAR(m->stable_time_step() / dt_reference, 1.0, 1e-12);
+  m->clamp_ring(0);
+  m->clamp_ring(1);
+  m->set_pressure([](double) { return -2.0e3; });  // inflation [Pa]
+  const double dt = 0.95 * dt_reference;
+  double worst = 0.0;
+  for (int k = 0; k < 4000; ++k) {
+    m->step(k * dt, dt);
+    const MembraneEnergy& e = m->energy();
+    ASSERT_TRUE(std::isfinite(e.kinetic)) << "step " << k;
+    if (e.pressure_work > 0.0) worst = std::max(worst, e.kinetic / e.pressure_work);
+  }
+  // The first step reads 1.11: its on-step kinetic energy against the trapezoidal work of a
+  // suddenly applied pressure. An unstable step would grow without bound.
+  EXPECT_LT(worst, 1.2);
+  // It did inflate past the crumpled radius and pull taut: the largest radius exceeds R.
+  double r_max = 0.0;
+  for (const auto& x : m->positions()) r_max = std::max(r_max, std::hypot(x[0], x[1]));
+  EXPECT_GT(r_max, R);
+  std::printf("[ measured ] crumpled sleeve: largest kinetic / pressure work %.3g, largest radius %.4g R\n", worst,
+              r_max / R);
+}
+
 TEST(MembraneDynamics, VolumeRateIsTheDerivativeOfTheVolume) {
   auto m = make_membrane();
   // A smooth non-rigid velocity field, and the centred difference of the volume along it
