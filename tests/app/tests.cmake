@@ -157,3 +157,12 @@ set_tests_properties(app.guard_inverted_membrane PROPERTIES LABELS "app;robustne
 demfe_kill_resume_test(sigterm ${_app}/oedometer_cemented_short.prm 5
   --kills 2 --signal TERM --set "Oedometer/maximum stress=2e6" --set "Bonds/check mode=real time"
   --set "Bonds/breakage mode=delete")
+
+# The triaxial plots: scripts/plot_run.py on a triaxial history (every twelfth row of the main
+# job's, tests/data/triaxial_run) writes q-eps_a, eps_v-eps_a, eta-D and the sigma3 check as PNG
+# files, and no oedometer plots.
+add_test(NAME app.triaxial_plots
+  COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/tools/check_triaxial_plots.py
+    ${PROJECT_SOURCE_DIR}/scripts/plot_run.py ${CMAKE_CURRENT_SOURCE_DIR}/data/triaxial_run
+    ${CMAKE_CURRENT_BINARY_DIR}/app_runs/triaxial_plots)
+set_tests_properties(app.triaxial_plots PROPERTIES LABELS app TIMEOUT 120)
