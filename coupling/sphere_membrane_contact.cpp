@@ -192,11 +192,12 @@ void SphereMembraneContact::build_grid(const MembraneSurface& surface, double in
   g.start[0] = 0;
 }
 
-bool SphereMembraneContact::lists_hold(const dem::ParticleStore& p, const MembraneSurface& surface) const {
+bool SphereMembraneContact::lists_hold(const dem::ParticleStore& p, const MembraneSurface& surface,
+                                       double r_max) const {
   const CandidateLists& l = lists_;
   const std::vector<Vec3>& nodes = *surface.positions;
   if (l.global_id.size() != p.size() || l.node_position.size() != nodes.size() ||
-      l.triangle_count != surface.triangles->size() || p.max_radius() != l.r_max)
+      l.triangle_count != surface.triangles->size() || r_max != l.r_max)
     return false;
   double particle_move2 = 0.0, node_move2 = 0.0;
   for (std::size_t i = 0; i < p.size(); ++i) {
@@ -208,9 +209,10 @@ bool SphereMembraneContact::lists_hold(const dem::ParticleStore& p, const Membra
   return std::sqrt(particle_move2) + std::sqrt(node_move2) <= l.skin;
 }
 
-void SphereMembraneContact::build_lists(const dem::ParticleStore& p, const MembraneSurface& surface) {
+void SphereMembraneContact::build_lists(const dem::ParticleStore& p, const MembraneSurface& surface,
+                                        double r_max) {
   CandidateLists& l = lists_;
-  l.r_max = p.max_radius();
+  l.r_max = r_max;
   l.skin = settings_.skin_fraction * p.min_radius();
   build_grid(surface, l.r_max + l.skin);
   TriangleGrid& g = grid_;
@@ -273,7 +275,7 @@ void SphereMembraneContact::compute(dem::ParticleStore& p, const MembraneSurface
 
   if (!p.empty() && !tris.empty()) {
     const double r_max = p.max_radius();
-    if (!lists_hold(p, surface)) build_lists(p, surface);
+    if (!lists_hold(p, surface, r_max)) build_lists(p, surface, r_max);
     const dem::Coefficients friction_coefficients{settings_.normal_stiffness,
                                                   settings_.shear_stiffness};
     const dem::Coefficients normal_only{settings_.normal_stiffness, 0.0};

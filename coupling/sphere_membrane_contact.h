@@ -107,8 +107,9 @@ class SphereMembraneContact {
     std::size_t triangle_count = 0;
     double r_max = 0.0, skin = 0.0;
   };
-  bool lists_hold(const dem::ParticleStore& p, const MembraneSurface& surface) const;
-  void build_lists(const dem::ParticleStore& p, const MembraneSurface& surface);
+  // r_max: the largest particle radius now [m].
+  bool lists_hold(const dem::ParticleStore& p, const MembraneSurface& surface, double r_max) const;
+  void build_lists(const dem::ParticleStore& p, const MembraneSurface& surface, double r_max);
 
   struct History {
     Vec3 shear_force = Vec3::Zero();  // on the sphere [N]

@@ -22,6 +22,15 @@ inline void add_jittered_lattice(System& sys, int n, double sp, double r, double
                          r * (1.0 + radius_spread * u(rng)), 0);
 }
 
+// One material, no local damping and a fixed time step dt [s]: the hand-placed scenes of a few
+// grains in the kernel tests.
+inline System undamped_system(double dt, const Material& material = Material{}) {
+  KernelSettings s;
+  s.local_damping = 0.0;
+  s.fixed_time_step = dt;
+  return System({material}, LinearSpring{}, s);
+}
+
 // Six plane walls of material `material` around [0, L]^3 (bottom, top, x0, x1, y0, y1); the top
 // wall (planes[1]) moves down at top_speed [m/s].
 inline void add_box_walls(System& sys, double L, double top_speed, int material) {

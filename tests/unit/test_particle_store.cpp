@@ -2,6 +2,7 @@
 
 #include "dem/particle_store.h"
 #include "dem/system.h"
+#include "tests/unit/box_fixtures.h"
 
 using namespace demfe::dem;
 
@@ -85,11 +86,7 @@ TEST(ParticleStore, ReorderMovesEveryArrayAndKeepsIds) {
 }
 
 TEST(System, RemovingAParticleKeepsOtherHistories) {
-  Material m;
-  KernelSettings s;
-  s.local_damping = 0.0;
-  s.fixed_time_step = 1e-7;
-  System sys({m}, LinearSpring{}, s);
+  System sys = fixtures::undamped_system(1e-7);
   const double r = 1e-3;
   sys.add_particle(Vec3(0, 0, 0), r, 0);
   sys.add_particle(Vec3(2 * r - 1e-5, 0, 0), r, 0);   // touches 0
@@ -108,11 +105,7 @@ TEST(System, RemovingAParticleKeepsOtherHistories) {
 // A shear history is stored as the force on the pair's second particle j. When a removal moves
 // a particle to a lower index, j and i swap; the history must keep its physical direction.
 TEST(System, HistoryKeepsItsDirectionWhenAPairsLocalOrderFlips) {
-  Material m;
-  KernelSettings s;
-  s.local_damping = 0.0;
-  s.fixed_time_step = 1e-7;
-  System sys({m}, LinearSpring{}, s);
+  System sys = fixtures::undamped_system(1e-7);
   const double r = 1e-3;
   sys.add_particle(Vec3(0, 0, 5 * r), r, 0);          // id 0, alone, index 0
   sys.add_particle(Vec3(0, 0, 0), r, 0);              // id 1, index 1

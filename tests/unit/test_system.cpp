@@ -20,6 +20,14 @@ using namespace demfe::dem;
 
 namespace {
 
+// n^3 grains of 1 mm (+-2 %) on a lattice of 2.05 mm jittered by 0.02 mm, seeded, in a box of
+// walls of material 1 whose top moves down at top_speed [m/s].
+void add_lattice_in_box(System& sys, int n, double top_speed) {
+  const double sp = 2.05e-3;
+  fixtures::add_jittered_lattice(sys, n, sp, 1e-3, 0.02e-3, 0.02, 3);
+  fixtures::add_box_walls(sys, n * sp, top_speed, 1);
+}
+
 // Particles on a jittered cubic lattice in a box of six plane walls; the top wall moves down.
 System compressed_box(double alpha, double viscous, int threads_hint = 0) {
   (void)threads_hint;
@@ -32,10 +40,7 @@ System compressed_box(double alpha, double viscous, int threads_hint = 0) {
   s.viscous_damping = viscous;
   s.track_energy = true;
   System sys({g, w}, LinearSpring{}, s);
-  const int n = 6;
-  const double sp = 2.05e-3;
-  fixtures::add_jittered_lattice(sys, n, sp, 1e-3, 0.02e-3, 0.02, 3);
-  fixtures::add_box_walls(sys, n * sp, 0.2, 1);
+  add_lattice_in_box(sys, 6, 0.2);
   return sys;
 }
 
@@ -73,10 +78,7 @@ System compressed_lattice(int sort_interval) {
   KernelSettings s;
   s.spatial_sort_interval = sort_interval;
   System sys({g, g}, LinearSpring{}, s);
-  const int n = 13;
-  const double sp = 2.05e-3;
-  fixtures::add_jittered_lattice(sys, n, sp, 1e-3, 0.02e-3, 0.02, 3);
-  fixtures::add_box_walls(sys, n * sp, 2.0, 1);
+  add_lattice_in_box(sys, 13, 2.0);
   sys.update_time_step();
   for (int k = 0; k < 2000; ++k) sys.step();
   return sys;
@@ -209,11 +211,8 @@ TEST(System, RestingColumnCarriesItsWeight) {
 
 TEST(System, CylinderCarriesRadialLoad) {
   // One sphere pressed against the inside of a cylinder records the normal force as radial load.
-  Material g;
-  KernelSettings s;
-  s.local_damping = 0.0;
-  s.fixed_time_step = 1e-8;
-  System sys({g}, LinearSpring{}, s);
+  const Material g;
+  System sys = fixtures::undamped_system(1e-8, g);
   CylinderWall c;
   c.radius = 0.01;
   sys.walls().cylinders.push_back(c);
