@@ -143,7 +143,7 @@ SphereMembraneContact::SphereMembraneContact(const SphereMembraneSettings& s) : 
   if (settings_.shear_stiffness == 0.0) settings_.shear_stiffness = settings_.normal_stiffness;
 }
 
-void SphereMembraneContact::build_grid(const MembraneSurface& surface, double inflation) {
+void SphereMembraneContact::build_grid(const MembraneSurface& surface, double inflation, double r_max) {
   const auto& x = *surface.positions;
   const auto& tris = *surface.triangles;
   TriangleGrid& g = grid_;
@@ -166,7 +166,7 @@ void SphereMembraneContact::build_grid(const MembraneSurface& surface, double in
   // Cell edge = mean inflated box size: a triangle box then covers about 2^3 cells and, as the
   // cell is at least 2 r_max, a sphere box covers at most 2^3 cells, so building and querying are
   // both linear in the number of triangles and particles.
-  g.cell = std::max(extent_sum / static_cast<double>(nt) + 2.0 * inflation, 2.0 * inflation);
+  g.cell = std::max(extent_sum / static_cast<double>(nt) + 2.0 * inflation, 2.0 * r_max);
   if (!(g.cell > 0.0)) g.cell = 1.0;  // all nodes coincide and no particle has a radius
 
   const auto cells_of = [&](std::size_t t, auto&& visit) {
@@ -192,12 +192,11 @@ void SphereMembraneContact::build_grid(const MembraneSurface& surface, double in
   g.start[0] = 0;
 }
 
-bool SphereMembraneContact::lists_hold(const dem::ParticleStore& p, const MembraneSurface& surface,
-                                       double r_max) const {
+bool SphereMembraneContact::lists_hold(const dem::ParticleStore& p, const MembraneSurface& surface) const {
   const CandidateLists& l = lists_;
   const std::vector<Vec3>& nodes = *surface.positions;
   if (l.global_id.size() != p.size() || l.node_position.size() != nodes.size() ||
-      l.triangle_count != surface.triangles->size() || r_max != l.r_max)
+      l.triangle_count != surface.triangles->size())
     return false;
   double particle_move2 = 0.0, node_move2 = 0.0;
   for (std::size_t i = 0; i < p.size(); ++i) {
@@ -209,12 +208,10 @@ bool SphereMembraneContact::lists_hold(const dem::ParticleStore& p, const Membra
   return std::sqrt(particle_move2) + std::sqrt(node_move2) <= l.skin;
 }
 
-void SphereMembraneContact::build_lists(const dem::ParticleStore& p, const MembraneSurface& surface,
-                                        double r_max) {
+void SphereMembraneContact::build_lists(const dem::ParticleStore& p, const MembraneSurface& surface) {
   CandidateLists& l = lists_;
-  l.r_max = r_max;
   l.skin = settings_.skin_fraction * p.min_radius();
-  build_grid(surface, l.r_max + l.skin);
+  build_grid(surface, l.skin, p.max_radius());
   TriangleGrid& g = grid_;
   l.start.assign(1, 0);
   l.triangles.clear();
@@ -274,8 +271,7 @@ void SphereMembraneContact::compute(dem::ParticleStore& p, const MembraneSurface
   normal_force_sum_ = strain_energy_ = slip_dissipation_ = 0.0;
 
   if (!p.empty() && !tris.empty()) {
-    const double r_max = p.max_radius();
-    if (!lists_hold(p, surface, r_max)) build_lists(p, surface, r_max);
+    if (!lists_hold(p, surface)) build_lists(p, surface);
     const dem::Coefficients friction_coefficients{settings_.normal_stiffness,
                                                   settings_.shear_stiffness};
     const dem::Coefficients normal_only{settings_.normal_stiffness, 0.0};
@@ -287,9 +283,11 @@ void SphereMembraneContact::compute(dem::ParticleStore& p, const MembraneSurface
       const Vec3& x = p.position[i];
       const double r = p.radius[i];
 
-      // Broad phase: of the particle's candidate triangles, those whose box inflated by r_max
-      // overlaps the sphere box, i.e. every triangle within r + r_max of the centre (that reach
-      // is what the penetration check sees); then the closest point on each of them.
+      // Narrow phase: of the particle's candidate triangles, those whose box overlaps the sphere
+      // box, and of these the ones closer than r. That reach also serves the penetration check:
+      // a centre that crosses the membrane passes through it, so in the first step beyond it (a
+      // step moves a grain far less than r) its nearest triangle and all that share the nearest
+      // feature are closer than r.
       candidates.clear();
       const Vec3 lo = x.array() - r, hi = x.array() + r;
       for (std::size_t e = lists_.start[i]; e < lists_.start[i + 1]; ++e) {
@@ -298,11 +296,13 @@ void SphereMembraneContact::compute(dem::ParticleStore& p, const MembraneSurface
         const Vec3& a = xn[tri[0]];
         const Vec3& b = xn[tri[1]];
         const Vec3& c = xn[tri[2]];
-        const Vec3 box_min = a.cwiseMin(b).cwiseMin(c).array() - r_max;
-        const Vec3 box_max = a.cwiseMax(b).cwiseMax(c).array() + r_max;
-        if ((lo.array() > box_max.array()).any() || (hi.array() < box_min.array()).any()) continue;
+        if ((lo.array() > a.cwiseMax(b).cwiseMax(c).array()).any() ||
+            (hi.array() < a.cwiseMin(b).cwiseMin(c).array()).any())
+          continue;
         const ClosestPoint cp = closest_point_on_triangle(x, a, b, c);
-        candidates.push_back({t, cp, (x - cp.point).norm(), feature_of(t, tri, cp)});
+        const double distance2 = (x - cp.point).squaredNorm();
+        if (!(distance2 < r * r)) continue;
+        candidates.push_back({t, cp, std::sqrt(distance2), feature_of(t, tri, cp)});
       }
       if (candidates.empty()) continue;
 

@@ -63,7 +63,8 @@ class SphereMembraneContact {
   // particle's global id ("sphere, membrane"), carried across triangles and rotated into the new
   // contact plane; erased when the particle leaves contact. Throws MembranePenetration naming the
   // particle's global id and position when a sphere centre lies outside the membrane (detected for
-  // centres up to r + r_max beyond the surface, r_max the largest particle radius).
+  // centres less than r beyond the surface: checked every step, a crossing centre is caught in the
+  // first step after it passes the membrane).
   void compute(dem::ParticleStore& p, const MembraneSurface& surface, double dt, std::vector<Vec3>& nodal_forces);
 
   std::size_t contact_count() const { return contact_count_; }         // contacts of the last compute
@@ -91,9 +92,10 @@ class SphereMembraneContact {
     std::vector<unsigned> triangles;
     std::vector<std::size_t> visited;  // per triangle: 1 + index of the last particle that saw it
   };
-  void build_grid(const MembraneSurface& surface, double inflation);
+  // inflation: of the triangle boxes [m]; r_max: the largest particle radius [m].
+  void build_grid(const MembraneSurface& surface, double inflation, double r_max);
 
-  // Per particle, the triangles whose box inflated by r_max + skin overlapped the particle's box
+  // Per particle, the triangles whose box inflated by the skin overlapped the particle's box
   // when the lists were built (particle k: triangles[start[k] .. start[k+1]), ascending), with
   // the state they were built at. They hold every triangle within reach of the particle now
   // while the largest particle displacement plus the largest node displacement since then is at
@@ -105,11 +107,10 @@ class SphereMembraneContact {
     std::vector<double> radius;
     std::vector<Vec3> particle_position, node_position;
     std::size_t triangle_count = 0;
-    double r_max = 0.0, skin = 0.0;
+    double skin = 0.0;
   };
-  // r_max: the largest particle radius now [m].
-  bool lists_hold(const dem::ParticleStore& p, const MembraneSurface& surface, double r_max) const;
-  void build_lists(const dem::ParticleStore& p, const MembraneSurface& surface, double r_max);
+  bool lists_hold(const dem::ParticleStore& p, const MembraneSurface& surface) const;
+  void build_lists(const dem::ParticleStore& p, const MembraneSurface& surface);
 
   struct History {
     Vec3 shear_force = Vec3::Zero();  // on the sphere [N]

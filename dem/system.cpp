@@ -304,8 +304,6 @@ template <class Law, bool with_energy>
 
 // Sphere–sphere contacts: particle forces and torques, per-contact outputs; returns the summed
 // energies of the contacts (zero without energy accounting).
-// Sphere–sphere contacts: particle forces and torques, per-contact outputs; returns the summed
-// energies of the contacts (zero without energy accounting).
 //
 // The pair list is sorted by its first particle i (< j). It is cut into one chunk per thread at
 // particle boundaries, with about equal numbers of pairs: chunk t holds the pairs whose i lies in

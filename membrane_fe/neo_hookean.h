@@ -48,6 +48,15 @@ class NeoHookeanMembrane {
   // N1 with C: 2 s'(c1) N1N1 (x) N1N1 + 4 s/(c1 - c2) sym(N1N2) (x) sym(N1N2).
   MaterialTangent tangent(const Eigen::Matrix2d& C) const;
 
+  // State, S [Pa] and W [J/m^3] of one point together, from a single principal decomposition of C
+  // (the element force loop needs all three every step).
+  struct Response {
+    MembraneState state;
+    Eigen::Matrix2d stress;
+    double energy_density;
+  };
+  Response response(const Eigen::Matrix2d& C) const;
+
   // Taut, wrinkled or slack under the mixed criterion of tension-field theory (minor principal
   // stress of the elastic law, major principal stretch); always taut without relaxation.
   MembraneState state(const Eigen::Matrix2d& C) const;

@@ -60,13 +60,14 @@ double internal_forces(const TriangleReference& ref, const TriangleNodes& x, con
                        double thickness, TriangleForces& forces) {
   const Eigen::Matrix<double, 3, 2> F = deformation_gradient(ref, x);
   const Eigen::Matrix2d C = F.transpose() * F;
-  const Eigen::Matrix<double, 3, 2> P = F * law.second_piola_kirchhoff(C);
+  const NeoHookeanMembrane::Response response = law.response(C);
+  const Eigen::Matrix<double, 3, 2> P = F * response.stress;
   const double volume = ref.area * thickness;
   const Eigen::Matrix<double, 3, 2> f23 = -volume * P * ref.dm_inverse.transpose();
   forces.col(1) = f23.col(0);
   forces.col(2) = f23.col(1);
   forces.col(0) = -(f23.col(0) + f23.col(1));
-  return volume * law.strain_energy_density(C);
+  return volume * response.energy_density;
 }
 
 TriangleStiffness internal_stiffness(const TriangleReference& ref, const TriangleNodes& x,

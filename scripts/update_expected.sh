@@ -12,7 +12,8 @@ for name in compression_short oedometer_short triaxial_hydrostatic_short triaxia
     oedometer_cemented_short; do
   "$demfe" run "$root/tests/app/$name.prm" --output "$tmp/$name" > /dev/null
   cp "$tmp/$name/history.csv" "$root/tests/app/$name.expected.csv"
-  if [ -f "$tmp/$name/stages.csv" ]; then
+  # Stage files only where a test compares them (those that already have one).
+  if [ -f "$root/tests/app/$name.stages.expected.csv" ]; then
     cp "$tmp/$name/stages.csv" "$root/tests/app/$name.stages.expected.csv"
   fi
   echo "updated tests/app/$name expected output"

@@ -208,3 +208,27 @@ TEST(TensionField, UniaxialWrinkledAndSlackStates) {
   C = Eigen::Vector2d(l1 * l1, l2 * l2 * (1.0 + 1e-9)).asDiagonal();
   EXPECT_NEAR((law.second_piola_kirchhoff(C) - elastic.second_piola_kirchhoff(C)).norm(), 0.0, 1e-6 * mu);
 }
+
+TEST(TensionField, WrinkledStressFollowsTheRotatedMajorStretchOfACrumpledPoint) {
+  // C = R diag(c1, c2) R^T with c2 << c1 (a triangle crumpled to 1e-5 of its cross width) at
+  // angles in all four quadrants and on both branches of the principal-vector formula. The
+  // relaxed stress is s(c1) N1 N1^T with N1 = (cos a, sin a) and must be found to round-off,
+  // 1e-12 relative to mu, even where c2 is 1e-10 of c1.
+  const NeoHookeanMembrane law(mu, Wrinkling::tension_field);
+  const double c1 = 1.44, c2 = 1e-10;
+  for (const double angle : {0.0, 0.3, 1.2, M_PI / 2, 2.0, -0.7, 3.0}) {
+    const Eigen::Rotation2Dd rotation(angle);
+    const Eigen::Matrix2d C =
+        rotation.toRotationMatrix() * Eigen::Vector2d(c1, c2).asDiagonal() * rotation.toRotationMatrix().transpose();
+    const NeoHookeanMembrane::Response r = law.response(C);
+    ASSERT_EQ(r.state, MembraneState::wrinkled) << angle;
+    const Eigen::Vector2d n1(std::cos(angle), std::sin(angle));
+    const Eigen::Matrix2d expected = mu * (1.0 - std::pow(c1, -1.5)) * n1 * n1.transpose();
+    EXPECT_LT((r.stress - expected).norm(), 1e-12 * mu) << angle;
+    EXPECT_NEAR(r.energy_density, 0.5 * mu * (c1 + 2.0 / std::sqrt(c1) - 3.0), 1e-12 * mu) << angle;
+    // The three single-purpose calls agree with the combined one.
+    EXPECT_EQ(law.state(C), r.state);
+    EXPECT_EQ(law.second_piola_kirchhoff(C), r.stress);
+    EXPECT_EQ(law.strain_energy_density(C), r.energy_density);
+  }
+}
