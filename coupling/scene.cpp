@@ -761,6 +761,15 @@ Scene::Measurements Scene::measure() const {
                                      w.planes[top_wall_].point.z()};
     if (has_cylinder_) {
       m.e_voxel = dem::voxel_count(p, region, voxel_cell_).voids_ratio();
+    } else if (membrane_) {
+      // The membrane bounds the specimen: the solid volume by voxels (overlaps counted once) in
+      // a cylinder that holds every grain, the total volume the membrane's, e = V / V_s - 1.
+      dem::CylinderRegion all = region;
+      all.radius = 0.0;
+      for (std::size_t i = 0; i < p.size(); ++i)
+        all.radius = std::max(all.radius, std::hypot(p.position[i].x(), p.position[i].y()) + p.radius[i]);
+      const dem::VoxelCount solid = dem::voxel_count(p, all, voxel_cell_);
+      if (solid.solid_cells > 0) m.e_voxel = m.volume / solid.solid_volume() - 1.0;
     }
   }
   // Measurement spheres: the stress of the solid each holds (dem::measurement_sphere_stress),
@@ -1044,7 +1053,7 @@ RunStatus Scene::run(const RunOptions& options) {
     dem::write_packing((dir / "packing_initial.csv").string(), sys.particles());
   const bool oedometer = oedometer_ != nullptr;
   const bool creep = !creep_times_.empty();
-  const bool voxel = has_cylinder_ && prm_.output.voxel_cell_fraction > 0.0;
+  const bool voxel = (has_cylinder_ || membrane_) && prm_.output.voxel_cell_fraction > 0.0;
   const bool energy = prm_.output.energy_accounting;
   std::vector<std::string> columns = {"step", "time_s", "wall_s", "dt_s", "particles", "contacts",
                                       "kinetic_J", "unbalanced_ratio", "sigma_v_Pa", "sigma_top_Pa",

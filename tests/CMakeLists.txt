@@ -66,8 +66,7 @@ demfe_target_options(cli_unit_tests)
 demfe_use_dealii(cli_unit_tests)
 target_link_libraries(cli_unit_tests PRIVATE GTest::gtest_main)
 target_compile_definitions(cli_unit_tests PRIVATE
-  DEMFE_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/data"
-  DEMFE_SCENES="${PROJECT_SOURCE_DIR}/apps/scenes")
+  DEMFE_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/data")
 gtest_discover_tests(cli_unit_tests PROPERTIES LABELS unit TIMEOUT ${DEMFE_UNIT_TIMEOUT} ENVIRONMENT OMP_NUM_THREADS=1
                      DISCOVERY_TIMEOUT 60 WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
 
