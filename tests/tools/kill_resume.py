@@ -8,10 +8,12 @@ uninterrupted run of the same scene.
 
 1. The uninterrupted reference run goes to WORK_DIR/reference; its wall time T is measured.
 2. The same scene runs into WORK_DIR/killed and is killed (SIGKILL) after a random delay drawn
-   from [0.12 T, 0.28 T]; `demfe resume WORK_DIR/killed` is then started and killed the same way,
-   N times in all; a last resume runs to the end. Every process must really be killed (it must
-   not have finished on its own) and at least N - 1 resumes must start from a checkpoint, so
-   the test cannot pass without resuming.
+   from [0.12 T, 0.28 T], but not before it has written a checkpoint of its own (on a loaded
+   machine the run is slower than the reference was, and a kill before its first checkpoint
+   would leave nothing to resume); `demfe resume WORK_DIR/killed` is then started and killed
+   the same way, N times in all; a last resume runs to the end. Every process must really be
+   killed (it must not have finished on its own) and all N resumes must start from a
+   checkpoint, so the test cannot pass without resuming.
    With --signal TERM the processes are interrupted instead (as by `kill` or a batch system):
    each must write a checkpoint, end with exit code 130, and every resume must start from it.
 3. Every output file of the reference must exist in the killed run with the same content:
@@ -115,20 +117,27 @@ def main():
     print(f"reference run: {wall:.1f} s")
 
     cmd = [args.demfe, "run", args.scene, "--output", killed] + sets
+    checkpoint = os.path.join(killed, "checkpoint.bin")
     for k in range(args.kills):
+        started = time.time()
         p = run(cmd, log)
         delay = rng.uniform(0.12, 0.28) * wall
-        try:
-            p.wait(timeout=delay)
+        deadline = time.monotonic() + delay
+        while p.poll() is None:
+            written = sig == signal.SIGTERM or (
+                os.path.exists(checkpoint) and os.path.getmtime(checkpoint) >= started)
+            if written and time.monotonic() >= deadline:
+                break
+            time.sleep(0.02)
+        if p.poll() is not None:
             print(f"process {k + 1} finished before it was killed (after {delay:.1f} s): choose a longer scene")
             return 1
-        except subprocess.TimeoutExpired:
-            p.send_signal(sig)
-            rc = p.wait()
-            if sig == signal.SIGTERM and rc != 130:
-                print(f"interrupted process {k + 1} ended with exit code {rc}, not 130, see {log}")
-                return 1
-        print(f"signal {args.signal} to process {k + 1} after {delay:.1f} s")
+        p.send_signal(sig)
+        rc = p.wait()
+        if sig == signal.SIGTERM and rc != 130:
+            print(f"interrupted process {k + 1} ended with exit code {rc}, not 130, see {log}")
+            return 1
+        print(f"signal {args.signal} to process {k + 1} after {time.time() - started:.1f} s")
         cmd = [args.demfe, "resume", killed]
     rc = run(cmd, log).wait()
     if rc != 0:
@@ -137,9 +146,8 @@ def main():
     with open(os.path.join(killed, "log.txt")) as f:
         resumes = sum(1 for line in f if line.startswith("resumed at step"))
     print(f"{resumes} resumes from a checkpoint")
-    needed = args.kills if sig == signal.SIGTERM else args.kills - 1
-    if resumes < needed:
-        print(f"only {resumes} of {args.kills} resumes started from a checkpoint (needed {needed})")
+    if resumes < args.kills:
+        print(f"only {resumes} of {args.kills} resumes started from a checkpoint")
         return 1
     problem = compare(reference, killed)
     if problem:
