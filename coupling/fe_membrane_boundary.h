@@ -60,6 +60,8 @@ class FeMembraneBoundary {
   // on the nodes over the current lateral area 2 pi r_mean l, r_mean = sqrt(V/(pi l)) [Pa].
   double measured_radial_stress(double height) const;
   std::size_t contact_count() const { return contact_.contact_count(); }
+  // The last step's contacts as forces on the grains (with SphereMembraneSettings::record_contacts).
+  const std::vector<dem::BoundaryContact>& grain_contacts() const { return contact_.grain_contacts(); }
   double min_area_ratio() const { return membrane_->min_area_ratio(); }
   unsigned int inverted_triangles() const { return membrane_->inverted_triangles(); }
   // Centroid of the first inverted triangle [m] (where the guard reports the fold).

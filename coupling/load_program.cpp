@@ -126,7 +126,7 @@ void OedometerProgram::apply(dem::System& system) {
   const double band = settings_.tolerance * std::max(target, settings_.stress_increment);
   const bool within = std::abs(sigma_top - target) <= band && std::abs(sigma_bottom - target) <= band;
   hold_ = within ? hold_ + 1 : 0;
-  if (hold_ >= settings_.hold_steps && gate_ && !gate_()) {
+  if (hold_ >= settings_.hold_steps && !gate_passes()) {
     hold_ = 0;  // the stage goes on: it must hold again after what the gate changed
   } else if (hold_ >= settings_.hold_steps) {
     completed_ = true;
@@ -180,6 +180,11 @@ std::string TriaxialProgram::description() const {
     << settings_.pressure_ramp_steps << " steps, tolerance " << settings_.tolerance << ")";
   if (settings_.consolidation_only)
     s << ", no shear";
+  else if (settings_.shear_mode == ShearMode::strain_increments)
+    s << ", shear by strain increments of " << settings_.strain_increment << " (platen speed <= "
+      << settings_.shear_speed << " m/s; each rests until the unbalanced-force ratio <= "
+      << settings_.increment_relaxation_ratio << " for " << settings_.increment_hold_steps
+      << " steps) to axial strain " << settings_.target_strain;
   else
     s << ", shear at " << settings_.shear_speed << " m/s (ramp " << settings_.shear_ramp_steps
       << " steps) to axial strain " << settings_.target_strain;
@@ -213,7 +218,10 @@ void TriaxialProgram::apply(dem::System& system) {
     const bool within =
         ramp == 1.0 && std::abs(sigma_v - pressure_) <= band && std::abs(s3 - pressure_) <= band;
     hold_ = within ? hold_ + 1 : 0;
-    if (hold_ >= settings_.hold_steps) {
+    if (hold_ >= settings_.hold_steps && !gate_passes()) {
+      hold_ = 0;  // consolidation goes on: it must hold again after what the gate changed
+    } else if (hold_ >= settings_.hold_steps) {
+      hold_ = 0;
       consolidated_ = true;
       completed_ = true;
       h_ref_ = height;
@@ -231,7 +239,9 @@ void TriaxialProgram::apply(dem::System& system) {
   } else if (!finished_) {
     ++shear_steps_;
     strain_ = (h_ref_ - height) / h_ref_;
-    if (strain_ >= settings_.target_strain) {
+    if (settings_.shear_mode == ShearMode::strain_increments) {
+      shear_by_increments(system, top, height);
+    } else if (strain_ >= settings_.target_strain) {
       finished_ = true;
       top.velocity.setZero();
     } else {
@@ -242,6 +252,55 @@ void TriaxialProgram::apply(dem::System& system) {
     }
   }
   membrane_.follow_platens(bottom.velocity.z(), top.velocity.z());
+}
+
+void TriaxialProgram::shear_by_increments(dem::System& system, dem::PlaneWall& top, double height) {
+  const double increment = settings_.strain_increment, target = settings_.target_strain;
+  // Increments to the target strain; the last one is cut short at the target.
+  const auto count = static_cast<std::uint64_t>(std::ceil(target / increment * (1.0 - 1e-12)));
+  const double eps_goal = std::min(target, static_cast<double>(increments_done_ + 1) * increment);
+  const double remaining = height - h_ref_ * (1.0 - eps_goal);  // platen travel still to go [m]
+  const double dt = system.time_step();
+  ++increment_steps_;
+  // The platen stops within round-off of the goal height (1e-9 of the height: picometres).
+  if (remaining > 1e-9 * h_ref_) {
+    const double v = increment_platen_speed(remaining, std::max(0.0, -top.velocity.z()), settings_.shear_speed,
+                                            servo_.max_acceleration, dt);
+    top.velocity = dem::Vec3(0.0, 0.0, -v);
+    hold_ = 0;
+  } else {
+    top.velocity.setZero();
+    hold_ = system.unbalanced_force_ratio() <= settings_.increment_relaxation_ratio ? hold_ + 1 : 0;
+    if (hold_ >= settings_.increment_hold_steps && !gate_passes()) {
+      hold_ = 0;  // grains broke: the sample relaxes and is checked again before the next increment
+    } else if (hold_ >= settings_.increment_hold_steps) {
+      hold_ = 0;
+      increment_steps_ = 0;
+      if (++increments_done_ >= count) finished_ = true;
+      return;
+    }
+  }
+  if (increment_steps_ > settings_.max_steps_per_increment) {
+    std::ostringstream m;
+    m << "triaxial strain increment " << increments_done_ + 1 << " of " << count << " did not reach equilibrium in "
+      << settings_.max_steps_per_increment << " steps (unbalanced-force ratio " << system.unbalanced_force_ratio()
+      << ", wanted <= " << settings_.increment_relaxation_ratio << " for " << settings_.increment_hold_steps
+      << " steps); raise Triaxial/increment relaxation ratio or Triaxial/max steps per increment";
+    throw std::runtime_error(m.str());
+  }
+}
+
+double increment_platen_speed(double remaining, double speed, double max_speed, double max_acceleration,
+                              double dt) {
+  if (!(remaining > 0.0)) return 0.0;
+  return std::min({max_speed, speed + max_acceleration * dt, std::sqrt(2.0 * max_acceleration * remaining),
+                   remaining / dt});
+}
+
+ShearMode shear_mode_from_string(const std::string& name) {
+  if (name == "platen speed") return ShearMode::platen_speed;
+  if (name == "strain increments") return ShearMode::strain_increments;
+  throw std::invalid_argument("shear mode '" + name + "': expected 'platen speed' or 'strain increments'");
 }
 
 double TriaxialProgram::progress() const {
@@ -299,6 +358,8 @@ void TriaxialProgram::save(dem::StateWriter& out) const {
   out.put(consolidated_);
   out.put(finished_);
   out.put(completed_);
+  out.put(increments_done_);
+  out.put(increment_steps_);
 }
 
 void TriaxialProgram::load(dem::StateReader& in) {
@@ -314,5 +375,7 @@ void TriaxialProgram::load(dem::StateReader& in) {
   in.get(consolidated_);
   in.get(finished_);
   in.get(completed_);
+  in.get(increments_done_);
+  in.get(increment_steps_);
 }
 }  // namespace demfe::coupling

@@ -2,6 +2,7 @@
 // (DESIGN §6). One is active per scene; it runs in the "boundary_motion" phase of every step.
 #pragma once
 
+#include <cstdint>
 #include <functional>
 #include <string>
 #include <vector>
@@ -32,6 +33,17 @@ class LoadProgram {
   // Checkpoint of the program's progress (stage, counters, servo state).
   virtual void save(dem::StateWriter& out) const = 0;
   virtual void load(dem::StateReader& in) = 0;
+  // Called when a stage (or a strain increment) has reached equilibrium: returning false keeps
+  // it going (breakage: grains broke in the check at equilibrium, so cycle on until none does).
+  // Programs without equilibrium stages never call it.
+  void set_equilibrium_gate(std::function<bool()> gate) { gate_ = std::move(gate); }
+
+ protected:
+  // True when no gate is set or the gate lets the stage end.
+  bool gate_passes() const { return !gate_ || gate_(); }
+
+ private:
+  std::function<bool()> gate_;
 };
 
 // The top platen (plane wall `top_wall`) moves down with a speed that ramps linearly from zero
@@ -95,9 +107,6 @@ class OedometerProgram : public LoadProgram {
   void save(dem::StateWriter& out) const override;
   void load(dem::StateReader& in) override;
   const std::vector<double>& targets() const { return targets_; }
-  // Called when a stage has held its target for hold_steps: returning false keeps the stage
-  // going (breakage: grains broke in the check at equilibrium, so cycle on until none does).
-  void set_stage_gate(std::function<bool()> gate) { gate_ = std::move(gate); }
   // Creep time of the current stage [s], NaN outside the creep stages.
   double creep_time() const;
 
@@ -108,7 +117,6 @@ class OedometerProgram : public LoadProgram {
   dem::ServoController servo_;
   std::vector<double> targets_;
   std::size_t creep_begin_ = 0;  // index of the first creep stage
-  std::function<bool()> gate_;
   std::size_t stage_ = 0;
   unsigned hold_ = 0;
   unsigned long steps_in_stage_ = 0;
@@ -119,10 +127,28 @@ class OedometerProgram : public LoadProgram {
 // membrane pressure ramps up over `pressure_ramp_steps` while the top platen is servo-controlled
 // so that the mean platen stress reaches sigma3 (the cell pressure on the top cap) -- until the
 // mean platen stress and the radial stress measured on the membrane are both within tolerance *
-// sigma3 for `hold_steps` steps; then shear
-// by the top platen moving down, speed ramped up over `shear_ramp_steps`, bottom platen fixed,
-// until the axial strain (from the consolidated height) reaches the target. The membrane's end
-// rings follow the platens.
+// sigma3 for `hold_steps` steps (and the equilibrium gate passes); then shear by the top platen
+// moving down, bottom platen fixed, until the axial strain (from the consolidated height)
+// reaches the target. Shear modes:
+//  - platen speed: the speed ramps up to `shear_speed` over `shear_ramp_steps` and stays;
+//  - strain increments (the reference study's crushable tests): the platen moves the height
+//    down by `strain_increment` of the consolidated height -- accelerating at most at the
+//    servo's max acceleration, at most at `shear_speed`, decelerating to stop on the target --
+//    and rests until the unbalanced-force ratio has stayed at or below
+//    `increment_relaxation_ratio` for `increment_hold_steps` steps and the equilibrium gate
+//    passes (breakage rounds), then the next increment starts.
+// The membrane's end rings follow the platens.
+enum class ShearMode { platen_speed, strain_increments };
+
+// Platen speed [m/s] for the coming step of a move that has `remaining` [m] still to go, at
+// current speed `speed`: the speed rises by at most max_acceleration dt per step, stays at or
+// below max_speed and sqrt(2 max_acceleration remaining) (so the platen can still stop on the
+// goal at that deceleration) and below remaining/dt (it never passes the goal in one step).
+// The move takes 2 sqrt(s/a) for s < v^2/a, else s/v + v/a, plus a few steps of round-off.
+double increment_platen_speed(double remaining, double speed, double max_speed, double max_acceleration,
+                              double dt);
+ShearMode shear_mode_from_string(const std::string& name);  // throws std::invalid_argument
+
 struct TriaxialSettings {
   double cell_pressure = 1e6;  // sigma3 [Pa]
   unsigned pressure_ramp_steps = 20000;
@@ -133,6 +159,11 @@ struct TriaxialSettings {
   unsigned shear_ramp_steps = 100000;
   double target_strain = 0.2;  // [-]
   bool consolidation_only = false;
+  ShearMode shear_mode = ShearMode::platen_speed;
+  double strain_increment = 1e-4;            // [-]
+  double increment_relaxation_ratio = 0.01;  // [-]
+  unsigned increment_hold_steps = 20;
+  unsigned long max_steps_per_increment = 1000000;
 };
 
 class FeMembraneBoundary;
@@ -155,6 +186,8 @@ class TriaxialProgram : public LoadProgram {
   // Applied cell pressure at the current step [Pa].
   double applied_pressure() const { return pressure_; }
   bool consolidated() const { return consolidated_; }
+  // Strain increments completed so far (strain-increment shear) [-].
+  std::uint64_t increments_done() const { return increments_done_; }
   // Membrane volume at the end of consolidation (reference of eps_v) [m^3].
   double reference_volume() const { return v_ref_; }
 
@@ -164,6 +197,9 @@ class TriaxialProgram : public LoadProgram {
   TriaxialSettings settings_;
   dem::ServoController servo_;
   FeMembraneBoundary& membrane_;
+  // Strain-increment shear: platen-at-rest steps within the ratio, steps in this increment.
+  void shear_by_increments(dem::System& system, dem::PlaneWall& top, double height);
+  std::uint64_t increments_done_ = 0, increment_steps_ = 0;
   unsigned long steps_ = 0, shear_steps_ = 0;
   unsigned hold_ = 0;
   double pressure_ = 0.0, strain_ = 0.0;

@@ -112,10 +112,6 @@ Scene::Scene(const SceneParameters& parameters, const std::string& scene_directo
   if (creep && !crushing)
     throw SceneError("Creep/model = '" + prm_.creep.model + "' degrades grain strengths: it needs "
                      "Breakage/model = 'octahedral shear stress', not 'none'");
-  if (crushing && prm_.scene.procedure == "triaxial")
-    throw SceneError("Breakage/model = '" + prm_.breakage.model + "' with Scene/procedure = 'triaxial': "
-                     "membrane contact forces do not enter the grain stress yet in this build; crushing "
-                     "runs with the platen compression, oedometer and creep procedures");
   const std::string& lateral = prm_.container.lateral_boundary;
   // Effects named by the scene that this build does not provide: refuse, never ignore.
   if (lateral == "bonded-ball membrane")
@@ -220,6 +216,7 @@ Scene::Scene(const SceneParameters& parameters, const std::string& scene_directo
     cs.friction = prm_.membrane_contact.friction;
     cs.viscous_ratio = prm_.membrane_contact.viscous_ratio;
     cs.skin_fraction = prm_.numerics.skin_fraction;
+    cs.record_contacts = crushing;  // the membrane's forces enter the grain stresses
     membrane_fe::MembraneParameters membrane = prm_.fe_membrane;
     if (!membrane.mesh_file.empty()) membrane.mesh_file = scene_file_path(scene_directory, membrane.mesh_file);
     try {
@@ -238,6 +235,11 @@ Scene::Scene(const SceneParameters& parameters, const std::string& scene_directo
     ts.shear_ramp_steps = t.shear_ramp_steps;
     ts.target_strain = t.target_axial_strain;
     ts.consolidation_only = t.consolidation_only;
+    ts.shear_mode = shear_mode_from_string(t.shear_mode);
+    ts.strain_increment = t.strain_increment;
+    ts.increment_relaxation_ratio = t.increment_relaxation_ratio;
+    ts.increment_hold_steps = t.increment_hold_steps;
+    ts.max_steps_per_increment = t.max_steps_per_increment;
     auto program = std::make_unique<TriaxialProgram>(top_wall_, bottom_wall_, area_, initial_height_, ts,
                                                      platen_servo(t.tolerance), *membrane_);
     triaxial_ = program.get();
@@ -846,18 +848,21 @@ void Scene::write_crushing_analysis(const std::string& dir, const std::vector<do
   std::ostringstream js;
   js << std::setprecision(10) << "{\n  \"hardening_exponent_b\": " << b << ",\n  \"particles\": " << p.size()
      << ",\n  \"breakages\": " << breakage_->total_breakages() << ",\n  \"d_min_m\": " << 2.0 * p.min_radius();
-  try {
-    const dem::CompressionAnalysis c = dem::analyse_compression(sigma, e);
-    js << ",\n  \"compression\": {\"yield_stress_Pa\": " << c.yield_stress
-       << ", \"fit_sigma_min_Pa\": " << c.fit_sigma_min << ", \"fit_sigma_max_Pa\": " << c.fit_sigma_max
-       << ", \"compression_index\": " << -c.e_log10_sigma.slope << ", \"theory_log_slope\": " << -0.5 / b
-       << ",\n    \"e_log10_sigma\": " << line(c.e_log10_sigma)
-       << ",\n    \"log_e_log_sigma\": " << line(c.log_e_log_sigma) << "}";
-    log.line("compression line: yield stress " + fmt(c.yield_stress) + " Pa; fitted " + fmt(c.fit_sigma_min) +
-             " .. " + fmt(c.fit_sigma_max) + " Pa: C_c = " + fmt(-c.e_log10_sigma.slope) +
-             ", log e-log sigma slope " + fmt(c.log_e_log_sigma.slope) + " (theory -1/(2b) = " + fmt(-0.5 / b) + ")");
-  } catch (const std::invalid_argument& ex) {
-    log.line(std::string("compression line not analysed: ") + ex.what());
+  // The compression line is that of the oedometer stages (the triaxial test has none).
+  if (prm_.scene.procedure != "triaxial") {
+    try {
+      const dem::CompressionAnalysis c = dem::analyse_compression(sigma, e);
+      js << ",\n  \"compression\": {\"yield_stress_Pa\": " << c.yield_stress
+         << ", \"fit_sigma_min_Pa\": " << c.fit_sigma_min << ", \"fit_sigma_max_Pa\": " << c.fit_sigma_max
+         << ", \"compression_index\": " << -c.e_log10_sigma.slope << ", \"theory_log_slope\": " << -0.5 / b
+         << ",\n    \"e_log10_sigma\": " << line(c.e_log10_sigma)
+         << ",\n    \"log_e_log_sigma\": " << line(c.log_e_log_sigma) << "}";
+      log.line("compression line: yield stress " + fmt(c.yield_stress) + " Pa; fitted " + fmt(c.fit_sigma_min) +
+               " .. " + fmt(c.fit_sigma_max) + " Pa: C_c = " + fmt(-c.e_log10_sigma.slope) +
+               ", log e-log sigma slope " + fmt(c.log_e_log_sigma.slope) + " (theory -1/(2b) = " + fmt(-0.5 / b) + ")");
+    } catch (const std::invalid_argument& ex) {
+      log.line(std::string("compression line not analysed: ") + ex.what());
+    }
   }
   std::vector<double> diameters(p.size()), radii = p.radius;
   for (std::size_t i = 0; i < p.size(); ++i) diameters[i] = 2.0 * p.radius[i];
@@ -1274,7 +1279,8 @@ RunStatus Scene::run(const RunOptions& options) {
     // Bonds first, then grains (reference study): a grain freed of its last bond may break in
     // the same round.
     std::size_t broken = bonded && !sys.bonds().real_time_checks ? sys.bonds().check(sys.particles(), clock_time) : 0;
-    broken += breakage_->check(sys, clock_time);
+    broken += membrane_ ? breakage_->check(sys, clock_time, membrane_->grain_contacts())
+                        : breakage_->check(sys, clock_time);
     for (const auto& ev : breakage_->take_events())
       breakage_log.add_row({ev.time, static_cast<double>(ev.parent), static_cast<double>(ev.origin), ev.diameter,
                             ev.q, ev.strength, static_cast<double>(ev.generation)});
@@ -1304,18 +1310,18 @@ RunStatus Scene::run(const RunOptions& options) {
                                   : since >= prm_.breakage.check_interval;
       if (due) breakage_check();
     });
-    if (oedometer_)
-      oedometer_->set_stage_gate([&, relaxation] {
-        // A stage ends when a check at equilibrium breaks nothing and the fragments of the last
-        // breakage have had a check interval to relax (the reference study cycled 0.003 s
-        // between checks); in relaxation mode the sample must also be below the ratio.
-        if (sys.time() - rp.last_break_time < prm_.breakage.check_interval) return false;
-        if (relaxation && sys.unbalanced_force_ratio() > prm_.breakage.relaxation_ratio) return false;
-        const auto t0 = clock::now();
-        const bool none = breakage_check() == 0;
-        loop.add_time("breakage", std::chrono::duration<double>(clock::now() - t0).count());
-        return none;
-      });
+    program_->set_equilibrium_gate([&, relaxation] {
+      // A stage (or a strain increment of the triaxial shear) ends when a check at equilibrium
+      // breaks nothing and the fragments of the last breakage have had a check interval to
+      // relax (the reference study cycled 0.003 s between checks); in relaxation mode the
+      // sample must also be below the ratio.
+      if (sys.time() - rp.last_break_time < prm_.breakage.check_interval) return false;
+      if (relaxation && sys.unbalanced_force_ratio() > prm_.breakage.relaxation_ratio) return false;
+      const auto t0 = clock::now();
+      const bool none = breakage_check() == 0;
+      loop.add_time("breakage", std::chrono::duration<double>(clock::now() - t0).count());
+      return none;
+    });
   }
   // Checkpoints (the guards run first: a bad state is never saved). The sections are read back
   // in the same order by load_model_state() and the resume branch below.
@@ -1457,10 +1463,16 @@ RunStatus Scene::run(const RunOptions& options) {
     loop.add_time("output", std::chrono::duration<double>(clock::now() - t0).count());
   } catch (const std::exception& e) {
     failure = e.what();
+    // The rows recorded so far passed the guards: they stay, for the diagnosis.
+    try {
+      flush_outputs();
+    } catch (const std::exception& flush_error) {
+      failure += std::string("; the history could not be written: ") + flush_error.what();
+    }
   }
   std::signal(SIGINT, old_int);
   std::signal(SIGTERM, old_term);
-  if (oedometer_) oedometer_->set_stage_gate(nullptr);  // it refers to this function's state
+  program_->set_equilibrium_gate(nullptr);  // it refers to this function's state
 
   // Summary (also on failure, so a failed run says why).
   std::ostringstream js;

@@ -491,10 +491,26 @@ void TriaxialSection::declare(ParameterHandler& prm) {
                     "Consecutive steps within tolerance that end consolidation [-].");
   prm.declare_entry("max consolidation steps", "3000000", Integer(1),
                     "Consolidation that takes longer stops the run with an error [-].");
+  prm.declare_entry("shear mode", "platen speed", Selection("platen speed|strain increments"),
+                    "How the top platen shears the specimen: 'platen speed' moves it at the shear speed "
+                    "(ramped); 'strain increments' moves it by one strain increment at a time and lets "
+                    "the sample come to rest (and, with breakage, break until nothing breaks) before "
+                    "the next, as the reference study's crushable tests did [-].");
   prm.declare_entry("shear speed", "0.05", Double(1e-9, 100.0),
-                    "Speed of the top platen during shear [m/s].");
+                    "Speed of the top platen during shear; with strain increments its largest speed "
+                    "within an increment (accelerating at Oedometer/max platen acceleration) [m/s].");
   prm.declare_entry("shear ramp steps", "100000", Integer(0),
-                    "Steps over which the shear speed rises from 0 [-].");
+                    "Steps over which the shear speed rises from 0 (shear mode 'platen speed') [-].");
+  prm.declare_entry("strain increment", "1e-4", Double(1e-8, 0.1),
+                    "Axial strain of one increment (shear mode 'strain increments') [-].");
+  prm.declare_entry("increment relaxation ratio", "0.01", Double(1e-9, 1.0),
+                    "An increment ends when the unbalanced-force ratio (sum of net forces over sum "
+                    "of contact forces) has stayed at or below this for 'increment hold steps' with "
+                    "the platen at rest (shear mode 'strain increments'). Accuracy knob [-].");
+  prm.declare_entry("increment hold steps", "20", Integer(1),
+                    "Consecutive steps within the relaxation ratio that end an increment [-].");
+  prm.declare_entry("max steps per increment", "1000000", Integer(1),
+                    "An increment that takes longer stops the run with an error [-].");
   prm.declare_entry("target axial strain", "0.2", Double(1e-6, 0.9),
                     "Axial strain, from the consolidated height, at which shear ends [-].");
   prm.declare_entry("consolidation only", "false", Bool(),
@@ -513,6 +529,11 @@ void TriaxialSection::parse(ParameterHandler& prm) {
   shear_ramp_steps = static_cast<unsigned int>(prm.get_integer("shear ramp steps"));
   target_axial_strain = prm.get_double("target axial strain");
   consolidation_only = prm.get_bool("consolidation only");
+  shear_mode = prm.get("shear mode");
+  strain_increment = prm.get_double("strain increment");
+  increment_relaxation_ratio = prm.get_double("increment relaxation ratio");
+  increment_hold_steps = static_cast<unsigned int>(prm.get_integer("increment hold steps"));
+  max_steps_per_increment = static_cast<unsigned int>(prm.get_integer("max steps per increment"));
   prm.leave_subsection();
 }
 

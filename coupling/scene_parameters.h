@@ -175,6 +175,11 @@ struct TriaxialSection {
   unsigned int shear_ramp_steps = 0;
   double target_axial_strain = 0.0;   // [-]
   bool consolidation_only = false;
+  std::string shear_mode;             // "platen speed" | "strain increments"
+  double strain_increment = 0.0;      // [-]
+  double increment_relaxation_ratio = 0.0;  // [-]
+  unsigned int increment_hold_steps = 0;
+  unsigned int max_steps_per_increment = 0;
   static void declare(ParameterHandler& prm);
   void parse(ParameterHandler& prm);
 };

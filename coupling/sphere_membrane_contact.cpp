@@ -267,6 +267,7 @@ void SphereMembraneContact::compute(dem::ParticleStore& p, const MembraneSurface
   ++step_;
   nodal_forces.assign(nodes, Vec3::Zero());
   nodal_normal_forces_.assign(nodes, 0.0);
+  grain_contacts_.clear();
   contact_count_ = 0;
   normal_force_sum_ = strain_energy_ = slip_dissipation_ = 0.0;
 
@@ -409,6 +410,7 @@ void SphereMembraneContact::compute(dem::ParticleStore& p, const MembraneSurface
         const Vec3& f = res.force_on_b;
         p.force[i] += f;
         p.torque[i] += arm.cross(f);
+        if (settings_.record_contacts) grain_contacts_.push_back({p.global_id[i], arm, f});
         // Force-consistent reactions f_i = -lambda_i F: they sum to -F, and since
         // sum lambda_i x_i = x_c their moment about the contact point vanishes.
         const double fn = std::abs(f.dot(normal));

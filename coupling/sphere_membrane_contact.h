@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "dem/particle_store.h"
+#include "dem/particle_stress.h"
 #include "dem/state_archive.h"
 
 namespace demfe::coupling {
@@ -45,6 +46,9 @@ struct SphereMembraneSettings {
   // particles and the nodes have moved, together, more than the skin. The contacts found do not
   // depend on it; 0 searches afresh every step.
   double skin_fraction = 0.0;
+  // Keep the contacts of each compute (particle, arm, force on it) for the grain stresses of a
+  // breakage check; off unless the scene breaks grains, so other scenes pay nothing for it.
+  bool record_contacts = false;
 };
 
 // A sphere whose centre lies outside the membrane (on the outer side of its closest triangle).
@@ -75,6 +79,8 @@ class SphereMembraneContact {
   // Per-node sum of contact normal force magnitudes lambda_i |F_n| of the last compute [N]
   // (for the contact-pressure output: divide by the node's tributary area).
   const std::vector<double>& nodal_normal_forces() const { return nodal_normal_forces_; }
+  // Contacts of the last compute as forces on the grains (empty unless record_contacts is set).
+  const std::vector<dem::BoundaryContact>& grain_contacts() const { return grain_contacts_; }
 
   // Checkpoint of the friction histories and the outputs of the last compute.
   void save(dem::StateWriter& out) const;
@@ -128,6 +134,7 @@ class SphereMembraneContact {
   double strain_energy_ = 0.0;
   double slip_dissipation_ = 0.0;
   std::vector<double> nodal_normal_forces_;
+  std::vector<dem::BoundaryContact> grain_contacts_;
 };
 
 }  // namespace demfe::coupling

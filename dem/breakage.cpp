@@ -111,10 +111,11 @@ std::vector<BreakageEvent> BreakageModel::take_events() {
   return out;
 }
 
-std::size_t BreakageModel::check(System& system, double time) {
+std::size_t BreakageModel::check(System& system, double time,
+                                 const std::vector<BoundaryContact>& boundary_contacts) {
   ParticleStore& p = system.particles();
   if (!p.has_breakage_arrays()) assign_strengths(system);
-  particle_stresses(system, stress_);
+  particle_stresses(system, stress_, boundary_contacts);
   struct Candidate {
     GlobalId id;
     Mat3 directions;

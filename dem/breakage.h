@@ -71,8 +71,10 @@ class BreakageModel {
   // strengths at their size. Records q of every grain in ParticleStore::octahedral_stress.
   // Bonds follow the system's BondSet::breakage_mode: `protect` keeps bonded grains whole,
   // `durable` moves each bond of a broken grain to the fragment nearest its partner, `delete`
-  // lets them fail with the grain. Returns the number of grains that broke.
-  std::size_t check(System& system, double time);
+  // lets them fail with the grain. Forces on grains from boundaries outside the kernel (the FE
+  // membrane) enter the grain stresses through `boundary_contacts` (particle_stresses). Returns
+  // the number of grains that broke.
+  std::size_t check(System& system, double time, const std::vector<BoundaryContact>& boundary_contacts = {});
 
   // Creep: every strength is multiplied by this factor (t_0/t)^(1/n) (1 = no degradation).
   void set_strength_factor(double factor);

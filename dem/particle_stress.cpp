@@ -3,6 +3,7 @@
 #include <Eigen/Eigenvalues>
 #include <cmath>
 #include <stdexcept>
+#include <string>
 
 namespace demfe::dem {
 
@@ -12,7 +13,8 @@ void add_contact_stress(Mat3& stress, const Vec3& arm, const Vec3& force, double
   stress -= (0.5 / volume) * (outer + outer.transpose());
 }
 
-void particle_stresses(const System& system, std::vector<Mat3>& stress) {
+void particle_stresses(const System& system, std::vector<Mat3>& stress,
+                       const std::vector<BoundaryContact>& boundary_contacts) {
   if (!system.contact_lists_current())
     throw std::logic_error("particle_stresses: the contact lists are stale; call compute_forces() first");
   const ParticleStore& p = system.particles();
@@ -39,6 +41,13 @@ void particle_stresses(const System& system, std::vector<Mat3>& stress) {
     add_contact_stress(stress[ia], xc - p.position[ia], -f, p.radius[ia]);
     add_contact_stress(stress[ib], xc - p.position[ib], f, p.radius[ib]);
   });
+  for (const BoundaryContact& bc : boundary_contacts) {
+    const std::size_t i = p.index_of(bc.particle);
+    if (i == ParticleStore::npos)
+      throw std::invalid_argument("particle_stresses: a boundary contact names particle " +
+                                  std::to_string(bc.particle) + ", which is not in the store");
+    add_contact_stress(stress[i], bc.arm, bc.force, p.radius[i]);
+  }
 }
 
 PrincipalStresses principal_stresses(const Mat3& stress) {

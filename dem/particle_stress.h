@@ -16,11 +16,20 @@ namespace demfe::dem {
 
 using Mat3 = Eigen::Matrix3d;
 
+// A force on a grain from a boundary outside the DEM kernel (the FE membrane), recorded by that
+// boundary in the step's force computation.
+struct BoundaryContact {
+  GlobalId particle = 0;
+  Vec3 arm = Vec3::Zero();    // contact point minus the particle's centre [m]
+  Vec3 force = Vec3::Zero();  // force on the particle [N]
+};
+
 // Stress tensors [Pa] of all particles (store order) from the sphere–sphere and sphere–wall
-// contacts of the last System::compute_forces() and the intact bonds of the last
-// System::compute_bond_forces(). Contributions of other boundaries (membrane) are added with
-// add_contact_stress().
-void particle_stresses(const System& system, std::vector<Mat3>& stress);
+// contacts of the last System::compute_forces(), the intact bonds of the last
+// System::compute_bond_forces() and the given boundary contacts of the same step. Throws
+// std::invalid_argument if a boundary contact names a particle that is not in the store.
+void particle_stresses(const System& system, std::vector<Mat3>& stress,
+                       const std::vector<BoundaryContact>& boundary_contacts = {});
 
 // Adds the contribution of one contact force [N] acting on a particle of radius r [m] at
 // arm = contact point minus particle centre [m].

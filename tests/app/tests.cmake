@@ -77,6 +77,17 @@ demfe_app_test(triaxial_mesh_file_short ${_app}/triaxial_mesh_file_short.prm
   ${_app}/triaxial_mesh_file_short.expected.csv
   "step=0,0;particles=0,0;sigma_v_Pa=1e-6,1;sigma3_Pa=0,1e-9;sigma3_membrane_Pa=1e-6,1;e=1e-9,0;volume_m3=1e-9,0;membrane_contacts=0,0")
 
+# Shear: consolidation, then the platen at 0.05 m/s to 2 % (q, eps_v and sigma3 on the membrane
+# pinned).
+demfe_app_test(triaxial_shear_short ${_app}/triaxial_shear_short.prm ${_app}/triaxial_shear_short.expected.csv
+  "step=0,0;particles=0,0;sigma_v_Pa=1e-6,1;sigma3_membrane_Pa=1e-6,1;q_Pa=1e-6,1;e=1e-9,0;eps_a=1e-6,1e-12;eps_v=1e-6,1e-12;membrane_contacts=0,0")
+
+# Crushable triaxial by strain increments with breakage rounds (the membrane's forces in the
+# grain stresses): particle count and breakages exact, the increments' rest points pinned by eps_a.
+demfe_app_test(triaxial_crushing_increments_short ${_app}/triaxial_crushing_increments_short.prm
+  ${_app}/triaxial_crushing_increments_short.expected.csv
+  "step=0,0;particles=0,0;breakages=0,0;sigma_v_Pa=1e-6,1;sigma3_membrane_Pa=1e-6,1;q_Pa=1e-6,1;e=1e-9,0;eps_a=1e-6,1e-12;eps_v=1e-6,1e-12;membrane_contacts=0,0")
+
 # --- robustness: kill with SIGKILL three times at random moments, resume, compare with the
 # uninterrupted run byte for byte (tests/tools/kill_resume.py). One scene per kind of state:
 # crushing grains (fragments, strengths, RNG, breakage log), cemented grains with bonds failing

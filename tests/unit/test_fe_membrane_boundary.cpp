@@ -4,6 +4,7 @@
 // follows, so the ring overtakes the rows below it and, without support, they would end inside
 // the platen. With the platens solid no node within the platen radius ever ends a step beyond a
 // platen face, and nodes do come to rest on the faces.
+// Also the platen move of one strain increment of the triaxial shear (load_program.h).
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -11,6 +12,7 @@
 #include <cstdio>
 
 #include "coupling/fe_membrane_boundary.h"
+#include "coupling/load_program.h"
 #include "dem/particle_store.h"
 
 using namespace demfe;
@@ -110,4 +112,35 @@ TEST(FeMembraneBoundary, ALongerSleeveLiesOnThePlatenSides) {
   EXPECT_LT(membrane.volume(), 0.9 * polygon * L);
   std::printf("[ measured ] node-steps on the platen sides: %ld, volume ratio %.3f\n", on_side,
               membrane.volume() / (polygon * L));
+}
+
+// The platen move of one strain increment (coupling::increment_platen_speed): simulated step by
+// step it arrives on the goal without passing it, never exceeds the speed cap or the
+// acceleration bound, and takes the closed-form time of a triangular (short move) or
+// trapezoidal (long move) speed profile.
+TEST(StrainIncrement, PlatenMoveStopsOnTheGoalInTheClosedFormTime) {
+  const double a = 100.0, v_max = 0.05, dt = 2.5e-7;  // [m/s^2], [m/s], [s]
+  for (const double s : {1.6e-6, 1e-5, 1e-4}) {       // v_max^2/a = 2.5e-5 m: two short, one long
+    double x = 0.0, v = 0.0, dv_max = 0.0, v_peak = 0.0;
+    long steps = 0;
+    while (s - x > 1e-9 * s && steps < 100000000) {
+      const double v_new = coupling::increment_platen_speed(s - x, v, v_max, a, dt);
+      dv_max = std::max(dv_max, v_new - v);
+      v = v_new;
+      v_peak = std::max(v_peak, v);
+      x += v * dt;
+      ++steps;
+    }
+    const double t_exact = s < v_max * v_max / a ? 2.0 * std::sqrt(s / a) : s / v_max + v_max / a;
+    EXPECT_LE(x, s * (1.0 + 1e-12)) << "passed the goal, move " << s;
+    EXPECT_GE(x, s * (1.0 - 1e-9)) << "move " << s;
+    EXPECT_LE(v_peak, v_max * (1.0 + 1e-12));
+    EXPECT_LE(dv_max, a * dt * (1.0 + 1e-9));
+    // The discrete profile lags the continuous one by a few steps at the start and the end
+    // (the last approach under sqrt(2 a s) takes a handful of steps): 20 steps allowed.
+    EXPECT_NEAR(steps * dt, t_exact, 20.0 * dt) << "move " << s;
+    std::printf("[ measured ] move %.3g m: %ld steps, %.6g s (closed form %.6g s)\n", s, steps, steps * dt, t_exact);
+  }
+  EXPECT_EQ(coupling::increment_platen_speed(0.0, 0.01, v_max, a, dt), 0.0);
+  EXPECT_EQ(coupling::increment_platen_speed(-1e-9, 0.01, v_max, a, dt), 0.0);
 }

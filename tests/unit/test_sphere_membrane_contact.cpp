@@ -1,6 +1,7 @@
 // Sphere–membrane contact (DESIGN §5): closest point on a triangle, de-duplication over shared
 // edges and vertices, force-consistent nodal reactions, friction history across triangles,
-// penetration errors, settings checks and the broad phase at scale.
+// penetration errors, settings checks, the broad phase at scale and the membrane's share of the
+// grain stress.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -10,6 +11,9 @@
 #include <random>
 
 #include "coupling/sphere_membrane_contact.h"
+#include "dem/breakage.h"
+#include "dem/particle_stress.h"
+#include "dem/system.h"
 
 using namespace demfe::coupling;
 using demfe::dem::ParticleStore;
@@ -604,4 +608,83 @@ TEST(SphereMembraneContact, SkinKeepsCandidatesWithoutChangingTheForces) {
   EXPECT_LT(min_contacts + 50, max_contacts);      // contacts did open and close
   std::printf("[ measured ] list builds with the skin: %llu of %d steps; contacts %zu..%zu\n",
               static_cast<unsigned long long>(with_skin.broad_phase_builds()), steps, min_contacts, max_contacts);
+}
+
+// A grain pressed by the membrane onto a platen is loaded diametrically: with the membrane's
+// contact in its stress it has the closed-form q = (sqrt(2)/3) s1, s1 = (a_w + a_m) F / V
+// (arms a = r - overlap), twice what the platen's force alone gives; a strength between the
+// two breaks it only when the membrane's force counts.
+TEST(SphereMembraneContact, MembraneForceEntersTheGrainStress) {
+  using namespace demfe::dem;
+  const double r = 1e-3, delta_wall = 1e-6;
+  Material grain;
+  Material wall = grain;
+  wall.name = "wall";
+  KernelSettings ks;
+  ks.local_damping = 0.0;
+  System sys({grain, wall}, LinearSpring{}, ks);
+  sys.add_particle(Vec3(0, 0, r - delta_wall), r, 0);
+  PlaneWall platen;
+  platen.normal = Vec3::UnitZ();
+  platen.material = 1;
+  sys.walls().planes.push_back(platen);
+  sys.set_time_step(1e-9);
+  sys.compute_forces();
+  const double F = sys.walls().planes[0].force.norm();
+  ASSERT_GT(F, 0.0);
+
+  // The membrane above the grain, outward normal +z, overlapping it so that its spring pushes
+  // down with the platen's force F.
+  SphereMembraneSettings settings = stiff();
+  settings.record_contacts = true;
+  SphereMembraneContact contact(settings);
+  const double delta_membrane = F / settings.normal_stiffness;
+  Frame above;
+  above.t = Vec3(0, 0, 2 * r - delta_wall - delta_membrane);
+  const Mesh mesh = fan(above, 6, 3 * r);
+  std::vector<Vec3> nodal;
+  contact.compute(sys.particles(), mesh.surface(), 1e-9, nodal);
+  ASSERT_EQ(contact.grain_contacts().size(), 1u);
+  const BoundaryContact& bc = contact.grain_contacts()[0];
+  EXPECT_EQ(bc.particle, sys.particles().global_id[0]);
+  // The spring is linear: k delta = F up to rounding of the positions (1e-9 of F).
+  EXPECT_NEAR(bc.force.z(), -F, 1e-9 * F);
+  EXPECT_NEAR(bc.arm.z(), r - delta_membrane, 1e-12 * r);
+
+  std::vector<Mat3> with, without;
+  particle_stresses(sys, with, contact.grain_contacts());
+  particle_stresses(sys, without);
+  const double volume = 4.0 / 3.0 * M_PI * r * r * r;
+  const double s1 = ((r - delta_wall) + (r - delta_membrane)) * F / volume;
+  const double q_with = octahedral_shear_stress(principal_stresses(with[0]).values);
+  const double q_without = octahedral_shear_stress(principal_stresses(without[0]).values);
+  // Rounding of the forces and positions only (1e-9).
+  EXPECT_NEAR(q_with, std::sqrt(2.0) / 3.0 * s1, 1e-9 * q_with);
+  EXPECT_NEAR(with[0](2, 2), s1, 1e-9 * s1);
+  // The platen alone: half the load, s_zz = a_w F / V.
+  EXPECT_NEAR(without[0](2, 2), (r - delta_wall) * F / volume, 1e-9 * s1);
+
+  // A contact naming a grain that is not there is refused.
+  std::vector<BoundaryContact> stale = {BoundaryContact{12345, Vec3::UnitZ(), Vec3::UnitZ()}};
+  EXPECT_THROW(particle_stresses(sys, with, stale), std::invalid_argument);
+
+  BreakageSettings bs;
+  bs.strength.distribution.kind = StrengthDistributionKind::single;
+  BreakageModel model(bs, 3);
+  model.assign_strengths(sys);
+  sys.particles().strength[0] = 0.5 * (q_with + q_without);
+  EXPECT_EQ(model.check(sys, 0.0), 0u);
+  EXPECT_EQ(model.check(sys, 0.0, contact.grain_contacts()), 1u);
+}
+
+// Without record_contacts the contact keeps no list (scenes without breakage pay nothing).
+TEST(SphereMembraneContact, ContactsAreRecordedOnlyWhenAsked) {
+  const Mesh mesh = fan(Frame{}, 6, 3e-3);
+  ParticleStore p;
+  p.add(Vec3(0, 0, -0.9e-3), 1e-3, 2650.0, 0);
+  SphereMembraneContact contact(stiff());
+  std::vector<Vec3> nodal;
+  contact.compute(p, mesh.surface(), 1e-9, nodal);
+  EXPECT_EQ(contact.contact_count(), 1u);
+  EXPECT_TRUE(contact.grain_contacts().empty());
 }
