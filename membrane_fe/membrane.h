@@ -80,7 +80,13 @@ class Membrane {
   const std::vector<double>& nodal_masses() const { return masses_; }
   // Total nodal forces of the last compute_forces (internal + pressure + external) [N].
   const std::vector<dealii::Tensor<1, 3>>& forces() const { return forces_; }
+  // External forces added for the coming step (cleared by each step) [N].
   const std::vector<dealii::Tensor<1, 3>>& external_forces() const { return external_forces_; }
+  // External forces that acted in the last step (those added so far before the first step) [N]:
+  // what the output shows, as it is written between steps.
+  const std::vector<dealii::Tensor<1, 3>>& last_step_external_forces() const {
+    return have_last_step_ ? last_external_forces_ : external_forces_;
+  }
 
   // Overwrites the state (initial conditions, or the result of a quasi-static solve).
   void set_positions(const std::vector<dealii::Point<3>>& positions);

@@ -97,11 +97,11 @@ std::string MembraneOutput::write(double time) {
     for (unsigned int c = 0; c < 3; ++c) {
       displacement[vector_dof[n][c]] = m.positions()[n][c] - m.reference_positions()[n][c];
       velocity[vector_dof[n][c]] = m.velocities()[n][c];
-      external_force[vector_dof[n][c]] = m.external_forces()[n][c];
+      external_force[vector_dof[n][c]] = m.last_step_external_forces()[n][c];
     }
     const double norm = area_vector[n].norm();
     contact_pressure[scalar_dof[n]] =
-        norm > 0.0 ? m.external_forces()[n] * (area_vector[n] / norm) / area_share[n] : 0.0;
+        norm > 0.0 ? m.last_step_external_forces()[n] * (area_vector[n] / norm) / area_share[n] : 0.0;
   }
 
   const unsigned int n_cells = deformed_.n_active_cells();

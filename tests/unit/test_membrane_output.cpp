@@ -76,8 +76,13 @@ TEST(MembraneOutput, WritesVtuSeriesWithTheFields) {
   out.write(0.0);
   const double dt = 0.5 * m.stable_time_step();
   for (int k = 0; k < 50; ++k) m.step(k * dt, dt);
+  // The output is written between steps: it shows the external (contact) forces that acted in
+  // the last step, which the step has cleared from the coming step's sum.
   m.add_external_force(m.n_nodes() / 2, dealii::Tensor<1, 3>({0.0, 0.0, 1e-3}));
-  const std::string last = out.write(50 * dt);
+  m.step(50 * dt, dt);
+  EXPECT_EQ(m.external_forces()[m.n_nodes() / 2][2], 0.0);
+  EXPECT_EQ(m.last_step_external_forces()[m.n_nodes() / 2][2], 1e-3);
+  const std::string last = out.write(51 * dt);
   EXPECT_EQ(std::filesystem::path(last).filename(), "membrane_00001.vtu");
   std::ifstream vtu(last);
   const std::string text((std::istreambuf_iterator<char>(vtu)), std::istreambuf_iterator<char>());
