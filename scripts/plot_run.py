@@ -13,7 +13,8 @@ history.csv of a triaxial run (q_Pa) -> q-eps_a (q_eps_a.png), eps_v-eps_a (eps_
 stress ratio against dilatancy eta-D (eta_D.png) over the shear (the rows after the consolidation
 stage of stages.csv), and the sigma3 check (sigma3_check.png): the radial stress measured on the
 membrane contacts and by the measurement spheres over the applied cell pressure, against the step,
-with the 1 % and 2 % bands.
+with the 1 % and 2 % bands. With crushable grains (breakages) also breakages and particle count
+against eps_a (breakage_eps_a.png).
 """
 import glob
 import json
@@ -72,6 +73,16 @@ def plot_triaxial(run_dir, history, stages):
             ax.set_ylabel("stress ratio eta = q / p' [-]")
             ax.grid(True)
             save(fig, os.path.join(run_dir, "eta_D.png"))
+        if "breakages" in shear[0]:
+            # Crushable grains: breakages and particle count against strain (one axis each).
+            fig, ax = plt.subplots()
+            ax.plot(column(shear, "eps_a"), column(shear, "breakages"), marker=".", label="breakages")
+            ax.plot(column(shear, "eps_a"), column(shear, "particles"), marker=".", label="particles")
+            ax.set_xlabel("axial strain eps_a [-]")
+            ax.set_ylabel("count [-]")
+            ax.legend()
+            ax.grid(True)
+            save(fig, os.path.join(run_dir, "breakage_eps_a.png"))
     loaded = [r for r in history if float(r["sigma3_Pa"]) > 0.0]
     if loaded:
         fig, ax = plt.subplots()

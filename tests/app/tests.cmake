@@ -107,6 +107,10 @@ demfe_kill_resume_test(membrane ${_app}/triaxial_hydrostatic_short.prm 2
   --set "Triaxial/consolidation only=false" --set "Triaxial/target axial strain=0.01"
   --set "Triaxial/shear ramp steps=5000" --set "Output/checkpoint interval=2000"
   --set "Output/particle interval=20000")
+# Strain increments with breakage rounds on the membrane: the program's increment count and
+# rest counter, the strengths and the breakage log survive the kills.
+demfe_kill_resume_test(crushing_triaxial ${_app}/triaxial_crushing_increments_short.prm 5
+  --set "Triaxial/target axial strain=0.003" --set "Output/checkpoint interval=5000")
 
 # --- hard cases (docs/robustness.md): the oedometer to 64 MPa in 16 MPa stages with every guard
 # at every step; stages reached within 2 %, energy balance within 2 % of the platen work
