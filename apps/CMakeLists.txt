@@ -3,6 +3,7 @@ target_include_directories(demfe_cli PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(demfe_cli PUBLIC coupling)
 demfe_target_options(demfe_cli)
 demfe_use_dealii(demfe_cli)
+target_compile_definitions(demfe_cli PRIVATE DEMFE_PRESET_DIR="${PROJECT_SOURCE_DIR}/apps/presets")
 
 add_executable(demfe main.cpp)
 target_link_libraries(demfe PRIVATE demfe_cli)

@@ -21,8 +21,8 @@ using coupling::SceneError;
 using dealii::ParameterHandler;
 
 const char* kUsage =
-    "usage: demfe run SCENE.prm [--output DIR] [--set \"Section/Sub/name=value\" ...]\n"
-    "       demfe check SCENE.prm [--set \"Section/Sub/name=value\" ...]\n"
+    "usage: demfe run SCENE.prm [--preset NAME|FILE] [--output DIR] [--set \"Section/Sub/name=value\" ...]\n"
+    "       demfe check SCENE.prm [--preset NAME|FILE] [--set \"Section/Sub/name=value\" ...]\n"
     "       demfe resume RUN_DIR [--set \"Numerics/name=value\" ...]\n"
     "       demfe destructuring CEMENTED_RUN_DIR UNCEMENTED_RUN_DIR\n"
     "       demfe --print-parameters\n"
@@ -87,6 +87,7 @@ struct Command {
   std::string verb;
   std::string scene;
   std::string output;
+  std::string preset;  // accuracy preset: a shipped name or a parameter file
   std::vector<std::string> overrides;
 };
 
@@ -97,11 +98,14 @@ Command parse_args(const std::vector<std::string>& args) {
   if (c.verb != "run" && c.verb != "check") throw InputError{"unknown command '" + c.verb + "'"};
   for (std::size_t k = 1; k < args.size(); ++k) {
     const std::string& a = args[k];
-    if (a == "--output" || a == "--set") {
+    if (a == "--output" || a == "--set" || a == "--preset") {
       if (k + 1 >= args.size()) throw InputError{a + " needs a value"};
       if (a == "--output") {
         if (c.verb != "run") throw InputError{"--output is only valid with 'run'"};
         c.output = args[++k];
+      } else if (a == "--preset") {
+        if (!c.preset.empty()) throw InputError{"more than one --preset given"};
+        c.preset = args[++k];
       } else {
         c.overrides.push_back(args[++k]);
       }
@@ -115,6 +119,26 @@ Command parse_args(const std::vector<std::string>& args) {
   }
   if (c.scene.empty()) throw InputError{"'" + c.verb + "' needs a scene file"};
   return c;
+}
+
+// The parameter file of an accuracy preset: a shipped name (apps/presets/NAME.prm) or a path.
+std::string preset_file(const std::string& preset) {
+  const std::filesystem::path as_given(preset);
+  if (preset.find('/') != std::string::npos || as_given.extension() == ".prm") {
+    if (!std::filesystem::is_regular_file(as_given)) throw InputError{"--preset " + preset + ": no such preset file"};
+    return preset;
+  }
+  const std::filesystem::path shipped = std::filesystem::path(DEMFE_PRESET_DIR) / (preset + ".prm");
+  if (std::filesystem::is_regular_file(shipped)) return shipped.string();
+  std::vector<std::string> names;
+  if (std::filesystem::is_directory(DEMFE_PRESET_DIR))
+    for (const auto& e : std::filesystem::directory_iterator(DEMFE_PRESET_DIR))
+      if (e.path().extension() == ".prm") names.push_back(e.path().stem().string());
+  std::sort(names.begin(), names.end());
+  std::string list;
+  for (const auto& n : names) list += (list.empty() ? "" : ", ") + n;
+  throw InputError{"--preset " + preset + ": no such preset; shipped presets: " + (list.empty() ? "none" : list) +
+                   " (or give a parameter file)"};
 }
 
 // Applies "Section/Sub/name=value" to the handler.
@@ -309,12 +333,15 @@ int run_cli(const std::vector<std::string>& args, std::ostream& out, std::ostrea
     ParameterHandler prm;
     coupling::SceneParameters::declare(prm);
     read_scene_file(prm, cmd.scene);
+    // The preset's entries replace the scene's; --set entries replace both.
+    if (!cmd.preset.empty()) read_scene_file(prm, preset_file(cmd.preset));
     for (const auto& o : cmd.overrides) apply_override(prm, o);
     const coupling::SceneParameters parameters = parse_parameters(prm, cmd.scene);
     const std::filesystem::path scene_path(cmd.scene);
     coupling::Scene scene(parameters, scene_path.parent_path().string());
 
     if (cmd.verb == "check") {
+      if (!cmd.preset.empty()) out << "preset " << preset_file(cmd.preset) << '\n';
       for (const auto& l : scene.effects_table()) out << l << '\n';
       for (const auto& l : scene.numerical_checks()) out << l << '\n';
       out << cmd.scene << ": ok\n";
@@ -322,6 +349,7 @@ int run_cli(const std::vector<std::string>& args, std::ostream& out, std::ostrea
     }
     coupling::RunOptions options;
     options.scene_file = cmd.scene;
+    if (!cmd.preset.empty()) options.preset_file = preset_file(cmd.preset);
     const std::string name = parameters.scene.name.empty() ? scene_path.stem().string() : parameters.scene.name;
     options.output_directory = cmd.output.empty() ? (std::filesystem::path("runs") / name).string() : cmd.output;
     options.resolved_parameters = resolved_parameters(prm, cmd.scene);

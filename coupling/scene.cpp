@@ -988,7 +988,8 @@ RunStatus Scene::run(const RunOptions& options) {
     write_file_atomically((dir / "scene.prm").string(), options.resolved_parameters);
   RunLog log((dir / "log.txt").string(), options.resume);
   if (!options.resume)
-    log.line("demfe run of " + options.scene_file + " into " + dir.string());
+    log.line("demfe run of " + options.scene_file + " into " + dir.string() +
+             (options.preset_file.empty() ? std::string() : " with the preset " + options.preset_file));
   else if (checkpoint)
     log.line("demfe resume of " + dir.string() + " from " + checkpoint_path.string());
   else

@@ -42,6 +42,7 @@ struct RunOptions {
   std::string output_directory;  // the run directory (created if missing)
   std::string resolved_parameters;  // text of scene.prm to store in the run directory
   std::string scene_file;
+  std::string preset_file;  // accuracy preset applied over the scene (empty: none), for the log
   // Continue the run in output_directory from its checkpoint (demfe resume): the outputs go
   // on without gaps or duplicates; without a checkpoint the run starts again from the beginning.
   bool resume = false;

@@ -3,12 +3,14 @@
 studied) and then varies one knob at a time, all others at their reference values; compares
 each run with the reference and writes a table and a plot of error against wall time.
 
-  scripts/accuracy_study.py --scene SCENE --out DIR [--measure oedometer|consolidation]
-        --knob "Numerics/time step safety=0.1,0.3,0.5,0.8" [--knob ...]
+  scripts/accuracy_study.py --scene SCENE --out DIR [--measure oedometer|consolidation|shear]
+        --knob "Numerics/time step safety=0.1,0.3,0.5,0.8" [--knob ...]  | --presets reference,production,quick_look
         [--set "Section/name=value" ...]   (applied to every run, e.g. a shorter load program)
         [--demfe build/apps/demfe]
 
-The first value of each knob is its reference value. Errors with --measure oedometer (default),
+The first value of each knob is its reference value. With --presets the scene runs once with
+each accuracy preset (demfe run --preset: apps/presets/NAME.prm or a parameter file), the first
+being the reference. Errors with --measure oedometer (default),
 from stages.csv:
   e_error      largest |e - e_ref| over the loading stages both runs reached [-]
   slope_error  |C - C_ref| / |C_ref|, C the slope of e against log10 sigma_v over the loading
@@ -18,6 +20,11 @@ history.csv:
   e_error      |e - e_ref| at the end of consolidation, e from the membrane volume [-]
   sigma3_error |sigma3 measured on the membrane contacts - sigma3 applied| / sigma3 applied [-]
                (of the run itself: the membrane's own error, not a difference to the reference)
+With --measure shear (a triaxial scene with shear), from the history rows after consolidation:
+  eps_v_error  |eps_v - eps_v_ref| at the end of the test [-]
+  q_error      the larger of |q_peak - q_peak_ref| / q_peak_ref and |q_end - q_end_ref| / q_end_ref
+               (q_end: q in the last row, at the target strain) [-]
+  The reference's own largest sigma3 error on the membrane in shear is given with it.
 Writes DIR/accuracy.csv, DIR/accuracy.md and DIR/accuracy.png (matplotlib).
 """
 import argparse
@@ -34,10 +41,13 @@ class RunFailed(Exception):
     pass
 
 
-def demfe_run(demfe, scene, out, sets):
-    """Runs one scene into `out`; returns its wall time [s]. Raises RunFailed with the last line
-    of demfe's message when the run fails (a knob value that breaks the run is a result too)."""
+def demfe_run(demfe, scene, out, sets, preset=None):
+    """Runs one scene into `out` (with an accuracy preset, if given); returns its wall time [s].
+    Raises RunFailed with the last line of demfe's message when the run fails (a knob value that
+    breaks the run is a result too)."""
     cmd = [demfe, "run", scene, "--output", out, "--set", "Output/plots=false"]
+    if preset:
+        cmd += ["--preset", preset]
     for s in sets:
         cmd += ["--set", s]
     r = subprocess.run(cmd, capture_output=True, text=True)
@@ -90,6 +100,26 @@ def consolidation_errors(res, ref):
     return abs(res[0] - ref[0]), res[1]
 
 
+def shear_result(out):
+    """Shear rows (after the consolidation point of stages.csv): peak q, q and eps_v in the last
+    row, the largest relative sigma3 error of the membrane."""
+    with open(os.path.join(out, "stages.csv")) as f:
+        consolidated = int(float(list(csv.DictReader(f))[0]["step"]))
+    with open(os.path.join(out, "history.csv")) as f:
+        rows = [r for r in csv.DictReader(f) if int(float(r["step"])) > consolidated]
+    if not rows:
+        raise RunFailed("no shear rows in history.csv")
+    q = [float(r["q_Pa"]) for r in rows]
+    s3 = max(abs(float(r["sigma3_membrane_Pa"]) - float(r["sigma3_Pa"])) / float(r["sigma3_Pa"]) for r in rows)
+    return {"q_peak": max(q), "q_end": q[-1], "eps_v_end": float(rows[-1]["eps_v"]), "sigma3_error": s3}
+
+
+def shear_errors(res, ref):
+    q_err = max(abs(res["q_peak"] - ref["q_peak"]) / abs(ref["q_peak"]),
+                abs(res["q_end"] - ref["q_end"]) / abs(ref["q_end"]))
+    return abs(res["eps_v_end"] - ref["eps_v_end"]), q_err
+
+
 # Per measure: result reader, errors against the reference, the two error names, their labels,
 # how the second error prints, and a description of the reference.
 MEASURES = {
@@ -99,6 +129,11 @@ MEASURES = {
     "consolidation": (consolidation_result, consolidation_errors, ("e_error", "sigma3_error"),
                       ("|e - e_ref| at the end of consolidation", "sigma3 error of the membrane"),
                       "sigma3 error", lambda ref: f"e = {ref[0]:.5f}, sigma3 error {100 * ref[1]:.2f} %"),
+    "shear": (shear_result, shear_errors, ("eps_v_error", "q_error"),
+              ("|eps_v - eps_v_ref| at the end", "q error (peak and end)"), "q error",
+              lambda ref: (f"peak q {ref['q_peak']:.5g} Pa, q at the end {ref['q_end']:.5g} Pa, "
+                           f"eps_v at the end {ref['eps_v_end']:.4g}, largest sigma3 error "
+                           f"{100 * ref['sigma3_error']:.2f} %")),
 }
 
 
@@ -106,38 +141,47 @@ def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--scene", required=True)
     ap.add_argument("--out", required=True)
-    ap.add_argument("--knob", action="append", required=True)
+    ap.add_argument("--knob", action="append", default=[])
+    ap.add_argument("--presets", help="comma-separated accuracy presets (apps/presets); the first is the reference")
     ap.add_argument("--set", action="append", default=[])
     ap.add_argument("--demfe", default=os.path.join(ROOT, "build", "apps", "demfe"))
     ap.add_argument("--measure", choices=sorted(MEASURES), default="oedometer")
     a = ap.parse_args()
     read, errors, names, labels, second_name, describe = MEASURES[a.measure]
+    if bool(a.knob) == bool(a.presets):
+        raise SystemExit("give either --knob entries or --presets")
     knobs = []
     for k in a.knob:
         name, values = k.split("=", 1)
         knobs.append((name, [v.strip() for v in values.split(",")]))
-    reference = [f"{name}={values[0]}" for name, values in knobs]
+    # Presets: one "knob" whose values are the presets, the first the reference.
+    presets = [p.strip() for p in a.presets.split(",")] if a.presets else []
+    if presets:
+        knobs = [("preset", presets)]
+    reference = [] if presets else [f"{name}={values[0]}" for name, values in knobs]
     os.makedirs(a.out, exist_ok=True)
     ref_dir = os.path.join(a.out, "reference")
     try:
-        ref_wall = demfe_run(a.demfe, a.scene, ref_dir, a.set + reference)
+        ref_wall = demfe_run(a.demfe, a.scene, ref_dir, a.set + reference, presets[0] if presets else None)
     except RunFailed as e:
         raise SystemExit(f"the reference run failed: {e}")
+    if presets:
+        reference = [f"preset {presets[0]}"]
     ref = read(ref_dir)
     rows = [("reference", "", ref_wall) + errors(ref, ref)]
     failures = []
     for k, (name, values) in enumerate(knobs):
         for v in values[1:]:
-            sets = [s for s in reference if not s.startswith(name + "=")] + [f"{name}={v}"]
-            out = os.path.join(a.out, f"knob{k}_{v}")
+            sets = [] if presets else [s for s in reference if not s.startswith(name + "=")] + [f"{name}={v}"]
+            out = os.path.join(a.out, f"preset_{v}" if presets else f"knob{k}_{v}")
             try:
-                wall = demfe_run(a.demfe, a.scene, out, a.set + sets)
+                wall = demfe_run(a.demfe, a.scene, out, a.set + sets, v if presets else None)
             except RunFailed as e:
                 failures.append((name, v, str(e)))
                 print(f"{name} = {v}: failed: {e}", flush=True)
                 continue
             rows.append((name, v, wall) + errors(read(out), ref))
-            print(f"{name} = {v}: {wall:.1f} s, e error {rows[-1][3]:.2e}, {second_name} {rows[-1][4]:.2%}",
+            print(f"{name} = {v}: {wall:.1f} s, {names[0]} {rows[-1][3]:.2e}, {second_name} {rows[-1][4]:.2%}",
                   flush=True)
     with open(os.path.join(a.out, "accuracy.csv"), "w") as f:
         w = csv.writer(f)
@@ -146,7 +190,8 @@ def main():
             w.writerow([name, v, f"{wall:.3f}", f"{ref_wall / wall:.3f}", f"{e1:.6g}", f"{e2:.6g}"])
     with open(os.path.join(a.out, "accuracy.md"), "w") as f:
         f.write(f"Reference: {', '.join(reference)} ({ref_wall:.1f} s, {describe(ref)})\n\n")
-        f.write(f"| knob | value | wall [s] | speed-up | e error | {second_name} |\n|---|---|---|---|---|---|\n")
+        first_name = names[0].replace("_", " ")
+        f.write(f"| knob | value | wall [s] | speed-up | {first_name} | {second_name} |\n|---|---|---|---|---|---|\n")
         for name, v, wall, e1, e2 in rows[1:]:
             f.write(f"| {name} | {v} | {wall:.1f} | {ref_wall / wall:.2f} | {e1:.2e} | {100 * e2:.2f} % |\n")
         for name, v, reason in failures:

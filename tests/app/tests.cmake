@@ -21,6 +21,18 @@ foreach(scene ${_scenes})
   set_tests_properties(scene_check.${n} PROPERTIES LABELS app TIMEOUT 60)
 endforeach()
 
+# The shipped accuracy presets apply to an oedometer and a triaxial scene.
+file(GLOB _presets ${PROJECT_SOURCE_DIR}/apps/presets/*.prm)
+foreach(preset ${_presets})
+  get_filename_component(n ${preset} NAME_WE)
+  foreach(scene oedometer_silica triaxial_default)
+    add_test(NAME preset_check.${n}.${scene}
+      COMMAND demfe check ${PROJECT_SOURCE_DIR}/apps/scenes/${scene}.prm --preset ${preset})
+    set_tests_properties(preset_check.${n}.${scene} PROPERTIES LABELS app TIMEOUT 60
+      PASS_REGULAR_EXPRESSION "${scene}\\.prm: ok")
+  endforeach()
+endforeach()
+
 # The oedometer: history rows and the equilibrium point of every stage (stages.csv).
 demfe_app_test(oedometer_short ${_app}/oedometer_short.prm ${_app}/oedometer_short.expected.csv
   "step=0,0;particles=0,0;sigma_v_Pa=1e-6,1;e=1e-9,0;eps_a=1e-6,1e-12"

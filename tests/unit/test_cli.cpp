@@ -353,3 +353,33 @@ TEST(Cli, ResumeWithAChangedKnobContinuesFromTheLastCheckpoint) {
   EXPECT_EQ(r.code, 2);
   EXPECT_NE(r.err.find("not '--output'"), std::string::npos) << r.err;
 }
+
+// An accuracy preset (--preset) is a partial parameter file read over the scene: its entries
+// replace the scene's, --set entries replace the preset's; a name that is neither a file nor a
+// shipped preset is refused with the list of shipped presets.
+TEST(Cli, PresetReplacesTheSceneAndSetReplacesThePreset) {
+  const Result plain = cli({"check", data("tiny.prm")});
+  ASSERT_EQ(plain.code, 0) << plain.err;
+  EXPECT_NE(plain.out.find("= 0.8 x PFC estimate"), std::string::npos) << plain.out;
+  const Result preset = cli({"check", data("tiny.prm"), "--preset", data("preset_half_step.prm")});
+  ASSERT_EQ(preset.code, 0) << preset.err;
+  EXPECT_NE(preset.out.find("preset " + data("preset_half_step.prm")), std::string::npos) << preset.out;
+  EXPECT_NE(preset.out.find("= 0.4 x PFC estimate"), std::string::npos) << preset.out;
+  EXPECT_NE(preset.out.find("alpha = 0.5"), std::string::npos) << preset.out;
+  const Result both = cli({"check", data("tiny.prm"), "--preset", data("preset_half_step.prm"), "--set",
+                           "Numerics/time step safety=0.2"});
+  ASSERT_EQ(both.code, 0) << both.err;
+  EXPECT_NE(both.out.find("= 0.2 x PFC estimate"), std::string::npos) << both.out;
+  EXPECT_NE(both.out.find("alpha = 0.5"), std::string::npos) << both.out;
+
+  const Result unknown = cli({"check", data("tiny.prm"), "--preset", "fastest"});
+  EXPECT_EQ(unknown.code, 2);
+  EXPECT_NE(unknown.err.find("--preset fastest: no such preset; shipped presets: production, quick_look, reference"),
+            std::string::npos)
+      << unknown.err;
+  const Result missing = cli({"check", data("tiny.prm"), "--preset", data("no_such_preset.prm")});
+  EXPECT_EQ(missing.code, 2);
+  EXPECT_NE(missing.err.find("no such preset file"), std::string::npos) << missing.err;
+  EXPECT_EQ(cli({"check", data("tiny.prm"), "--preset", "reference", "--preset", "production"}).code, 2);
+  EXPECT_EQ(cli({"check", data("tiny.prm"), "--preset"}).code, 2);
+}
