@@ -487,14 +487,22 @@ void Scene::build_specimen(const std::string& scene_directory) {
     } catch (const std::runtime_error& e) {
       throw SceneError(std::string("Specimen/packing file: ") + e.what());
     }
+    // A grain may overlap the cylinder or the bottom platen as a contact does (a packing written
+    // by a run under load), up to the overlap the stability guard allows (Numerics/guard overlap
+    // of its radius); beyond that it lies outside.
+    const double allowed = prm_.numerics.guard_overlap;
     for (const auto& [x, r] : packing) {
-      if (std::hypot(x.x(), x.y()) + r > R * (1.0 + 1e-9) && prm_.container.lateral_boundary != "none")
+      const double wall_overlap = std::hypot(x.x(), x.y()) + r - R;
+      if (wall_overlap > allowed * r + 1e-9 * R && prm_.container.lateral_boundary != "none")
         throw SceneError("packing file '" + path + "': a particle at (" + fmt(x.x()) +
                          ", " + fmt(x.y()) + ", " + fmt(x.z()) + ") m with radius " + fmt(r) +
-                         " m lies outside Container/diameter = " + fmt(prm_.container.diameter));
-      if (x.z() - r < -1e-12)
+                         " m lies outside Container/diameter = " + fmt(prm_.container.diameter) + " (by " +
+                         fmt(wall_overlap) + " m; an overlap of up to Numerics/guard overlap = " + fmt(allowed) +
+                         " of the radius is accepted)");
+      if (r - x.z() > allowed * r + 1e-12)
         throw SceneError("packing file '" + path + "': a particle at z = " + fmt(x.z()) +
-                         " m with radius " + fmt(r) + " m crosses the bottom platen at z = 0");
+                         " m with radius " + fmt(r) + " m crosses the bottom platen at z = 0 (an overlap of up "
+                         "to Numerics/guard overlap = " + fmt(allowed) + " of the radius is accepted)");
       sys.add_particle(x, r, 0);
     }
   } else {
@@ -536,14 +544,21 @@ void Scene::build_specimen(const std::string& scene_directory) {
 void Scene::build_container() {
   auto& sys = *system_;
   const double R = 0.5 * prm_.container.diameter;
-  double top = 0.0;
-  for (std::size_t i = 0; i < sys.particles().size(); ++i)
-    top = std::max(top, sys.particles().position[i].z() + sys.particles().radius[i]);
+  // A grain may overlap the top platen as a contact does (a packing written under load), by up
+  // to Numerics/guard overlap of its radius.
+  const double allowed = prm_.numerics.guard_overlap;
+  double top = 0.0, top_allowed = 0.0;
+  for (std::size_t i = 0; i < sys.particles().size(); ++i) {
+    const double z = sys.particles().position[i].z(), r = sys.particles().radius[i];
+    top = std::max(top, z + r);
+    top_allowed = std::max(top_allowed, z + (1.0 - allowed) * r);
+  }
   double H = prm_.container.height;
   if (H == 0.0) H = top;
-  if (H < top * (1.0 - 1e-12))
-    throw SceneError("Container/height = " + fmt(H) + " m is below the top of the specimen (" +
-                     fmt(top) + " m); use 0 to fit the platen to the specimen");
+  if (H < top_allowed * (1.0 - 1e-12))
+    throw SceneError("Container/height = " + fmt(H) + " m is below the top of the specimen (" + fmt(top) +
+                     " m, more than Numerics/guard overlap = " + fmt(allowed) +
+                     " of a radius); use 0 to fit the platen to the specimen");
   // With the FE membrane the rigid cylinder holds the specimen while it is made and is
   // replaced by the membrane at the start of the run.
   has_cylinder_ = prm_.container.lateral_boundary == "rigid cylinder" ||

@@ -8,6 +8,10 @@ each run with the reference and writes a table and a plot of error against wall 
         [--set "Section/name=value" ...]   (applied to every run, e.g. a shorter load program)
         [--demfe build/apps/demfe]
 
+--fixed-specimen generates the specimen once, with the reference settings, and every run
+(the reference too) loads it: only the loading sees the knobs. --noise-floor adds the reference
+run on 2 threads: another summation order changes only the round-off, so its difference to the
+reference is the chaotic scatter below which no knob's error can be resolved.
 The first value of each knob is its reference value. With --presets the scene runs once with
 each accuracy preset (demfe run --preset: apps/presets/NAME.prm or a parameter file), the first
 being the reference. Errors with --measure oedometer (default),
@@ -33,6 +37,7 @@ import math
 import os
 import subprocess
 import sys
+import time
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 
@@ -137,6 +142,29 @@ MEASURES = {
 }
 
 
+def specimen_run(demfe, scene, out, sets, preset=None):
+    """Generates the scene's specimen with the given settings and stops the run as soon as it
+    has written packing_initial.csv (atomically, at the start of loading); returns its path."""
+    cmd = [demfe, "run", scene, "--output", out, "--set", "Output/plots=false"]
+    if preset:
+        cmd += ["--preset", preset]
+    for s in sets:
+        cmd += ["--set", s]
+    packing = os.path.join(out, "packing_initial.csv")
+    if os.path.exists(packing):
+        os.remove(packing)
+    proc = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
+    while proc.poll() is None and not os.path.exists(packing):
+        time.sleep(0.05)
+    if proc.poll() is None:
+        proc.kill()
+    _, err = proc.communicate()
+    if not os.path.exists(packing):
+        lines = err.strip().splitlines()
+        raise RunFailed("specimen run: " + (lines[-1] if lines else "no packing_initial.csv written"))
+    return packing
+
+
 def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--scene", required=True)
@@ -146,6 +174,12 @@ def main():
     ap.add_argument("--set", action="append", default=[])
     ap.add_argument("--demfe", default=os.path.join(ROOT, "build", "apps", "demfe"))
     ap.add_argument("--measure", choices=sorted(MEASURES), default="oedometer")
+    ap.add_argument("--fixed-specimen", action="store_true",
+                    help="generate the specimen once (reference settings) and load it in every run, so "
+                         "that knobs acting on the generation (time step safety) do not change the specimen")
+    ap.add_argument("--noise-floor", action="store_true",
+                    help="also run the reference on 2 threads: the round-off of another summation order "
+                         "alone, the error no knob can be resolved below")
     a = ap.parse_args()
     read, errors, names, labels, second_name, describe = MEASURES[a.measure]
     if bool(a.knob) == bool(a.presets):
@@ -160,6 +194,13 @@ def main():
         knobs = [("preset", presets)]
     reference = [] if presets else [f"{name}={values[0]}" for name, values in knobs]
     os.makedirs(a.out, exist_ok=True)
+    if a.fixed_specimen:
+        try:
+            packing = specimen_run(a.demfe, a.scene, os.path.join(a.out, "specimen"), a.set + reference,
+                                   presets[0] if presets else None)
+        except RunFailed as e:
+            raise SystemExit(f"the specimen run failed: {e}")
+        a.set = a.set + ["Specimen/generation=file", f"Specimen/packing file={os.path.abspath(packing)}"]
     ref_dir = os.path.join(a.out, "reference")
     try:
         ref_wall = demfe_run(a.demfe, a.scene, ref_dir, a.set + reference, presets[0] if presets else None)
@@ -170,6 +211,14 @@ def main():
     ref = read(ref_dir)
     rows = [("reference", "", ref_wall) + errors(ref, ref)]
     failures = []
+    if a.noise_floor:
+        out = os.path.join(a.out, "reference_2_threads")
+        try:
+            wall = demfe_run(a.demfe, a.scene, out, a.set + reference + ["Scene/threads=2"],
+                             presets[0] if presets else None)
+            rows.append(("noise floor: reference on 2 threads", "", wall) + errors(read(out), ref))
+        except RunFailed as e:
+            failures.append(("noise floor: reference on 2 threads", "", str(e)))
     for k, (name, values) in enumerate(knobs):
         for v in values[1:]:
             sets = [] if presets else [s for s in reference if not s.startswith(name + "=")] + [f"{name}={v}"]
@@ -215,6 +264,10 @@ def main():
             axis.set_yscale("log")
     for axis in ax:
         axis.axvline(ref_wall, color="grey", lw=0.8, ls="--")
+    for r in rows:
+        if r[0].startswith("noise floor"):
+            for col, axis in ((3, ax[0]), (4, ax[1])):
+                axis.axhline(max(r[col], 1e-12), color="red", lw=0.8, ls=":", label="noise floor")
     ax[0].legend(fontsize=7)
     fig.suptitle(f"error against wall time: {os.path.basename(a.scene)} (reference dashed)")
     fig.tight_layout()

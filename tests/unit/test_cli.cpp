@@ -383,3 +383,39 @@ TEST(Cli, PresetReplacesTheSceneAndSetReplacesThePreset) {
   EXPECT_EQ(cli({"check", data("tiny.prm"), "--preset", "reference", "--preset", "production"}).code, 2);
   EXPECT_EQ(cli({"check", data("tiny.prm"), "--preset"}).code, 2);
 }
+
+// A packing written under load has grains overlapping the cylinder and the bottom platen by a
+// contact's overlap: it loads. An overlap beyond Numerics/guard overlap (0.5 of the radius) is
+// a grain outside the container and is refused, naming the particle and the limit.
+TEST(Cli, PackingFileAcceptsContactOverlapsAndRefusesGrainsOutside) {
+  const auto packing_with = [](const std::string& name, const std::string& line) {
+    const std::string path = (std::filesystem::temp_directory_path() / name).string();
+    std::ofstream(path) << "x_m,y_m,z_m,r_m\n0,0,0.001,0.001\n" << line << "\n";
+    return path;
+  };
+  // Container diameter 0.01 m: a grain of r = 1 mm centred at x = 4.01 mm overlaps the wall by
+  // 0.01 mm (1 % of r), one at z = 0.99 mm the platen by 0.01 mm.
+  const std::string touching = packing_with("demfe_packing_touching.csv", "0.00401,0,0.00099,0.001");
+  const Result ok = cli({"check", data("packing.prm"), "--set", "Specimen/packing file=" + touching});
+  EXPECT_EQ(ok.code, 0) << ok.err;
+  const std::string outside = packing_with("demfe_packing_outside.csv", "0.0046,0,0.003,0.001");
+  const Result wall = cli({"check", data("packing.prm"), "--set", "Specimen/packing file=" + outside});
+  EXPECT_EQ(wall.code, 2);
+  EXPECT_NE(wall.err.find("lies outside Container/diameter = 0.01 (by 0.0006 m; an overlap of up to "
+                          "Numerics/guard overlap = 0.5 of the radius is accepted)"),
+            std::string::npos)
+      << wall.err;
+  const std::string below = packing_with("demfe_packing_below.csv", "0.002,0,0.0004,0.001");
+  const Result platen = cli({"check", data("packing.prm"), "--set", "Specimen/packing file=" + below});
+  EXPECT_EQ(platen.code, 2);
+  EXPECT_NE(platen.err.find("crosses the bottom platen at z = 0"), std::string::npos) << platen.err;
+  // The top platen: the highest grain (z = 1 mm, r = 1 mm) may overlap it by a contact's overlap.
+  const Result top_ok = cli({"check", data("packing.prm"), "--set", "Specimen/packing file=" + touching, "--set",
+                             "Container/height=0.00199"});
+  EXPECT_EQ(top_ok.code, 0) << top_ok.err;
+  const Result top_low = cli({"check", data("packing.prm"), "--set", "Specimen/packing file=" + touching, "--set",
+                              "Container/height=0.0014"});
+  EXPECT_EQ(top_low.code, 2);
+  EXPECT_NE(top_low.err.find("is below the top of the specimen"), std::string::npos) << top_low.err;
+  for (const auto& f : {touching, outside, below}) std::filesystem::remove(f);
+}
