@@ -10,8 +10,9 @@ each run with the reference and writes a table and a plot of error against wall 
 
 --fixed-specimen generates the specimen once, with the reference settings, and every run
 (the reference too) loads it: only the loading sees the knobs. --noise-floor adds the reference
-run on 2 threads: another summation order changes only the round-off, so its difference to the
-reference is the chaotic scatter below which no knob's error can be resolved.
+run with its time step safety changed by one part in a million: the chaotic grain dynamics make
+that a different run, and its difference to the reference is the scatter below which no knob's
+error can be resolved.
 The first value of each knob is its reference value. With --presets the scene runs once with
 each accuracy preset (demfe run --preset: apps/presets/NAME.prm or a parameter file), the first
 being the reference. Errors with --measure oedometer (default),
@@ -142,6 +143,23 @@ MEASURES = {
 }
 
 
+def resolved_value(scene_prm, section, name):
+    """The value of section/name in a run directory's resolved scene.prm (deal.II PRM format)."""
+    stack = []
+    with open(scene_prm) as f:
+        for line in f:
+            text = line.split("#", 1)[0].strip()
+            if text.startswith("subsection "):
+                stack.append(text[len("subsection "):].strip())
+            elif text == "end":
+                stack.pop()
+            elif text.startswith("set ") and "/".join(stack) == section:
+                key, value = text[len("set "):].split("=", 1)
+                if key.strip() == name:
+                    return float(value)
+    raise RunFailed(f"{scene_prm}: no {section}/{name}")
+
+
 def specimen_run(demfe, scene, out, sets, preset=None):
     """Generates the scene's specimen with the given settings and stops the run as soon as it
     has written packing_initial.csv (atomically, at the start of loading); returns its path."""
@@ -178,8 +196,8 @@ def main():
                     help="generate the specimen once (reference settings) and load it in every run, so "
                          "that knobs acting on the generation (time step safety) do not change the specimen")
     ap.add_argument("--noise-floor", action="store_true",
-                    help="also run the reference on 2 threads: the round-off of another summation order "
-                         "alone, the error no knob can be resolved below")
+                    help="also run the reference with its time step safety changed by 1e-6 (relative): "
+                         "the scatter no knob's error can be resolved below")
     a = ap.parse_args()
     read, errors, names, labels, second_name, describe = MEASURES[a.measure]
     if bool(a.knob) == bool(a.presets):
@@ -206,19 +224,23 @@ def main():
         ref_wall = demfe_run(a.demfe, a.scene, ref_dir, a.set + reference, presets[0] if presets else None)
     except RunFailed as e:
         raise SystemExit(f"the reference run failed: {e}")
-    if presets:
-        reference = [f"preset {presets[0]}"]
     ref = read(ref_dir)
     rows = [("reference", "", ref_wall) + errors(ref, ref)]
     failures = []
     if a.noise_floor:
-        out = os.path.join(a.out, "reference_2_threads")
+        # The reference with its time step safety changed by one part in a million: a difference
+        # no physics resolves, which the chaotic grain dynamics amplify to the run's scatter.
+        # (The thread count would not do: the results are bit-identical on any thread count.)
+        safety = resolved_value(os.path.join(ref_dir, "scene.prm"), "Numerics", "time step safety")
+        out = os.path.join(a.out, "reference_perturbed")
+        label = "noise floor: reference, time step safety x (1 + 1e-6)"
         try:
-            wall = demfe_run(a.demfe, a.scene, out, a.set + reference + ["Scene/threads=2"],
+            wall = demfe_run(a.demfe, a.scene, out,
+                             a.set + reference + [f"Numerics/time step safety={safety * (1 + 1e-6):.12g}"],
                              presets[0] if presets else None)
-            rows.append(("noise floor: reference on 2 threads", "", wall) + errors(read(out), ref))
+            rows.append((label, "", wall) + errors(read(out), ref))
         except RunFailed as e:
-            failures.append(("noise floor: reference on 2 threads", "", str(e)))
+            failures.append((label, "", str(e)))
     for k, (name, values) in enumerate(knobs):
         for v in values[1:]:
             sets = [] if presets else [s for s in reference if not s.startswith(name + "=")] + [f"{name}={v}"]
@@ -238,7 +260,8 @@ def main():
         for name, v, wall, e1, e2 in rows:
             w.writerow([name, v, f"{wall:.3f}", f"{ref_wall / wall:.3f}", f"{e1:.6g}", f"{e2:.6g}"])
     with open(os.path.join(a.out, "accuracy.md"), "w") as f:
-        f.write(f"Reference: {', '.join(reference)} ({ref_wall:.1f} s, {describe(ref)})\n\n")
+        label = f"preset {presets[0]}" if presets else ", ".join(reference)
+        f.write(f"Reference: {label} ({ref_wall:.1f} s, {describe(ref)})\n\n")
         first_name = names[0].replace("_", " ")
         f.write(f"| knob | value | wall [s] | speed-up | {first_name} | {second_name} |\n|---|---|---|---|---|---|\n")
         for name, v, wall, e1, e2 in rows[1:]:
