@@ -412,6 +412,10 @@ void Scene::plan_radius_expansion(const std::string& scene_directory) {
   } catch (const std::exception& e) {
     throw SceneError(std::string("Specimen: ") + e.what());
   }
+  if (planned_diameters_.empty())
+    throw SceneError("Specimen: the grading gives no particle for the container (" + fmt(prm_.container.diameter) +
+                     " m x " + fmt(initial_height_) + " m) at Specimen/voids ratio = " + fmt(sp.voids_ratio) +
+                     "; the particles are larger than its solid volume");
   const double d_max = *std::max_element(planned_diameters_.begin(), planned_diameters_.end());
   if (d_max >= prm_.container.diameter || d_max >= initial_height_)
     throw SceneError("Specimen: the largest particle (" + fmt(d_max) + " m) does not fit in the container (" +

@@ -419,3 +419,12 @@ TEST(Cli, PackingFileAcceptsContactOverlapsAndRefusesGrainsOutside) {
   EXPECT_NE(top_low.err.find("is below the top of the specimen"), std::string::npos) << top_low.err;
   for (const auto& f : {touching, outside, below}) std::filesystem::remove(f);
 }
+
+// A grading whose grains are larger than the container's solid volume gives no particle: an
+// input error, not a crash (found by the fuzz target: minimum diameter = 1e9 m).
+TEST(Cli, GradingWithNoParticleIsAnInputError) {
+  const Result r = cli({"check", std::string(DEMFE_TEST_DATA) + "/../../apps/scenes/triaxial_rigid_1MPa.prm", "--set",
+                        "Specimen/minimum diameter=1e9"});
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.err.find("the grading gives no particle"), std::string::npos) << r.err;
+}
