@@ -125,13 +125,9 @@ void OedometerProgram::apply(dem::System& system) {
   top.velocity = v * top.normal;
   const double band = settings_.tolerance * std::max(target, settings_.stress_increment);
   const bool within = std::abs(sigma_top - target) <= band && std::abs(sigma_bottom - target) <= band;
-  hold_ = within ? hold_ + 1 : 0;
-  if (hold_ >= settings_.hold_steps && !gate_passes()) {
-    hold_ = 0;  // the stage goes on: it must hold again after what the gate changed
-  } else if (hold_ >= settings_.hold_steps) {
+  if (equilibrium_reached(hold_, within, settings_.hold_steps)) {
     completed_ = true;
     ++stage_;
-    hold_ = 0;
     steps_in_stage_ = 0;
     return;
   }
@@ -217,11 +213,7 @@ void TriaxialProgram::apply(dem::System& system) {
     const double s3 = membrane_.measured_radial_stress(height);
     const bool within =
         ramp == 1.0 && std::abs(sigma_v - pressure_) <= band && std::abs(s3 - pressure_) <= band;
-    hold_ = within ? hold_ + 1 : 0;
-    if (hold_ >= settings_.hold_steps && !gate_passes()) {
-      hold_ = 0;  // consolidation goes on: it must hold again after what the gate changed
-    } else if (hold_ >= settings_.hold_steps) {
-      hold_ = 0;
+    if (equilibrium_reached(hold_, within, settings_.hold_steps)) {
       consolidated_ = true;
       completed_ = true;
       h_ref_ = height;
@@ -270,11 +262,8 @@ void TriaxialProgram::shear_by_increments(dem::System& system, dem::PlaneWall& t
     hold_ = 0;
   } else {
     top.velocity.setZero();
-    hold_ = system.unbalanced_force_ratio() <= settings_.increment_relaxation_ratio ? hold_ + 1 : 0;
-    if (hold_ >= settings_.increment_hold_steps && !gate_passes()) {
-      hold_ = 0;  // grains broke: the sample relaxes and is checked again before the next increment
-    } else if (hold_ >= settings_.increment_hold_steps) {
-      hold_ = 0;
+    const bool at_rest = system.unbalanced_force_ratio() <= settings_.increment_relaxation_ratio;
+    if (equilibrium_reached(hold_, at_rest, settings_.increment_hold_steps)) {
       increment_steps_ = 0;
       if (++increments_done_ >= count) finished_ = true;
       return;

@@ -39,8 +39,15 @@ class LoadProgram {
   void set_equilibrium_gate(std::function<bool()> gate) { gate_ = std::move(gate); }
 
  protected:
-  // True when no gate is set or the gate lets the stage end.
-  bool gate_passes() const { return !gate_ || gate_(); }
+  // Counts consecutive steps `within` the stage's equilibrium band in `hold`; true in the step
+  // the count reaches `hold_steps` and the gate (if any) lets the stage end. Reaching the count
+  // restarts it either way: a stage the gate keeps going must hold again after what it changed.
+  bool equilibrium_reached(unsigned& hold, bool within, unsigned hold_steps) const {
+    hold = within ? hold + 1 : 0;
+    if (hold < hold_steps) return false;
+    hold = 0;
+    return !gate_ || gate_();
+  }
 
  private:
   std::function<bool()> gate_;

@@ -1299,8 +1299,8 @@ RunStatus Scene::run(const RunOptions& options) {
     // Bonds first, then grains (reference study): a grain freed of its last bond may break in
     // the same round.
     std::size_t broken = bonded && !sys.bonds().real_time_checks ? sys.bonds().check(sys.particles(), clock_time) : 0;
-    broken += membrane_ ? breakage_->check(sys, clock_time, membrane_->grain_contacts())
-                        : breakage_->check(sys, clock_time);
+    static const std::vector<dem::BoundaryContact> no_boundary_contacts;
+    broken += breakage_->check(sys, clock_time, membrane_ ? membrane_->grain_contacts() : no_boundary_contacts);
     for (const auto& ev : breakage_->take_events())
       breakage_log.add_row({ev.time, static_cast<double>(ev.parent), static_cast<double>(ev.origin), ev.diameter,
                             ev.q, ev.strength, static_cast<double>(ev.generation)});

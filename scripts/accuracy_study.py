@@ -47,16 +47,21 @@ class RunFailed(Exception):
     pass
 
 
-def demfe_run(demfe, scene, out, sets, preset=None):
-    """Runs one scene into `out` (with an accuracy preset, if given); returns its wall time [s].
-    Raises RunFailed with the last line of demfe's message when the run fails (a knob value that
-    breaks the run is a result too)."""
+def demfe_command(demfe, scene, out, sets, preset=None):
+    """The demfe command line of one run into `out`, without plots."""
     cmd = [demfe, "run", scene, "--output", out, "--set", "Output/plots=false"]
     if preset:
         cmd += ["--preset", preset]
     for s in sets:
         cmd += ["--set", s]
-    r = subprocess.run(cmd, capture_output=True, text=True)
+    return cmd
+
+
+def demfe_run(demfe, scene, out, sets, preset=None):
+    """Runs one scene into `out` (with an accuracy preset, if given); returns its wall time [s].
+    Raises RunFailed with the last line of demfe's message when the run fails (a knob value that
+    breaks the run is a result too)."""
+    r = subprocess.run(demfe_command(demfe, scene, out, sets, preset), capture_output=True, text=True)
     if r.returncode != 0:
         lines = r.stderr.strip().splitlines()
         raise RunFailed(lines[-1] if lines else f"exit code {r.returncode}")
@@ -163,15 +168,10 @@ def resolved_value(scene_prm, section, name):
 def specimen_run(demfe, scene, out, sets, preset=None):
     """Generates the scene's specimen with the given settings and stops the run as soon as it
     has written packing_initial.csv (atomically, at the start of loading); returns its path."""
-    cmd = [demfe, "run", scene, "--output", out, "--set", "Output/plots=false"]
-    if preset:
-        cmd += ["--preset", preset]
-    for s in sets:
-        cmd += ["--set", s]
     packing = os.path.join(out, "packing_initial.csv")
     if os.path.exists(packing):
         os.remove(packing)
-    proc = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
+    proc = subprocess.Popen(demfe_command(demfe, scene, out, sets, preset), stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
     while proc.poll() is None and not os.path.exists(packing):
         time.sleep(0.05)
     if proc.poll() is None:
