@@ -16,6 +16,7 @@
 #include <string>
 #include <vector>
 
+#include "coupling/load_program.h"
 #include "coupling/sphere_membrane_contact.h"
 #include "dem/particle_store.h"
 #include "membrane_fe/membrane.h"
@@ -24,7 +25,7 @@
 
 namespace demfe::coupling {
 
-class FeMembraneBoundary {
+class FeMembraneBoundary : public LateralBoundary {
  public:
   // A sleeve of the given radius about a specimen between the platen faces at z_bottom and z_top
   // [m]. With FE membrane/extra length > 0 the sleeve reaches `overlap` = extra length (z_top -
@@ -33,12 +34,12 @@ class FeMembraneBoundary {
   FeMembraneBoundary(const membrane_fe::MembraneParameters& membrane, const SphereMembraneSettings& contact,
                      double radius, double z_bottom, double z_top);
 
-  void set_cell_pressure(std::function<double(double)> pressure_of_time);
+  void set_cell_pressure(std::function<double(double)> pressure_of_time) override;
   void contact(dem::ParticleStore& particles, double dt);
   void forces(double time);
   void advance(double dt);
   // Ring velocities: bottom ring with the bottom platen, top ring with the top platen [m/s].
-  void follow_platens(double bottom_velocity_z, double top_velocity_z);
+  void follow_platens(double bottom_velocity_z, double top_velocity_z) override;
 
   // Hoop-tension relief (Membrane::relieve_hoop_tension) when the scene asks for it (FE
   // membrane/hoop relief stretch > 0) and `step` is a multiple of the relief interval, in bands
@@ -55,10 +56,10 @@ class FeMembraneBoundary {
   // Volume of the specimen [m^3]: the volume the sleeve encloses between its rings less the two
   // platen ends within it (the ring polygon's area times the overlap, as the sleeve lies on the
   // platens' sides there).
-  double volume() const;
+  double volume() const override;
   // Radial stress the grains exert on the membrane: radial components of the contact reactions
   // on the nodes over the current lateral area 2 pi r_mean l, r_mean = sqrt(V/(pi l)) [Pa].
-  double measured_radial_stress(double height) const;
+  double measured_radial_stress(double height) const override;
   std::size_t contact_count() const { return contact_.contact_count(); }
   // The last step's contacts as forces on the grains (with SphereMembraneSettings::record_contacts).
   const std::vector<dem::BoundaryContact>& grain_contacts() const { return contact_.grain_contacts(); }

@@ -1,7 +1,5 @@
 #include "coupling/load_program.h"
 
-#include "coupling/fe_membrane_boundary.h"
-
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -164,10 +162,10 @@ double OedometerProgram::target_stress() const {
 
 TriaxialProgram::TriaxialProgram(std::size_t top_wall, std::size_t bottom_wall, double area, double height,
                                  const TriaxialSettings& settings, const dem::ServoController& servo,
-                                 FeMembraneBoundary& membrane)
+                                 LateralBoundary& boundary)
     : top_(top_wall), bottom_(bottom_wall), area_(area), h_ref_(height), settings_(settings),
-      servo_(servo), membrane_(membrane) {
-  membrane_.set_cell_pressure([this](double) { return pressure_; });
+      servo_(servo), boundary_(boundary) {
+  boundary_.set_cell_pressure([this](double) { return pressure_; });
 }
 
 std::string TriaxialProgram::description() const {
@@ -210,21 +208,21 @@ void TriaxialProgram::apply(dem::System& system) {
     const double v = servo_.update(sigma_v, area_, top.stiffness, system.time_step());
     top.velocity = v * top.normal;
     const double band = settings_.tolerance * settings_.cell_pressure;
-    const double s3 = membrane_.measured_radial_stress(height);
+    const double s3 = boundary_.measured_radial_stress(height);
     const bool within =
         ramp == 1.0 && std::abs(sigma_v - pressure_) <= band && std::abs(s3 - pressure_) <= band;
     if (equilibrium_reached(hold_, within, settings_.hold_steps)) {
       consolidated_ = true;
       completed_ = true;
       h_ref_ = height;
-      v_ref_ = membrane_.volume();
+      v_ref_ = boundary_.volume();
       top.velocity.setZero();
       if (settings_.consolidation_only) finished_ = true;
     } else if (steps_ > settings_.max_consolidation_steps) {
       std::ostringstream m;
       m << "triaxial consolidation did not reach sigma3 = " << settings_.cell_pressure << " Pa within "
         << settings_.max_consolidation_steps << " steps (sigma_top " << sigma_top << " Pa, sigma_bottom "
-        << sigma_bottom << " Pa, membrane " << s3 << " Pa); raise Triaxial/max consolidation steps or "
+        << sigma_bottom << " Pa, lateral boundary " << s3 << " Pa); raise Triaxial/max consolidation steps or "
         << "Triaxial/tolerance";
       throw std::runtime_error(m.str());
     }
@@ -243,7 +241,7 @@ void TriaxialProgram::apply(dem::System& system) {
       top.velocity = dem::Vec3(0.0, 0.0, -ramp * settings_.shear_speed);
     }
   }
-  membrane_.follow_platens(bottom.velocity.z(), top.velocity.z());
+  boundary_.follow_platens(bottom.velocity.z(), top.velocity.z());
 }
 
 void TriaxialProgram::shear_by_increments(dem::System& system, dem::PlaneWall& top, double height) {

@@ -130,10 +130,10 @@ class OedometerProgram : public LoadProgram {
   bool completed_ = false;
 };
 
-// Triaxial test (DESIGN §6): isotropic consolidation to the cell pressure sigma3 -- the
-// membrane pressure ramps up over `pressure_ramp_steps` while the top platen is servo-controlled
+// Triaxial test (DESIGN §6): isotropic consolidation to the cell pressure sigma3 -- the lateral
+// boundary's pressure ramps up over `pressure_ramp_steps` while the top platen is servo-controlled
 // so that the mean platen stress reaches sigma3 (the cell pressure on the top cap) -- until the
-// mean platen stress and the radial stress measured on the membrane are both within tolerance *
+// mean platen stress and the radial stress measured on the lateral boundary are both within tolerance *
 // sigma3 for `hold_steps` steps (and the equilibrium gate passes); then shear by the top platen
 // moving down, bottom platen fixed, until the axial strain (from the consolidated height)
 // reaches the target. Shear modes:
@@ -144,7 +144,7 @@ class OedometerProgram : public LoadProgram {
 //    and rests until the unbalanced-force ratio has stayed at or below
 //    `increment_relaxation_ratio` for `increment_hold_steps` steps and the equilibrium gate
 //    passes (breakage rounds), then the next increment starts.
-// The membrane's end rings follow the platens.
+// The lateral boundary follows the platens (the membrane's end rings move with them).
 enum class ShearMode { platen_speed, strain_increments };
 
 // Platen speed [m/s] for the coming step of a move that has `remaining` [m] still to go, at
@@ -173,13 +173,29 @@ struct TriaxialSettings {
   unsigned long max_steps_per_increment = 1000000;
 };
 
-class FeMembraneBoundary;
+// What holds a triaxial specimen laterally at the cell pressure (Container/lateral boundary):
+// the FE membrane (coupling/fe_membrane_boundary.h) or the rigid cylinder servo-controlled to
+// sigma3 (coupling/servo_cylinder.h). The triaxial program drives it and reads it through this
+// interface, so that the procedure and its measurements are the same for every boundary.
+class LateralBoundary {
+ public:
+  virtual ~LateralBoundary() = default;
+  // The cell pressure sigma3(t) [Pa] the boundary applies from now on.
+  virtual void set_cell_pressure(std::function<double(double)> pressure_of_time) = 0;
+  // Called once per step after the platens' velocities are set [m/s] (the membrane's rings
+  // follow them; the servo cylinder sets its radial speed for the coming step).
+  virtual void follow_platens(double bottom_velocity_z, double top_velocity_z) = 0;
+  // Specimen volume enclosed by the boundary between the platens [m^3].
+  virtual double volume() const = 0;
+  // Radial stress the grains exert on the boundary over its current lateral area [Pa].
+  virtual double measured_radial_stress(double height) const = 0;
+};
 
 class TriaxialProgram : public LoadProgram {
  public:
   TriaxialProgram(std::size_t top_wall, std::size_t bottom_wall, double area, double height,
                   const TriaxialSettings& settings, const dem::ServoController& servo,
-                  FeMembraneBoundary& membrane);
+                  LateralBoundary& boundary);
   std::string description() const override;
   void apply(dem::System& system) override;
   bool finished() const override { return finished_; }
@@ -203,7 +219,7 @@ class TriaxialProgram : public LoadProgram {
   double area_, h_ref_, v_ref_ = 0.0;
   TriaxialSettings settings_;
   dem::ServoController servo_;
-  FeMembraneBoundary& membrane_;
+  LateralBoundary& boundary_;
   // Strain-increment shear: platen-at-rest steps within the ratio, steps in this increment.
   void shear_by_increments(dem::System& system, dem::PlaneWall& top, double height);
   std::uint64_t increments_done_ = 0, increment_steps_ = 0;

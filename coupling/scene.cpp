@@ -117,14 +117,16 @@ Scene::Scene(const SceneParameters& parameters, const std::string& scene_directo
   if (lateral == "bonded-ball membrane")
     throw SceneError("Container/lateral boundary = '" + lateral +
                      "': this boundary is not available yet in this build; use 'fe membrane', "
-                     "'rigid cylinder' or 'none'");
-  if ((lateral == "fe membrane") != (prm_.scene.procedure == "triaxial"))
+                     "'servo cylinder', 'rigid cylinder' or 'none'");
+  const bool confined_at_sigma3 = lateral == "fe membrane" || lateral == "servo cylinder";
+  if (confined_at_sigma3 != (prm_.scene.procedure == "triaxial"))
     throw SceneError("Container/lateral boundary = '" + lateral + "' with Scene/procedure = '" +
-                     prm_.scene.procedure + "': the triaxial procedure runs with the FE membrane, "
-                     "and the FE membrane only in the triaxial procedure");
-  if (lateral == "fe membrane" && prm_.specimen.generation == "lattice")
-    throw SceneError("Specimen/generation = 'lattice' with the FE membrane: use 'radius expansion' "
-                     "(made in a rigid cylinder, which is then replaced by the membrane) or 'file'");
+                     prm_.scene.procedure + "': the triaxial procedure runs with the FE membrane or the "
+                     "servo cylinder, and these two only in the triaxial procedure");
+  if (confined_at_sigma3 && prm_.specimen.generation == "lattice")
+    throw SceneError("Specimen/generation = 'lattice' with Container/lateral boundary = '" + lateral +
+                     "': use 'radius expansion' (made in the rigid cylinder, which then confines at "
+                     "the cell pressure) or 'file'");
 
   if (prm_.scene.threads > 0) {
 #ifdef _OPENMP
@@ -191,39 +193,49 @@ Scene::Scene(const SceneParameters& parameters, const std::string& scene_directo
     const auto& t = prm_.triaxial;
     // Cumulative particle rotations go into the VTU output: they show shear bands.
     system_->particles().enable_cumulative_rotation();
-    double r_mean = 0.0;
-    if (!planned_diameters_.empty()) {
-      for (const double d : planned_diameters_) r_mean += 0.5 * d;
-      r_mean /= static_cast<double>(planned_diameters_.size());
+    if (prm_.container.lateral_boundary == "fe membrane") {
+      double r_mean = 0.0;
+      if (!planned_diameters_.empty()) {
+        for (const double d : planned_diameters_) r_mean += 0.5 * d;
+        r_mean /= static_cast<double>(planned_diameters_.size());
+      } else {
+        for (const double r : system_->particles().radius) r_mean += r;
+        r_mean /= static_cast<double>(system_->particles().size());
+      }
+      // Penalty stiffness: a grain carrying sigma3 over its tributary area (2r)^2 overlaps the
+      // membrane by design_overlap * r:  k = sigma3 (2r)^2 / (design_overlap r).
+      membrane_contact_stiffness_ = prm_.membrane_contact.normal_stiffness > 0.0
+                                        ? prm_.membrane_contact.normal_stiffness
+                                        : t.cell_pressure * 4.0 * r_mean * r_mean /
+                                              (prm_.membrane_contact.design_overlap * r_mean);
+      // Membrane penetration number N = sigma3 d / (E t) (Baldi & Nova 1984): the membrane sinks
+      // into the surface voids by about (d/8) N^(1/3) per unit area; beyond N ~ 1 it wraps the
+      // grains past their equators, which a sleeve of triangles cannot follow without folding.
+      membrane_grain_diameter_ = 2.0 * r_mean;
+      membrane_penetration_number_ =
+          t.cell_pressure * membrane_grain_diameter_ / (prm_.fe_membrane.young_modulus * prm_.fe_membrane.thickness);
+      SphereMembraneSettings cs;
+      cs.normal_stiffness = membrane_contact_stiffness_;
+      cs.friction = prm_.membrane_contact.friction;
+      cs.viscous_ratio = prm_.membrane_contact.viscous_ratio;
+      cs.skin_fraction = prm_.numerics.skin_fraction;
+      cs.record_contacts = crushing;  // the membrane's forces enter the grain stresses
+      membrane_fe::MembraneParameters membrane = prm_.fe_membrane;
+      if (!membrane.mesh_file.empty()) membrane.mesh_file = scene_file_path(scene_directory, membrane.mesh_file);
+      try {
+        membrane_ = std::make_unique<FeMembraneBoundary>(membrane, cs, 0.5 * prm_.container.diameter, 0.0,
+                                                         initial_height_);
+      } catch (const std::invalid_argument& e) {
+        throw SceneError(std::string("FE membrane: ") + e.what());
+      }
+      lateral_ = membrane_.get();
     } else {
-      for (const double r : system_->particles().radius) r_mean += r;
-      r_mean /= static_cast<double>(system_->particles().size());
-    }
-    // Penalty stiffness: a grain carrying sigma3 over its tributary area (2r)^2 overlaps the
-    // membrane by design_overlap * r:  k = sigma3 (2r)^2 / (design_overlap r).
-    membrane_contact_stiffness_ = prm_.membrane_contact.normal_stiffness > 0.0
-                                      ? prm_.membrane_contact.normal_stiffness
-                                      : t.cell_pressure * 4.0 * r_mean * r_mean /
-                                            (prm_.membrane_contact.design_overlap * r_mean);
-    // Membrane penetration number N = sigma3 d / (E t) (Baldi & Nova 1984): the membrane sinks
-    // into the surface voids by about (d/8) N^(1/3) per unit area; beyond N ~ 1 it wraps the
-    // grains past their equators, which a sleeve of triangles cannot follow without folding.
-    membrane_grain_diameter_ = 2.0 * r_mean;
-    membrane_penetration_number_ =
-        t.cell_pressure * membrane_grain_diameter_ / (prm_.fe_membrane.young_modulus * prm_.fe_membrane.thickness);
-    SphereMembraneSettings cs;
-    cs.normal_stiffness = membrane_contact_stiffness_;
-    cs.friction = prm_.membrane_contact.friction;
-    cs.viscous_ratio = prm_.membrane_contact.viscous_ratio;
-    cs.skin_fraction = prm_.numerics.skin_fraction;
-    cs.record_contacts = crushing;  // the membrane's forces enter the grain stresses
-    membrane_fe::MembraneParameters membrane = prm_.fe_membrane;
-    if (!membrane.mesh_file.empty()) membrane.mesh_file = scene_file_path(scene_directory, membrane.mesh_file);
-    try {
-      membrane_ = std::make_unique<FeMembraneBoundary>(membrane, cs, 0.5 * prm_.container.diameter, 0.0,
-                                                       initial_height_);
-    } catch (const std::invalid_argument& e) {
-      throw SceneError(std::string("FE membrane: ") + e.what());
+      // The cylinder the specimen was made in stays, its radius servo-controlled to sigma3 with
+      // the platen servo's gain, speed and acceleration caps (subsection Oedometer).
+      dem::ServoController servo = platen_servo(t.tolerance);
+      servo.integral_steps = prm_.container.servo_integral_steps;
+      servo_cylinder_ = std::make_unique<ServoCylinderBoundary>(*system_, 0, bottom_wall_, top_wall_, servo);
+      lateral_ = servo_cylinder_.get();
     }
     TriaxialSettings ts;
     ts.cell_pressure = t.cell_pressure;
@@ -241,7 +253,7 @@ Scene::Scene(const SceneParameters& parameters, const std::string& scene_directo
     ts.increment_hold_steps = t.increment_hold_steps;
     ts.max_steps_per_increment = t.max_steps_per_increment;
     auto program = std::make_unique<TriaxialProgram>(top_wall_, bottom_wall_, area_, initial_height_, ts,
-                                                     platen_servo(t.tolerance), *membrane_);
+                                                     platen_servo(t.tolerance), *lateral_);
     triaxial_ = program.get();
     program_ = std::move(program);
   } else if (prm_.scene.procedure == "oedometer" || prm_.scene.procedure == "creep") {
@@ -564,8 +576,9 @@ void Scene::build_container() {
                      " m, more than Numerics/guard overlap = " + fmt(allowed) +
                      " of a radius); use 0 to fit the platen to the specimen");
   // With the FE membrane the rigid cylinder holds the specimen while it is made and is
-  // replaced by the membrane at the start of the run.
+  // replaced by the membrane at the start of the run; the servo cylinder is that cylinder.
   has_cylinder_ = prm_.container.lateral_boundary == "rigid cylinder" ||
+                  prm_.container.lateral_boundary == "servo cylinder" ||
                   prm_.container.lateral_boundary == "fe membrane";
   dem::make_cylinder_container(sys.walls(), 0.0, H, has_cylinder_ ? R : 0.0, 1);
   bottom_wall_ = 0;
@@ -608,7 +621,13 @@ std::vector<std::string> Scene::effects_table() const {
                                                          : std::string("none")));
   t.push_back(row("lateral boundary", prm_.container.lateral_boundary +
                                           (has_cylinder_ ? " (D = " + fmt(prm_.container.diameter) + " m)"
-                                                         : std::string())));
+                                                         : std::string()) +
+                                          (servo_cylinder_ ? ", radius servo-controlled to sigma3 (relaxation " +
+                                                                 fmt(prm_.oedometer.servo_relaxation) + ", integral " +
+                                                                 fmt(prm_.container.servo_integral_steps) +
+                                                                 " steps, speed <= " +
+                                                                 fmt(prm_.oedometer.max_speed) + " m/s)"
+                                                           : std::string())));
   if (membrane_) {
     const auto& fm = prm_.fe_membrane;
     t.push_back(row("FE membrane",
@@ -729,8 +748,8 @@ struct Scene::Measurements {
   double e = 0.0, e_voxel = 0.0, eps_a = 0.0, height = 0.0;
   double inertial_number = 0.0, kinetic_to_work = 0.0;
   double sphere_zz = 0.0, sphere_rr = 0.0;  // measurement sphere at the specimen centre [Pa]
-  // Triaxial (FE membrane):
-  double volume = 0.0, sigma1 = 0.0, sigma1_platen = 0.0, sigma3 = 0.0, sigma3_membrane = 0.0;
+  // Triaxial (FE membrane or servo cylinder):
+  double volume = 0.0, sigma1 = 0.0, sigma1_platen = 0.0, sigma3 = 0.0, sigma3_boundary = 0.0;
   double q = 0.0, p = 0.0, eta = 0.0, eps_v = 0.0, eps_r = 0.0, eps_q = 0.0;
   double envelope_volume = 0.0, membrane_penetration = 0.0;  // [m^3], [m]
 };
@@ -752,17 +771,17 @@ Scene::Measurements Scene::measure() const {
   m.e = area_ * m.height / solid_volume_ - 1.0;
   const double h0 = program_->reference_height();
   m.eps_a = (h0 - m.height) / h0;
-  if (membrane_) {
+  if (triaxial_) {
     // DESIGN §6: sigma1 from the platen force over the current mean area V/l (and over the
-    // platen area), sigma3 applied and measured on the membrane contacts, q = sigma1 - sigma3,
+    // platen area), sigma3 applied and measured on the lateral boundary, q = sigma1 - sigma3,
     // p' = (sigma1 + 2 sigma3)/3, eps_v = -dV/V_0, d_mem = sqrt(4V/(pi l)), eps_r = -dd/d_0,
     // eps_q = 2/3 (eps_a - eps_r); compression positive; references at the end of consolidation.
-    m.volume = membrane_->volume();
+    m.volume = lateral_->volume();
     const double force = 0.5 * (m.sigma_top + m.sigma_bottom) * area_;
     m.sigma1 = force / (m.volume / m.height);
     m.sigma1_platen = force / area_;
     m.sigma3 = triaxial_->applied_pressure();
-    m.sigma3_membrane = membrane_->measured_radial_stress(m.height);
+    m.sigma3_boundary = lateral_->measured_radial_stress(m.height);
     m.q = m.sigma1 - m.sigma3;
     m.p = (m.sigma1 + 2.0 * m.sigma3) / 3.0;
     m.eta = m.p > 0.0 ? m.q / m.p : 0.0;
@@ -778,8 +797,8 @@ Scene::Measurements Scene::measure() const {
   const double nan = std::numeric_limits<double>::quiet_NaN();
   m.e_voxel = nan;
   if (prm_.output.voxel_cell_fraction > 0.0 && !p.empty()) {
-    const dem::CylinderRegion region{0.5 * prm_.container.diameter, w.planes[bottom_wall_].point.z(),
-                                     w.planes[top_wall_].point.z()};
+    const double radius = has_cylinder_ ? w.cylinders[0].radius : 0.5 * prm_.container.diameter;
+    const dem::CylinderRegion region{radius, w.planes[bottom_wall_].point.z(), w.planes[top_wall_].point.z()};
     if (has_cylinder_) {
       m.e_voxel = dem::voxel_count(p, region, voxel_cell_).voids_ratio();
     } else if (membrane_) {
@@ -798,9 +817,9 @@ Scene::Measurements Scene::measure() const {
   // membrane's penetration into the surface voids, which lowers the specimen's mean e, does not
   // enter it.
   m.sphere_zz = m.sphere_rr = nan;
-  if (membrane_ && !p.empty()) {
-    // Inside the membrane: three spheres on the axis at H/4, H/2 and 3H/4, kept 1.5 d_max clear of
-    // the sleeve and the platens so that no grain they count touches either.
+  if (triaxial_ && !p.empty()) {
+    // Inside the lateral boundary: three spheres on the axis at H/4, H/2 and 3H/4, kept 1.5 d_max
+    // clear of it and of the platens so that no grain they count touches either.
     const double zb = w.planes[bottom_wall_].point.z();
     const double dmax = 2.0 * p.max_radius();
     const double rs = std::min({0.4 * std::min(prm_.container.diameter, m.height),
@@ -814,12 +833,13 @@ Scene::Measurements Scene::measure() const {
         m.sphere_rr += 0.5 * (st(0, 0) + st(1, 1)) / 3.0;
       }
     }
-    // Membrane penetration: the volume under a ball of the largest grain diameter rolled over the
-    // grains (cells of d_min/12, as the voxel count) less the volume the membrane encloses, per
-    // unit lateral area.
-    m.envelope_volume = dem::envelope_volume(p, zb, w.planes[top_wall_].point.z(), envelope_cell_, dmax);
-    m.membrane_penetration =
-        (m.envelope_volume - m.volume) / (2.0 * std::sqrt(M_PI * m.volume * m.height));
+    if (membrane_) {
+      // Membrane penetration: the volume under a ball of the largest grain diameter rolled over
+      // the grains (cells of d_min/12, as the voxel count) less the volume the membrane encloses,
+      // per unit lateral area.
+      m.envelope_volume = dem::envelope_volume(p, zb, w.planes[top_wall_].point.z(), envelope_cell_, dmax);
+      m.membrane_penetration = (m.envelope_volume - m.volume) / (2.0 * std::sqrt(M_PI * m.volume * m.height));
+    }
   } else if (has_cylinder_ && !p.empty()) {
     // In the rigid cylinder: seven spheres of radius r_s = 0.4 min(D, H) at mid-height, one on
     // the axis and six on a ring at half the radius, or nearer the axis where r_s would reach
@@ -947,6 +967,7 @@ void Scene::save_model_state(dem::StateWriter& out) const {
   if (breakage_) breakage_->save(out);
   program_->save(out);
   if (membrane_) membrane_->save(out);
+  if (servo_cylinder_) servo_cylinder_->save(out);
 }
 
 void Scene::load_model_state(dem::StateReader& in) {
@@ -962,6 +983,7 @@ void Scene::load_model_state(dem::StateReader& in) {
     if (breakage_) breakage_->load(in);
     program_->load(in);
     if (membrane_) membrane_->load(in);
+    if (servo_cylinder_) servo_cylinder_->load(in);
   } catch (const dem::StateError& e) {
     throw RunFailure(std::string("the checkpoint does not fit this scene: ") + e.what());
   }
@@ -1093,10 +1115,11 @@ RunStatus Scene::run(const RunOptions& options) {
   if (creep) columns.push_back("creep_time_s");
   const bool bonded = bond_recipe_ != nullptr;
   if (bonded) columns.insert(columns.end(), {"intact_bonds", "failed_bonds"});
+  if (triaxial_)
+    columns.insert(columns.end(), {"sigma1_Pa", "sigma1_platen_Pa", "sigma3_Pa", "sigma3_boundary_Pa", "q_Pa",
+                                   "p_Pa", "eta", "eps_v", "eps_r", "eps_q", "dilatancy", "volume_m3"});
   if (membrane_)
-    columns.insert(columns.end(), {"sigma1_Pa", "sigma1_platen_Pa", "sigma3_Pa", "sigma3_membrane_Pa", "q_Pa",
-                                   "p_Pa", "eta", "eps_v", "eps_r", "eps_q", "dilatancy", "volume_m3",
-                                   "membrane_contacts", "membrane_min_area_ratio", "envelope_volume_m3",
+    columns.insert(columns.end(), {"membrane_contacts", "membrane_min_area_ratio", "envelope_volume_m3",
                                    "membrane_penetration_m"});
   const bool hoop_relief = membrane_ && prm_.fe_membrane.hoop_relief_stretch > 0.0;
   if (hoop_relief) columns.push_back("membrane_hoop_growth");
@@ -1156,16 +1179,18 @@ RunStatus Scene::run(const RunOptions& options) {
     if (creep) v.push_back(oedometer_->creep_time());
     if (bonded)
       v.insert(v.end(), {static_cast<double>(sys.bonds().size()), static_cast<double>(sys.bonds().failed_count())});
-    if (membrane_) {
+    if (triaxial_) {
       // Dilatancy D = -d eps_v / d eps_q between successive rows.
       const double deq = m.eps_q - rp.last_eps_q;
       const double dilatancy = std::abs(deq) > 1e-12 ? -(m.eps_v - rp.last_eps_v) / deq : nan;
       rp.last_eps_q = m.eps_q;
       rp.last_eps_v = m.eps_v;
-      v.insert(v.end(), {m.sigma1, m.sigma1_platen, m.sigma3, m.sigma3_membrane, m.q, m.p, m.eta, m.eps_v,
-                         m.eps_r, m.eps_q, dilatancy, m.volume, static_cast<double>(membrane_->contact_count()),
-                         membrane_->min_area_ratio(), m.envelope_volume, m.membrane_penetration});
+      v.insert(v.end(), {m.sigma1, m.sigma1_platen, m.sigma3, m.sigma3_boundary, m.q, m.p, m.eta, m.eps_v,
+                         m.eps_r, m.eps_q, dilatancy, m.volume});
     }
+    if (membrane_)
+      v.insert(v.end(), {static_cast<double>(membrane_->contact_count()), membrane_->min_area_ratio(),
+                         m.envelope_volume, m.membrane_penetration});
     if (hoop_relief) v.push_back(membrane_->max_hoop_growth());
     if (energy) {
       const auto& en = sys.energy();

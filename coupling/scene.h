@@ -18,6 +18,7 @@
 #include "coupling/run_output.h"
 #include "dem/specimen.h"
 #include "coupling/scene_parameters.h"
+#include "coupling/servo_cylinder.h"
 #include "dem/step_loop.h"
 #include "dem/system.h"
 
@@ -90,6 +91,8 @@ class Scene {
   SceneParameters prm_;
   std::unique_ptr<dem::System> system_;
   std::unique_ptr<FeMembraneBoundary> membrane_;  // FE membrane lateral boundary, if named
+  std::unique_ptr<ServoCylinderBoundary> servo_cylinder_;  // rigid cylinder servo-controlled to sigma3, if named
+  LateralBoundary* lateral_ = nullptr;             // the triaxial test's lateral boundary (one of the two)
   TriaxialProgram* triaxial_ = nullptr;            // program_ when the procedure is triaxial
   OedometerProgram* oedometer_ = nullptr;          // program_ for the oedometer and creep
   std::unique_ptr<dem::BreakageModel> breakage_;   // grain crushing, if named

@@ -134,9 +134,16 @@ void ContainerSection::declare(ParameterHandler& prm) {
   prm.declare_entry("wall shear stiffness", "1e8", Double(1.0),
                     "Shear stiffness of the walls for the linear law [N/m].");
   prm.declare_entry("lateral boundary", "rigid cylinder",
-                    Selection("none|rigid cylinder|bonded-ball membrane|fe membrane"),
-                    "What confines the specimen laterally: nothing, a rigid cylinder, the "
-                    "bonded-ball membrane of the reference study, or the finite-element membrane.");
+                    Selection("none|rigid cylinder|servo cylinder|bonded-ball membrane|fe membrane"),
+                    "What confines the specimen laterally: nothing, a rigid cylinder of fixed "
+                    "diameter, a rigid cylinder whose radius is servo-controlled to the cell "
+                    "pressure (triaxial; speed and gain of subsection Oedometer), the bonded-ball "
+                    "membrane of the reference study, or the finite-element membrane (triaxial).");
+  prm.declare_entry("servo integral steps", "1000", Double(0.0),
+                    "Integral time of the servo cylinder's controller, in steps [-]: the summed "
+                    "stress error removes the lag a proportional servo keeps while the specimen "
+                    "dilates (dem/servo.h); 0 gives the proportional PFC3D servo. Only with "
+                    "lateral boundary = servo cylinder.");
   prm.leave_subsection();
 }
 
@@ -148,6 +155,7 @@ void ContainerSection::parse(ParameterHandler& prm) {
   wall_normal_stiffness = prm.get_double("wall normal stiffness");
   wall_shear_stiffness = prm.get_double("wall shear stiffness");
   lateral_boundary = prm.get("lateral boundary");
+  servo_integral_steps = prm.get_double("servo integral steps");
   prm.leave_subsection();
 }
 

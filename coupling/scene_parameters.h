@@ -55,7 +55,8 @@ struct ContainerSection {
   double wall_friction = 0.0;
   double wall_normal_stiffness = 0.0;  // [N/m]
   double wall_shear_stiffness = 0.0;   // [N/m]
-  std::string lateral_boundary;        // none | rigid cylinder | bonded-ball membrane | fe membrane
+  std::string lateral_boundary;        // none | rigid cylinder | servo cylinder | bonded-ball membrane | fe membrane
+  double servo_integral_steps = 0.0;   // integral time of the servo cylinder's PI servo [steps]
   static void declare(ParameterHandler& prm);
   void parse(ParameterHandler& prm);
 };

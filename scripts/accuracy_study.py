@@ -104,7 +104,7 @@ def consolidation_result(out):
     with open(os.path.join(out, "history.csv")) as f:
         last = list(csv.DictReader(f))[-1]
     applied = float(last["sigma3_Pa"])
-    return float(last["e"]), abs(float(last["sigma3_membrane_Pa"]) - applied) / applied
+    return float(last["e"]), abs(float(last["sigma3_boundary_Pa"]) - applied) / applied
 
 
 def consolidation_errors(res, ref):
@@ -121,7 +121,7 @@ def shear_result(out):
     if not rows:
         raise RunFailed("no shear rows in history.csv")
     q = [float(r["q_Pa"]) for r in rows]
-    s3 = max(abs(float(r["sigma3_membrane_Pa"]) - float(r["sigma3_Pa"])) / float(r["sigma3_Pa"]) for r in rows)
+    s3 = max(abs(float(r["sigma3_boundary_Pa"]) - float(r["sigma3_Pa"])) / float(r["sigma3_Pa"]) for r in rows)
     return {"q_peak": max(q), "q_end": q[-1], "eps_v_end": float(rows[-1]["eps_v"]), "sigma3_error": s3}
 
 

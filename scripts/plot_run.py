@@ -87,7 +87,7 @@ def plot_triaxial(run_dir, history, stages):
     if loaded:
         fig, ax = plt.subplots()
         steps = column(loaded, "step")
-        for name, label in (("sigma3_membrane_Pa", "membrane contacts"),
+        for name, label in (("sigma3_boundary_Pa", "lateral boundary"),
                             ("sphere_sigma_rr_Pa", "measurement spheres, sigma_rr")):
             rows = finite(loaded, name)
             if rows:

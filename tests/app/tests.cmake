@@ -74,31 +74,37 @@ set_tests_properties(app.cemented_line_above_uncemented PROPERTIES LABELS app TI
 # Coupled DEM–FE membrane: consolidation to 100 kPa (history incl. the membrane's measured sigma3).
 demfe_app_test(triaxial_hydrostatic_short ${_app}/triaxial_hydrostatic_short.prm
   ${_app}/triaxial_hydrostatic_short.expected.csv
-  "step=0,0;particles=0,0;sigma_v_Pa=1e-6,1;sigma3_Pa=0,1e-9;sigma3_membrane_Pa=1e-6,1;e=1e-9,0;volume_m3=1e-9,0;membrane_contacts=0,0")
+  "step=0,0;particles=0,0;sigma_v_Pa=1e-6,1;sigma3_Pa=0,1e-9;sigma3_boundary_Pa=1e-6,1;e=1e-9,0;volume_m3=1e-9,0;membrane_contacts=0,0")
 
 # The same at 1 MPa with the membrane stiffened to keep sigma3 d/(E t) = 0.48 (docs/triaxial.md):
 # consolidation completes; sigma3 on the membrane and the penetration are pinned.
 demfe_app_test(triaxial_hydrostatic_1MPa_short ${_app}/triaxial_hydrostatic_1MPa_short.prm
   ${_app}/triaxial_hydrostatic_1MPa_short.expected.csv
-  "step=0,0;particles=0,0;sigma_v_Pa=1e-6,1;sigma3_Pa=0,1e-9;sigma3_membrane_Pa=1e-6,1;e=1e-9,0;volume_m3=1e-9,0;membrane_contacts=0,0;membrane_penetration_m=1e-6,1e-12")
+  "step=0,0;particles=0,0;sigma_v_Pa=1e-6,1;sigma3_Pa=0,1e-9;sigma3_boundary_Pa=1e-6,1;e=1e-9,0;volume_m3=1e-9,0;membrane_contacts=0,0;membrane_penetration_m=1e-6,1e-12")
 
 # The same on a sleeve read from meshes/ (the generated mesh written to a Gmsh file) with hinge
 # bending: reading the file reproduces the generated sleeve, so the history is that of the
 # generated sleeve with bending (checked by hand: identical to the last digit).
 demfe_app_test(triaxial_mesh_file_short ${_app}/triaxial_mesh_file_short.prm
   ${_app}/triaxial_mesh_file_short.expected.csv
-  "step=0,0;particles=0,0;sigma_v_Pa=1e-6,1;sigma3_Pa=0,1e-9;sigma3_membrane_Pa=1e-6,1;e=1e-9,0;volume_m3=1e-9,0;membrane_contacts=0,0")
+  "step=0,0;particles=0,0;sigma_v_Pa=1e-6,1;sigma3_Pa=0,1e-9;sigma3_boundary_Pa=1e-6,1;e=1e-9,0;volume_m3=1e-9,0;membrane_contacts=0,0")
 
 # Shear: consolidation, then the platen at 0.05 m/s to 2 % (q, eps_v and sigma3 on the membrane
 # pinned).
 demfe_app_test(triaxial_shear_short ${_app}/triaxial_shear_short.prm ${_app}/triaxial_shear_short.expected.csv
-  "step=0,0;particles=0,0;sigma_v_Pa=1e-6,1;sigma3_membrane_Pa=1e-6,1;q_Pa=1e-6,1;e=1e-9,0;eps_a=1e-6,1e-12;eps_v=1e-6,1e-12;membrane_contacts=0,0")
+  "step=0,0;particles=0,0;sigma_v_Pa=1e-6,1;sigma3_boundary_Pa=1e-6,1;q_Pa=1e-6,1;e=1e-9,0;eps_a=1e-6,1e-12;eps_v=1e-6,1e-12;membrane_contacts=0,0")
 
 # Crushable triaxial by strain increments with breakage rounds (the membrane's forces in the
 # grain stresses): particle count and breakages exact, the increments' rest points pinned by eps_a.
 demfe_app_test(triaxial_crushing_increments_short ${_app}/triaxial_crushing_increments_short.prm
   ${_app}/triaxial_crushing_increments_short.expected.csv
-  "step=0,0;particles=0,0;breakages=0,0;sigma_v_Pa=1e-6,1;sigma3_membrane_Pa=1e-6,1;q_Pa=1e-6,1;e=1e-9,0;eps_a=1e-6,1e-12;eps_v=1e-6,1e-12;membrane_contacts=0,0")
+  "step=0,0;particles=0,0;breakages=0,0;sigma_v_Pa=1e-6,1;sigma3_boundary_Pa=1e-6,1;q_Pa=1e-6,1;e=1e-9,0;eps_a=1e-6,1e-12;eps_v=1e-6,1e-12;membrane_contacts=0,0")
+
+# The same shear on the third lateral boundary, the rigid cylinder servo-controlled to sigma3:
+# sigma3 on the cylinder, q and eps_v (from the cylinder's radius) pinned.
+demfe_app_test(triaxial_servo_cylinder_short ${_app}/triaxial_servo_cylinder_short.prm
+  ${_app}/triaxial_servo_cylinder_short.expected.csv
+  "step=0,0;particles=0,0;sigma_v_Pa=1e-6,1;sigma_h_Pa=1e-6,1;sigma3_boundary_Pa=1e-6,1;q_Pa=1e-6,1;e=1e-9,0;eps_a=1e-6,1e-12;eps_v=1e-6,1e-12;volume_m3=1e-9,0")
 
 # --- robustness: kill with SIGKILL three times at random moments, resume, compare with the
 # uninterrupted run byte for byte (tests/tools/kill_resume.py). One scene per kind of state:
@@ -119,6 +125,9 @@ demfe_kill_resume_test(membrane ${_app}/triaxial_hydrostatic_short.prm 2
   --set "Triaxial/consolidation only=false" --set "Triaxial/target axial strain=0.01"
   --set "Triaxial/shear ramp steps=5000" --set "Output/checkpoint interval=2000"
   --set "Output/particle interval=20000")
+# The servo cylinder's PI state (its speed and integral) survives the kills.
+demfe_kill_resume_test(servo_cylinder ${_app}/triaxial_servo_cylinder_short.prm 4
+  --set "Triaxial/target axial strain=0.1" --set "Output/checkpoint interval=2000")
 # Strain increments with breakage rounds on the membrane: the program's increment count and
 # rest counter, the strengths and the breakage log survive the kills.
 demfe_kill_resume_test(crushing_triaxial ${_app}/triaxial_crushing_increments_short.prm 5

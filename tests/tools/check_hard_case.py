@@ -12,7 +12,7 @@ With --demfe and --scene the scene is run into RUN_DIR first (a failed run fails
   * wall work (the energy the platens put in);
 - the particle count did not change (rigid grains: nothing may get lost);
 - with an FE membrane, its contacts carry the cell pressure at the end:
-  |sigma3_membrane - sigma3| <= stage tolerance * sigma3.
+  |sigma3_boundary - sigma3| <= stage tolerance * sigma3.
 Exit 0 when all hold, 1 with the first failure.
 """
 import argparse
@@ -62,8 +62,8 @@ def main():
     if len(counts) != 1:
         print(f"particle count changed: {sorted(counts)}")
         return 1
-    if "sigma3_membrane_Pa" in history[-1]:
-        s3, s3m = float(history[-1]["sigma3_Pa"]), float(history[-1]["sigma3_membrane_Pa"])
+    if "sigma3_boundary_Pa" in history[-1]:
+        s3, s3m = float(history[-1]["sigma3_Pa"]), float(history[-1]["sigma3_boundary_Pa"])
         print(f"membrane contacts {s3m:.6g} Pa against the cell pressure {s3:.6g} Pa")
         if not abs(s3m - s3) <= a.stage_tolerance * s3:
             print("the membrane does not carry the cell pressure")
