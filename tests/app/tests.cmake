@@ -202,3 +202,10 @@ add_test(NAME app.triaxial_plots
     ${PROJECT_SOURCE_DIR}/scripts/plot_run.py ${CMAKE_CURRENT_SOURCE_DIR}/data/triaxial_run
     ${CMAKE_CURRENT_BINARY_DIR}/app_runs/triaxial_plots)
 set_tests_properties(app.triaxial_plots PROPERTIES LABELS app TIMEOUT 120)
+
+# Critical-state table, lines and plots from a set of triaxial runs (scripts/critical_state.py)
+# against synthetic histories with known M, lambda and Gamma.
+add_test(NAME app.critical_state
+  COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/tools/check_critical_state.py
+    ${PROJECT_SOURCE_DIR}/scripts/critical_state.py ${CMAKE_CURRENT_BINARY_DIR}/app_runs/critical_state)
+set_tests_properties(app.critical_state PROPERTIES LABELS app TIMEOUT 120)
