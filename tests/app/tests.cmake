@@ -209,3 +209,10 @@ add_test(NAME app.critical_state
   COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/tools/check_critical_state.py
     ${PROJECT_SOURCE_DIR}/scripts/critical_state.py ${CMAKE_CURRENT_BINARY_DIR}/app_runs/critical_state)
 set_tests_properties(app.critical_state PROPERTIES LABELS app TIMEOUT 120)
+
+# The membrane-property study driver (scripts/membrane_study.py) on the short shear scene.
+add_test(NAME app.membrane_study_driver
+  COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/tools/check_membrane_study.py
+    ${PROJECT_SOURCE_DIR}/scripts/membrane_study.py $<TARGET_FILE:demfe> ${_app}/triaxial_shear_short.prm
+    ${CMAKE_CURRENT_BINARY_DIR}/app_runs/membrane_study_driver)
+set_tests_properties(app.membrane_study_driver PROPERTIES LABELS app TIMEOUT 300)
