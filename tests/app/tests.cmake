@@ -216,3 +216,14 @@ add_test(NAME app.membrane_study_driver
     ${PROJECT_SOURCE_DIR}/scripts/membrane_study.py $<TARGET_FILE:demfe> ${_app}/triaxial_shear_short.prm
     ${CMAKE_CURRENT_BINARY_DIR}/app_runs/membrane_study_driver)
 set_tests_properties(app.membrane_study_driver PROPERTIES LABELS app TIMEOUT 300)
+
+# The lateral-boundary comparison (scripts/compare_boundaries.py) on the two short shear runs,
+# FE membrane and servo cylinder.
+set_tests_properties(app.triaxial_shear_short app.triaxial_servo_cylinder_short PROPERTIES
+  FIXTURES_SETUP boundary_pair)
+add_test(NAME app.compare_boundaries
+  COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/tools/check_compare_boundaries.py
+    ${PROJECT_SOURCE_DIR}/scripts/compare_boundaries.py ${CMAKE_CURRENT_BINARY_DIR}/app_runs/triaxial_shear_short
+    ${CMAKE_CURRENT_BINARY_DIR}/app_runs/triaxial_servo_cylinder_short
+    ${CMAKE_CURRENT_BINARY_DIR}/app_runs/compare_boundaries)
+set_tests_properties(app.compare_boundaries PROPERTIES LABELS app TIMEOUT 120 FIXTURES_REQUIRED boundary_pair)

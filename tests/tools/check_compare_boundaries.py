@@ -1,0 +1,66 @@
+#!/usr/bin/env python3
+"""Test of scripts/compare_boundaries.py on the two short shear runs of the regression suite (the
+FE membrane and the servo cylinder on the same specimen):
+
+  check_compare_boundaries.py COMPARE_BOUNDARIES_PY MEMBRANE_RUN SERVO_RUN WORK_DIR
+
+The table's sigma3 errors and peak q must equal those computed here from each history's shear
+rows (to 1e-12: the same numbers, read twice); each run's lateral boundary must be the one its
+scene names; the rotation measures must be read from the run's last particle file, the share of
+the 10 % most rotated grains lying between 0.1 (all alike) and 1; the three PNGs must exist; an
+argument without LABEL= must be refused with exit code 2.
+"""
+import csv
+import os
+import shutil
+import subprocess
+import sys
+
+
+def shear_rows(run):
+    with open(os.path.join(run, "stages.csv")) as f:
+        consolidated = int(float(next(csv.DictReader(f))["step"]))
+    with open(os.path.join(run, "history.csv")) as f:
+        return [r for r in csv.DictReader(f) if int(float(r["step"])) > consolidated]
+
+
+def main():
+    script, membrane, servo, work = sys.argv[1:5]
+    shutil.rmtree(work, ignore_errors=True)
+    r = subprocess.run(["/usr/bin/python3", script, work, f"membrane={membrane}", f"servo={servo}"],
+                       capture_output=True, text=True)
+    if r.returncode != 0:
+        print(f"compare_boundaries.py failed: {r.stderr}")
+        return 1
+    with open(os.path.join(work, "boundaries.csv")) as f:
+        table = {row["label"]: row for row in csv.DictReader(f)}
+    for label, run, boundary in (("membrane", membrane, "fe membrane"), ("servo", servo, "servo cylinder")):
+        row, shear = table[label], shear_rows(run)
+        err = [float(x["sigma3_boundary_Pa"]) / float(x["sigma3_Pa"]) - 1.0 for x in shear]
+        expected = {"s3_mean": sum(err) / len(err), "s3_max": max(err, key=abs),
+                    "q_peak": max(float(x["q_Pa"]) for x in shear), "eps_v_end": float(shear[-1]["eps_v"])}
+        for key, want in expected.items():
+            if abs(float(row[key]) - want) > 1e-12 * max(1.0, abs(want)):
+                print(f"{label} {key}: {row[key]} against {want}")
+                return 1
+        if row["boundary"] != boundary or row["status"] != "completed":
+            print(f"{label}: boundary '{row['boundary']}', status '{row['status']}'")
+            return 1
+        if not 0.1 <= float(row["share"]) <= 1.0 or abs(float(row["eps_rot"]) - float(shear[-1]["eps_a"])) > 1e-3:
+            print(f"{label}: rotation share {row['share']} at eps_a {row['eps_rot']}")
+            return 1
+        print(f"{label}: sigma3 error mean {100 * expected['s3_mean']:+.2f} %, rotation share {float(row['share']):.2f}")
+    for png in ("boundaries_q_eps_a.png", "boundaries_sigma3.png", "boundaries_rotation.png"):
+        if not os.path.getsize(os.path.join(work, png)) > 1000:
+            print(f"{png} missing")
+            return 1
+    r = subprocess.run(["/usr/bin/python3", script, work, membrane], capture_output=True, text=True)
+    if r.returncode != 2 or "expected LABEL=RUN_DIR" not in r.stderr:
+        print(f"a run without a label was not refused: exit {r.returncode}, {r.stderr.strip()}")
+        return 1
+    print("table matches the histories; bad arguments refused")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
