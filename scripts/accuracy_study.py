@@ -23,13 +23,14 @@ from stages.csv:
 With --measure consolidation (a triaxial scene with consolidation only), from the last row of
 history.csv:
   e_error      |e - e_ref| at the end of consolidation, e from the membrane volume [-]
-  sigma3_error |sigma3 measured on the membrane contacts - sigma3 applied| / sigma3 applied [-]
-               (of the run itself: the membrane's own error, not a difference to the reference)
+  sigma3_error |sigma3 measured on the lateral boundary - sigma3 applied| / sigma3 applied [-]
+               (of the run itself: the boundary's own error, not a difference to the reference)
 With --measure shear (a triaxial scene with shear), from the history rows after consolidation:
   eps_v_error  |eps_v - eps_v_ref| at the end of the test [-]
-  q_error      the larger of |q_peak - q_peak_ref| / q_peak_ref and |q_end - q_end_ref| / q_end_ref
-               (q_end: q in the last row, at the target strain) [-]
-  The reference's own largest sigma3 error on the membrane in shear is given with it.
+  q_error      the largest of |q_peak - q_peak_ref| / q_peak_ref, |q_end - q_end_ref| / q_end_ref
+               (q_end: q in the last row, at the target strain) and, when both runs reach 5 %
+               axial strain, |q_5 - q_5_ref| / q_5_ref [-]
+  The reference's own largest sigma3 error on the lateral boundary in shear is given with it.
 Writes DIR/accuracy.csv, DIR/accuracy.md and DIR/accuracy.png (matplotlib).
 """
 import argparse
@@ -122,12 +123,20 @@ def shear_result(out):
         raise RunFailed("no shear rows in history.csv")
     q = [float(r["q_Pa"]) for r in rows]
     s3 = max(abs(float(r["sigma3_boundary_Pa"]) - float(r["sigma3_Pa"])) / float(r["sigma3_Pa"]) for r in rows)
-    return {"q_peak": max(q), "q_end": q[-1], "eps_v_end": float(rows[-1]["eps_v"]), "sigma3_error": s3}
+    q5 = None  # q at 5 % axial strain, linear between rows (tests that reach it)
+    for a, b in zip(rows, rows[1:]):
+        ea, eb = float(a["eps_a"]), float(b["eps_a"])
+        if ea <= 0.05 <= eb and eb > ea:
+            q5 = float(a["q_Pa"]) + (0.05 - ea) / (eb - ea) * (float(b["q_Pa"]) - float(a["q_Pa"]))
+            break
+    return {"q_peak": max(q), "q_5": q5, "q_end": q[-1], "eps_v_end": float(rows[-1]["eps_v"]), "sigma3_error": s3}
 
 
 def shear_errors(res, ref):
-    q_err = max(abs(res["q_peak"] - ref["q_peak"]) / abs(ref["q_peak"]),
-                abs(res["q_end"] - ref["q_end"]) / abs(ref["q_end"]))
+    pairs = [(res["q_peak"], ref["q_peak"]), (res["q_end"], ref["q_end"])]
+    if res["q_5"] is not None and ref["q_5"] is not None:
+        pairs.append((res["q_5"], ref["q_5"]))
+    q_err = max(abs(x - x_ref) / abs(x_ref) for x, x_ref in pairs)
     return abs(res["eps_v_end"] - ref["eps_v_end"]), q_err
 
 
@@ -138,11 +147,13 @@ MEASURES = {
                   ("largest |e - e_ref|", "compression slope error"), "slope error",
                   lambda ref: f"compression slope {slope([ref[t] for t in sorted(ref)]):.5g}"),
     "consolidation": (consolidation_result, consolidation_errors, ("e_error", "sigma3_error"),
-                      ("|e - e_ref| at the end of consolidation", "sigma3 error of the membrane"),
+                      ("|e - e_ref| at the end of consolidation", "sigma3 error of the lateral boundary"),
                       "sigma3 error", lambda ref: f"e = {ref[0]:.5f}, sigma3 error {100 * ref[1]:.2f} %"),
     "shear": (shear_result, shear_errors, ("eps_v_error", "q_error"),
-              ("|eps_v - eps_v_ref| at the end", "q error (peak and end)"), "q error",
-              lambda ref: (f"peak q {ref['q_peak']:.5g} Pa, q at the end {ref['q_end']:.5g} Pa, "
+              ("|eps_v - eps_v_ref| at the end", "q error (peak, 5 %, end)"), "q error",
+              lambda ref: (f"peak q {ref['q_peak']:.5g} Pa, "
+                           + (f"q at 5 % {ref['q_5']:.5g} Pa, " if ref["q_5"] is not None else "")
+                           + f"q at the end {ref['q_end']:.5g} Pa, "
                            f"eps_v at the end {ref['eps_v_end']:.4g}, largest sigma3 error "
                            f"{100 * ref['sigma3_error']:.2f} %")),
 }
