@@ -106,6 +106,12 @@ demfe_app_test(triaxial_servo_cylinder_short ${_app}/triaxial_servo_cylinder_sho
   ${_app}/triaxial_servo_cylinder_short.expected.csv
   "step=0,0;particles=0,0;sigma_v_Pa=1e-6,1;sigma_h_Pa=1e-6,1;sigma3_boundary_Pa=1e-6,1;q_Pa=1e-6,1;e=1e-9,0;eps_a=1e-6,1e-12;eps_v=1e-6,1e-12;volume_m3=1e-9,0")
 
+# Cemented triaxial (parallel bonds, Weibull m = 0.5) on the servo cylinder: bonds failing as the
+# specimen shears; intact bond count exact, q and eps_v pinned.
+demfe_app_test(triaxial_cemented_short ${_app}/triaxial_cemented_short.prm
+  ${_app}/triaxial_cemented_short.expected.csv
+  "step=0,0;particles=0,0;intact_bonds=0,0;failed_bonds=0,0;sigma_v_Pa=1e-6,1;sigma3_boundary_Pa=1e-6,1;q_Pa=1e-6,1;e=1e-9,0;eps_a=1e-6,1e-12;eps_v=1e-6,1e-12")
+
 # --- robustness: kill with SIGKILL three times at random moments, resume, compare with the
 # uninterrupted run byte for byte (tests/tools/kill_resume.py). One scene per kind of state:
 # crushing grains (fragments, strengths, RNG, breakage log), cemented grains with bonds failing
