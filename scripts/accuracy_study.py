@@ -112,6 +112,16 @@ def consolidation_errors(res, ref):
     return abs(res[0] - ref[0]), res[1]
 
 
+def value_at(rows, x_name, y_name, x):
+    """y at x, linear between the first two successive rows that bracket it; None if no row pair
+    does (a test that never reached x)."""
+    for a, b in zip(rows, rows[1:]):
+        xa, xb = float(a[x_name]), float(b[x_name])
+        if xa <= x <= xb and xb > xa:
+            return float(a[y_name]) + (x - xa) / (xb - xa) * (float(b[y_name]) - float(a[y_name]))
+    return None
+
+
 def shear_result(out):
     """Shear rows (after the consolidation point of stages.csv): peak q, q and eps_v in the last
     row, the largest relative sigma3 error of the membrane."""
@@ -123,13 +133,8 @@ def shear_result(out):
         raise RunFailed("no shear rows in history.csv")
     q = [float(r["q_Pa"]) for r in rows]
     s3 = max(abs(float(r["sigma3_boundary_Pa"]) - float(r["sigma3_Pa"])) / float(r["sigma3_Pa"]) for r in rows)
-    q5 = None  # q at 5 % axial strain, linear between rows (tests that reach it)
-    for a, b in zip(rows, rows[1:]):
-        ea, eb = float(a["eps_a"]), float(b["eps_a"])
-        if ea <= 0.05 <= eb and eb > ea:
-            q5 = float(a["q_Pa"]) + (0.05 - ea) / (eb - ea) * (float(b["q_Pa"]) - float(a["q_Pa"]))
-            break
-    return {"q_peak": max(q), "q_5": q5, "q_end": q[-1], "eps_v_end": float(rows[-1]["eps_v"]), "sigma3_error": s3}
+    return {"q_peak": max(q), "q_5": value_at(rows, "eps_a", "q_Pa", 0.05), "q_end": q[-1],
+            "eps_v_end": float(rows[-1]["eps_v"]), "sigma3_error": s3}
 
 
 def shear_errors(res, ref):

@@ -37,6 +37,10 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from plot_run import save  # noqa: E402  (atomic PNG write)
+from accuracy_study import value_at  # noqa: E402
+
 
 class InputError(Exception):
     pass
@@ -145,11 +149,7 @@ def analyse(label, run_dir):
         q = [float(r["q_Pa"]) for r in shear]
         k = max(range(len(q)), key=q.__getitem__)
         err = [sigma3_boundary(r) / float(r["sigma3_Pa"]) - 1.0 for r in shear]
-        q5 = None
-        for a, b in zip(shear, shear[1:]):
-            ea, eb = float(a["eps_a"]), float(b["eps_a"])
-            if ea <= 0.05 <= eb and eb > ea:
-                q5 = float(a["q_Pa"]) + (0.05 - ea) / (eb - ea) * (float(b["q_Pa"]) - float(a["q_Pa"]))
+        q5 = value_at(shear, "eps_a", "q_Pa", 0.05)
         res.update({"s3_mean": sum(err) / len(err), "s3_max": max(err, key=abs), "q_peak": q[k],
                     "eps_peak": float(shear[k]["eps_a"]), "q5": q5, "eps_end": float(shear[-1]["eps_a"]),
                     "q_end": q[-1], "eps_v_end": float(shear[-1]["eps_v"])})
@@ -224,9 +224,7 @@ def main(argv):
         axis.set_xlabel("axial strain eps_a [%]")
         axis.grid(True)
         axis.legend(fontsize=8)
-    fig.tight_layout()
-    fig.savefig(os.path.join(a.out, "boundaries_q_eps_a.png"), dpi=110)
-    plt.close(fig)
+    save(fig, os.path.join(a.out, "boundaries_q_eps_a.png"))
     fig, ax = plt.subplots()
     for r in sheared:
         ax.plot([100 * float(x["eps_a"]) for x in r["shear"]],
@@ -237,9 +235,7 @@ def main(argv):
     ax.set_ylabel("sigma3 on the boundary / applied - 1 [%]")
     ax.grid(True)
     ax.legend(fontsize=8)
-    fig.tight_layout()
-    fig.savefig(os.path.join(a.out, "boundaries_sigma3.png"), dpi=110)
-    plt.close(fig)
+    save(fig, os.path.join(a.out, "boundaries_sigma3.png"))
     if sheared:
         fig, ax = plt.subplots(1, len(sheared), figsize=(3.2 * len(sheared), 5.5), squeeze=False)
         vmax = max(float(np.percentile(np.linalg.norm(r["rotation"], axis=1), 99)) for r in sheared)

@@ -31,6 +31,9 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from plot_run import save  # noqa: E402  (atomic PNG write)
+
 
 class InputError(Exception):
     pass
@@ -81,13 +84,6 @@ def fit_lines(states):
         c, minus_s, r2 = line_fit([math.log10(x) for x in p], [math.log10(s["e"]) for s in states])
         lines["log_e_log_p"] = {"intercept": c, "slope": minus_s, "r2": r2}
     return lines
-
-
-def save(fig, path):
-    fig.tight_layout()
-    fig.savefig(path + ".tmp.png", dpi=120)
-    os.replace(path + ".tmp.png", path)
-    plt.close(fig)
 
 
 def plot(out, states, lines):

@@ -31,7 +31,7 @@ import re
 import sys
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from accuracy_study import RunFailed, demfe_run  # noqa: E402
+from accuracy_study import RunFailed, demfe_run, value_at  # noqa: E402
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 DEFAULT_SWEEP = [
@@ -56,14 +56,6 @@ def shear_rows(out):
         return None, []
     consolidated = int(float(stages[0]["step"]))
     return float(stages[0]["e"]), [r for r in rows if int(float(r["step"])) > consolidated]
-
-
-def value_at(rows, x_name, y_name, x):
-    for a, b in zip(rows, rows[1:]):
-        xa, xb = float(a[x_name]), float(b[x_name])
-        if xa <= x <= xb and xb > xa:
-            return float(a[y_name]) + (x - xa) / (xb - xa) * (float(b[y_name]) - float(a[y_name]))
-    return None
 
 
 def result(out, status, wall):
