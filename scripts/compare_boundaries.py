@@ -108,7 +108,7 @@ def particle_file_at(run_dir, history, eps):
     if not sets:
         raise InputError(f"{run_dir}/particles.pvd: no data sets")
     time, name = min(((float(ts), fn) for ts, fn in sets), key=lambda s: abs(s[0] - t))
-    eps_file = next((float(r["eps_a"]) for r in history if float(r["time_s"]) >= time - 1e-12), float("nan"))
+    eps_file = float(min(history, key=lambda r: abs(float(r["time_s"]) - time))["eps_a"])
     return os.path.join(run_dir, name), eps_file
 
 
