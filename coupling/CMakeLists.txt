@@ -7,6 +7,7 @@ add_library(coupling
   run_analysis.cpp
   fe_membrane_boundary.cpp
   servo_cylinder.cpp
+  bonded_ball_membrane.cpp
   sphere_membrane_contact.cpp
 )
 target_include_directories(coupling PUBLIC ${PROJECT_SOURCE_DIR})

@@ -29,6 +29,9 @@ namespace demfe::coupling {
 
 namespace {
 
+// Materials of the system: 0 grains, 1 walls, 2 membrane balls (bonded-ball membrane only).
+constexpr int kMembraneBallMaterial = 2;
+
 std::atomic<int> g_stop_signal{0};
 extern "C" void on_stop_signal(int sig) { g_stop_signal = sig; }
 
@@ -113,16 +116,12 @@ Scene::Scene(const SceneParameters& parameters, const std::string& scene_directo
     throw SceneError("Creep/model = '" + prm_.creep.model + "' degrades grain strengths: it needs "
                      "Breakage/model = 'octahedral shear stress', not 'none'");
   const std::string& lateral = prm_.container.lateral_boundary;
-  // Effects named by the scene that this build does not provide: refuse, never ignore.
-  if (lateral == "bonded-ball membrane")
-    throw SceneError("Container/lateral boundary = '" + lateral +
-                     "': this boundary is not available yet in this build; use 'fe membrane', "
-                     "'servo cylinder', 'rigid cylinder' or 'none'");
-  const bool confined_at_sigma3 = lateral == "fe membrane" || lateral == "servo cylinder";
+  const bool bonded_balls = lateral == "bonded-ball membrane";
+  const bool confined_at_sigma3 = lateral == "fe membrane" || lateral == "servo cylinder" || bonded_balls;
   if (confined_at_sigma3 != (prm_.scene.procedure == "triaxial"))
     throw SceneError("Container/lateral boundary = '" + lateral + "' with Scene/procedure = '" +
-                     prm_.scene.procedure + "': the triaxial procedure runs with the FE membrane or the "
-                     "servo cylinder, and these two only in the triaxial procedure");
+                     prm_.scene.procedure + "': the triaxial procedure runs with the FE membrane, the "
+                     "bonded-ball membrane or the servo cylinder, and these only in the triaxial procedure");
   if (confined_at_sigma3 && prm_.specimen.generation == "lattice")
     throw SceneError("Specimen/generation = 'lattice' with Container/lateral boundary = '" + lateral +
                      "': use 'radius expansion' (made in the rigid cylinder, which then confines at "
@@ -164,8 +163,19 @@ Scene::Scene(const SceneParameters& parameters, const std::string& scene_directo
                      " exclude each other: set one of them to 0");
   ks.track_energy = prm_.output.energy_accounting;
 
-  system_ = std::make_unique<dem::System>(std::vector<dem::Material>{grain, wall},
-                                          dem::make_contact_law(prm_.contact.model), ks);
+  std::vector<dem::Material> materials = {grain, wall};
+  if (bonded_balls) {
+    const auto& bb = prm_.bonded_ball_membrane;
+    dem::Material ball = grain;
+    ball.name = "membrane ball";
+    ball.density = bb.density;
+    ball.friction = bb.friction;
+    ball.normal_stiffness = bb.normal_stiffness;
+    ball.shear_stiffness = bb.shear_stiffness;
+    ball.shear_modulus = bb.shear_modulus;
+    materials.push_back(ball);
+  }
+  system_ = std::make_unique<dem::System>(materials, dem::make_contact_law(prm_.contact.model), ks);
   if (prm_.specimen.generation == "radius expansion") {
     // The container comes first (the grains expand inside it); the expansion itself runs at
     // the start of run(), so that `demfe check` stays quick.
@@ -229,6 +239,41 @@ Scene::Scene(const SceneParameters& parameters, const std::string& scene_directo
         throw SceneError(std::string("FE membrane: ") + e.what());
       }
       lateral_ = membrane_.get();
+    } else if (prm_.container.lateral_boundary == "bonded-ball membrane") {
+      // Balls of 2/3 d_min (the reference study) of the grains to be made, or of those given.
+      double d_min = std::numeric_limits<double>::infinity();
+      for (const double d : planned_diameters_) d_min = std::min(d_min, d);
+      if (planned_diameters_.empty()) d_min = 2.0 * system_->particles().min_radius();
+      const auto& bb = prm_.bonded_ball_membrane;
+      BondedBallMembraneSettings bs;
+      bs.ball_diameter = bb.ball_diameter_ratio * d_min;
+      // Automatic stiffness k = 75 sigma3 d_b: the reference study's 0.6 MN/m for balls of
+      // 0.667 mm at 12 MPa, scaled so that the hoop tension at the relief threshold,
+      // k (0.01 r_b), keeps the same share of a ball's pressure load sigma3 d_b^2.
+      membrane_ball_stiffness_ = bb.normal_stiffness > 0.0 ? bb.normal_stiffness : 75.0 * t.cell_pressure * bs.ball_diameter;
+      system_->set_stiffness(kMembraneBallMaterial, membrane_ball_stiffness_,
+                             bb.shear_stiffness > 0.0 ? bb.shear_stiffness : membrane_ball_stiffness_);
+      bs.extension = bb.extension;
+      bs.material = kMembraneBallMaterial;
+      // Automatic bond stiffness k_b = sigma3 R_0: a ring of n bonds shortened by the radial
+      // strain eps_r carries, per ball, 2 pi k_b eps_r / n of the pressure load sigma3 L_in t / n,
+      // a share k_b eps_r / (sigma3 R_0 sqrt(3)/2) = 1.15 eps_r whatever the specimen's size. It is
+      // the reference study's 0.3 MN/m (two balls of 0.6 MN/m in series) at 12 MPa and R_0 = 25 mm.
+      bs.bond_stiffness = bb.bond_stiffness > 0.0 ? bb.bond_stiffness
+                                                  : t.cell_pressure * 0.5 * prm_.container.diameter;
+      membrane_bond_stiffness_ = bs.bond_stiffness;
+      bs.bond_strength = bb.bond_strength;
+      bs.hoop_relief_stretch = bb.hoop_relief_stretch;
+      bs.hoop_relief_expansion = bb.hoop_relief_expansion;
+      bs.hoop_relief_interval = bb.hoop_relief_interval;
+      bs.wrinkling = bb.wrinkling;
+      try {
+        bonded_membrane_ = std::make_unique<BondedBallMembrane>(*system_, bottom_wall_, top_wall_,
+                                                                0.5 * prm_.container.diameter, 0.0, 0.0, bs);
+      } catch (const std::invalid_argument& e) {
+        throw SceneError(std::string("Bonded-ball membrane: ") + e.what());
+      }
+      lateral_ = bonded_membrane_.get();
     } else {
       // The cylinder the specimen was made in stays, its radius servo-controlled to sigma3 with
       // the platen servo's gain, speed and acceleration caps (subsection Oedometer).
@@ -579,7 +624,8 @@ void Scene::build_container() {
   // replaced by the membrane at the start of the run; the servo cylinder is that cylinder.
   has_cylinder_ = prm_.container.lateral_boundary == "rigid cylinder" ||
                   prm_.container.lateral_boundary == "servo cylinder" ||
-                  prm_.container.lateral_boundary == "fe membrane";
+                  prm_.container.lateral_boundary == "fe membrane" ||
+                  prm_.container.lateral_boundary == "bonded-ball membrane";
   dem::make_cylinder_container(sys.walls(), 0.0, H, has_cylinder_ ? R : 0.0, 1);
   bottom_wall_ = 0;
   top_wall_ = 1;
@@ -653,6 +699,22 @@ std::vector<std::string> Scene::effects_table() const {
                                             (prm_.membrane_contact.normal_stiffness > 0.0 ? "" : " (automatic)") +
                                             ", friction " + fmt(prm_.membrane_contact.friction)));
   }
+  if (bonded_membrane_) {
+    const auto& bb = prm_.bonded_ball_membrane;
+    t.push_back(row("membrane balls",
+                    "balls of " + fmt(bb.ball_diameter_ratio) + " d_min, density " + fmt(bb.density) +
+                        " kg/m^3, " +
+                        (prm_.contact.model == "linear"
+                             ? "k_n = " + fmt(membrane_ball_stiffness_) + " N/m" +
+                                   (bb.normal_stiffness > 0.0 ? "" : " (automatic, 75 sigma3 d_b)")
+                             : "G = " + fmt(bb.shear_modulus) + " Pa") +
+                        ", friction " + fmt(bb.friction) + ", contact bonds " + fmt(membrane_bond_stiffness_) +
+                        " N/m (strength " + fmt(bb.bond_strength) + " N), " + fmt(bb.extension) +
+                        " H beyond the platens, hoop relief above a stretch of " + fmt(bb.hoop_relief_stretch) +
+                        " r_b by " + fmt(bb.hoop_relief_expansion) + " every " +
+                        std::to_string(bb.hoop_relief_interval) + " steps, wrinkling " +
+                        (bb.wrinkling ? "on" : "off")));
+  }
   if (bond_recipe_) {
     const auto& b = prm_.bonds;
     const bool parallel = b.model == "parallel";
@@ -715,9 +777,12 @@ std::vector<std::string> Scene::numerical_checks() const {
                                      " to generate by radius expansion, diameter " + fmt(*lo) + " .. " +
                                      fmt(*hi) + " m (size ratio " + fmt(*hi / *lo) + ")"));
   } else {
-    t.push_back(row("particles", std::to_string(p.size()) + ", radius " + fmt(p.min_radius()) +
-                                     " .. " + fmt(p.max_radius()) + " m (size ratio " +
-                                     fmt(p.max_radius() / p.min_radius()) + ")"));
+    t.push_back(row("particles", std::to_string(p.grain_count()) + ", radius " + fmt(p.min_grain_radius()) +
+                                     " .. " + fmt(p.max_grain_radius()) + " m (size ratio " +
+                                     fmt(p.max_grain_radius() / p.min_grain_radius()) + ")" +
+                                     (p.grain_count() < p.size()
+                                          ? ", and " + std::to_string(p.size() - p.grain_count()) + " membrane balls"
+                                          : std::string())));
   }
   t.push_back(row("specimen", "H_0 = " + fmt(initial_height_) + " m, e_0 = " +
                                   fmt(area_ * initial_height_ / solid_volume_ - 1.0)));
@@ -801,13 +866,14 @@ Scene::Measurements Scene::measure() const {
     const dem::CylinderRegion region{radius, w.planes[bottom_wall_].point.z(), w.planes[top_wall_].point.z()};
     if (has_cylinder_) {
       m.e_voxel = dem::voxel_count(p, region, voxel_cell_).voids_ratio();
-    } else if (membrane_) {
+    } else if (membrane_ || bonded_membrane_) {
       // The membrane bounds the specimen: the solid volume by voxels (overlaps counted once) in
       // a cylinder that holds every grain, the total volume the membrane's, e = V / V_s - 1.
       dem::CylinderRegion all = region;
       all.radius = 0.0;
       for (std::size_t i = 0; i < p.size(); ++i)
-        all.radius = std::max(all.radius, std::hypot(p.position[i].x(), p.position[i].y()) + p.radius[i]);
+        if (p.is_grain(i))
+          all.radius = std::max(all.radius, std::hypot(p.position[i].x(), p.position[i].y()) + p.radius[i]);
       const dem::VoxelCount solid = dem::voxel_count(p, all, voxel_cell_);
       if (solid.solid_cells > 0) m.e_voxel = m.volume / solid.solid_volume() - 1.0;
     }
@@ -821,7 +887,7 @@ Scene::Measurements Scene::measure() const {
     // Inside the lateral boundary: three spheres on the axis at H/4, H/2 and 3H/4, kept 1.5 d_max
     // clear of it and of the platens so that no grain they count touches either.
     const double zb = w.planes[bottom_wall_].point.z();
-    const double dmax = 2.0 * p.max_radius();
+    const double dmax = 2.0 * p.max_grain_radius();
     const double rs = std::min({0.4 * std::min(prm_.container.diameter, m.height),
                                 0.5 * prm_.container.diameter - 1.5 * dmax, 0.25 * m.height - 1.5 * dmax});
     if (rs > dmax) {
@@ -862,8 +928,9 @@ Scene::Measurements Scene::measure() const {
   const double rate = std::abs(w.planes[top_wall_].velocity.z() - w.planes[bottom_wall_].velocity.z()) / m.height;
   const double p_mean = has_cylinder_ ? (m.sigma_v + 2.0 * m.sigma_h) / 3.0 : m.sigma_v;
   double mean_d = 0.0;
-  for (const double r : p.radius) mean_d += 2.0 * r;
-  mean_d /= static_cast<double>(std::max<std::size_t>(1, p.size()));
+  for (std::size_t i = 0; i < p.size(); ++i)
+    if (p.is_grain(i)) mean_d += 2.0 * p.radius[i];
+  mean_d /= static_cast<double>(std::max<std::size_t>(1, p.grain_count()));
   m.inertial_number = p_mean > 0.0 ? rate * mean_d * std::sqrt(prm_.grains.density / p_mean) : nan;
   const double work = sys.energy().wall_work;
   m.kinetic_to_work = work > 0.0 ? sys.kinetic_energy() / work : nan;
@@ -885,8 +952,8 @@ void Scene::write_crushing_analysis(const std::string& dir, const std::vector<do
     return s.str();
   };
   std::ostringstream js;
-  js << std::setprecision(10) << "{\n  \"hardening_exponent_b\": " << b << ",\n  \"particles\": " << p.size()
-     << ",\n  \"breakages\": " << breakage_->total_breakages() << ",\n  \"d_min_m\": " << 2.0 * p.min_radius();
+  js << std::setprecision(10) << "{\n  \"hardening_exponent_b\": " << b << ",\n  \"particles\": " << p.grain_count()
+     << ",\n  \"breakages\": " << breakage_->total_breakages() << ",\n  \"d_min_m\": " << 2.0 * p.min_grain_radius();
   // The compression line is that of the oedometer stages (the triaxial test has none).
   if (prm_.scene.procedure != "triaxial") {
     try {
@@ -903,8 +970,15 @@ void Scene::write_crushing_analysis(const std::string& dir, const std::vector<do
       log.line(std::string("compression line not analysed: ") + ex.what());
     }
   }
-  std::vector<double> diameters(p.size()), radii = p.radius;
-  for (std::size_t i = 0; i < p.size(); ++i) diameters[i] = 2.0 * p.radius[i];
+  // The grains only (a bonded-ball membrane's balls are not in the specimen), renumbered.
+  std::vector<double> diameters, radii;
+  std::vector<std::size_t> grain_number(p.size(), dem::ParticleStore::npos);
+  for (std::size_t i = 0; i < p.size(); ++i)
+    if (p.is_grain(i)) {
+      grain_number[i] = radii.size();
+      radii.push_back(p.radius[i]);
+      diameters.push_back(2.0 * p.radius[i]);
+    }
   try {
     const dem::FractalFit f = dem::fractal_dimension(diameters);
     js << ",\n  \"fractal\": {\"dimension\": " << f.dimension << ", \"d_lo_m\": " << f.d_lo
@@ -915,8 +989,11 @@ void Scene::write_crushing_analysis(const std::string& dir, const std::vector<do
     log.line(std::string("fractal dimension not fitted: ") + ex.what());
   }
   dem::ContactPairs contacts;
-  for (std::size_t c = 0; c < sys.pair_list().size(); ++c)
-    if (sys.pair_force(c).squaredNorm() > 0.0) contacts.emplace_back(sys.pair_list()[c].i, sys.pair_list()[c].j);
+  for (std::size_t c = 0; c < sys.pair_list().size(); ++c) {
+    const std::size_t i = grain_number[sys.pair_list()[c].i], j = grain_number[sys.pair_list()[c].j];
+    if (sys.pair_force(c).squaredNorm() > 0.0 && i != dem::ParticleStore::npos && j != dem::ParticleStore::npos)
+      contacts.emplace_back(i, j);
+  }
   if (!contacts.empty()) {
     js << ",\n  \"same_size_neighbour_fraction\": " << dem::same_size_neighbour_fraction(radii, contacts)
        << ",\n  \"contacts_per_size_rank\": [";
@@ -968,6 +1045,7 @@ void Scene::save_model_state(dem::StateWriter& out) const {
   program_->save(out);
   if (membrane_) membrane_->save(out);
   if (servo_cylinder_) servo_cylinder_->save(out);
+  if (bonded_membrane_) bonded_membrane_->save(out);
 }
 
 void Scene::load_model_state(dem::StateReader& in) {
@@ -984,6 +1062,7 @@ void Scene::load_model_state(dem::StateReader& in) {
     program_->load(in);
     if (membrane_) membrane_->load(in);
     if (servo_cylinder_) servo_cylinder_->load(in);
+    if (bonded_membrane_) bonded_membrane_->load(in);
   } catch (const dem::StateError& e) {
     throw RunFailure(std::string("the checkpoint does not fit this scene: ") + e.what());
   }
@@ -1070,6 +1149,23 @@ RunStatus Scene::run(const RunOptions& options) {
              " nodes, " + std::to_string(membrane_->triangle_count()) + " triangles, contact stiffness " +
              fmt(membrane_contact_stiffness_) + " N/m");
   }
+  if (bonded_membrane_ && !checkpoint) {
+    // The specimen was made in the rigid cylinder; the bonded-ball membrane takes its place.
+    sys.walls().cylinders.clear();
+    has_cylinder_ = false;
+    try {
+      bonded_membrane_->build();
+    } catch (const std::invalid_argument& e) {
+      throw SceneError(std::string("Bonded-ball membrane: ") + e.what());
+    }
+    sys.update_time_step();
+    log.line("rigid cylinder replaced by the bonded-ball membrane: " + std::to_string(bonded_membrane_->ball_count()) +
+             " balls in " + std::to_string(bonded_membrane_->row_count()) + " rows of " +
+             std::to_string(bonded_membrane_->balls_per_row()) + " (" +
+             std::to_string(bonded_membrane_->free_row_count()) + " free, the rest clamped to the platens), " +
+             std::to_string(bonded_membrane_->bond_count()) + " contact bonds, ring radius " +
+             fmt(bonded_membrane_->ring_radius()) + " m");
+  }
   auto limit_time_step = [&] {
     if (!membrane_) return;
     // The step must also resolve the membrane and the penalty contact (DESIGN §4, §5).
@@ -1100,7 +1196,8 @@ RunStatus Scene::run(const RunOptions& options) {
     dem::write_packing((dir / "packing_initial.csv").string(), sys.particles());
   const bool oedometer = oedometer_ != nullptr;
   const bool creep = !creep_times_.empty();
-  const bool voxel = (has_cylinder_ || membrane_) && prm_.output.voxel_cell_fraction > 0.0;
+  const bool flexible = membrane_ || bonded_membrane_;  // a membrane, not a rigid wall, holds the grains
+  const bool voxel = (has_cylinder_ || flexible) && prm_.output.voxel_cell_fraction > 0.0;
   const bool energy = prm_.output.energy_accounting;
   std::vector<std::string> columns = {"step", "time_s", "wall_s", "dt_s", "particles", "contacts",
                                       "kinetic_J", "unbalanced_ratio", "sigma_v_Pa", "sigma_top_Pa",
@@ -1109,7 +1206,7 @@ RunStatus Scene::run(const RunOptions& options) {
   columns.insert(columns.end(), {"e"});
   if (voxel) columns.push_back("e_voxel");
   columns.insert(columns.end(), {"eps_a", "inertial_number", "kinetic_to_work"});
-  if (has_cylinder_ || membrane_) columns.insert(columns.end(), {"sphere_sigma_zz_Pa", "sphere_sigma_rr_Pa"});
+  if (has_cylinder_ || flexible) columns.insert(columns.end(), {"sphere_sigma_zz_Pa", "sphere_sigma_rr_Pa"});
   if (oedometer) columns.push_back("sigma_target_Pa");
   if (breakage_) columns.insert(columns.end(), {"breakages", "d_min_m", "original_mass_broken_pct"});
   if (creep) columns.push_back("creep_time_s");
@@ -1123,6 +1220,7 @@ RunStatus Scene::run(const RunOptions& options) {
                                    "membrane_penetration_m"});
   const bool hoop_relief = membrane_ && prm_.fe_membrane.hoop_relief_stretch > 0.0;
   if (hoop_relief) columns.push_back("membrane_hoop_growth");
+  if (bonded_membrane_) columns.insert(columns.end(), {"membrane_contacts", "membrane_hoop_reliefs"});
   if (energy)
     columns.insert(columns.end(), {"strain_J", "slip_J", "damping_J", "viscous_J", "wall_work_J",
                                    "body_work_J", "energy_balance_J"});
@@ -1165,16 +1263,16 @@ RunStatus Scene::run(const RunOptions& options) {
     run_guards();
     const Measurements m = measure();
     std::vector<double> v = {static_cast<double>(sys.step_count()), sys.time(), elapsed(),
-                             sys.time_step(), static_cast<double>(sys.particles().size()),
+                             sys.time_step(), static_cast<double>(sys.particles().grain_count()),
                              static_cast<double>(sys.contact_count()), sys.kinetic_energy(),
                              sys.unbalanced_force_ratio(), m.sigma_v, m.sigma_top, m.sigma_bottom};
     if (has_cylinder_) v.insert(v.end(), {m.sigma_h, m.K0});
     v.push_back(m.e);
     if (voxel) v.push_back(m.e_voxel);
     v.insert(v.end(), {m.eps_a, m.inertial_number, m.kinetic_to_work});
-    if (has_cylinder_ || membrane_) v.insert(v.end(), {m.sphere_zz, m.sphere_rr});
+    if (has_cylinder_ || flexible) v.insert(v.end(), {m.sphere_zz, m.sphere_rr});
     if (oedometer) v.push_back(program_->target_stress());
-    if (breakage_) v.insert(v.end(), {static_cast<double>(breakage_->total_breakages()), 2.0 * sys.particles().min_radius(),
+    if (breakage_) v.insert(v.end(), {static_cast<double>(breakage_->total_breakages()), 2.0 * sys.particles().min_grain_radius(),
                                       100.0 * breakage_->original_mass_broken() / rp.total_mass});
     if (creep) v.push_back(oedometer_->creep_time());
     if (bonded)
@@ -1192,6 +1290,9 @@ RunStatus Scene::run(const RunOptions& options) {
       v.insert(v.end(), {static_cast<double>(membrane_->contact_count()), membrane_->min_area_ratio(),
                          m.envelope_volume, m.membrane_penetration});
     if (hoop_relief) v.push_back(membrane_->max_hoop_growth());
+    if (bonded_membrane_)
+      v.insert(v.end(), {static_cast<double>(bonded_membrane_->contact_count()),
+                         static_cast<double>(bonded_membrane_->hoop_reliefs())});
     if (energy) {
       const auto& en = sys.energy();
       v.insert(v.end(), {en.strain, en.slip_dissipated, en.damping_dissipated,
@@ -1218,13 +1319,13 @@ RunStatus Scene::run(const RunOptions& options) {
     std::vector<double> row_values = {static_cast<double>(stages.rows() + 1), static_cast<double>(sys.step_count()),
                                       sys.time(), target, m.sigma_v, m.sigma_top, m.sigma_bottom, m.sigma_h, m.K0,
                                       m.e, m.e_voxel, m.eps_a, m.sphere_zz, m.sphere_rr,
-                                      static_cast<double>(sys.particles().size())};
+                                      static_cast<double>(sys.particles().grain_count())};
     std::string extra;
     if (breakage_) {
       row_values.insert(row_values.end(), {static_cast<double>(breakage_->total_breakages()),
-                                           2.0 * sys.particles().min_radius(),
+                                           2.0 * sys.particles().min_grain_radius(),
                                            100.0 * breakage_->original_mass_broken() / rp.total_mass});
-      extra = ", " + std::to_string(sys.particles().size()) + " particles, " +
+      extra = ", " + std::to_string(sys.particles().grain_count()) + " particles, " +
               std::to_string(breakage_->total_breakages()) + " breakages";
     }
     if (creep) row_values.push_back(creep_time);
@@ -1253,7 +1354,14 @@ RunStatus Scene::run(const RunOptions& options) {
              fmt(m.e_voxel, 5) + ", sphere sigma_zz = " + fmt(m.sphere_zz) + " Pa" + extra);
   };
   auto write_particles = [&] {
-    dem::io::write_particles_vtu(particles_series.next_path(), sys.particles());
+    std::vector<dem::io::ScalarField> fields;
+    if (bonded_membrane_) {
+      // 1 for the membrane's balls (ParaView: Threshold on it shows the grains or the membrane).
+      const auto& p = sys.particles();
+      fields.push_back({"membrane_ball", std::vector<double>(p.size(), 0.0)});
+      for (std::size_t i = 0; i < p.size(); ++i) fields.back().values[i] = p.is_grain(i) ? 0.0 : 1.0;
+    }
+    dem::io::write_particles_vtu(particles_series.next_path(), sys.particles(), fields);
     particles_series.commit(sys.time());
     if (bonds_series) {
       dem::io::write_bonds_vtu(bonds_series->next_path(), sys.particles(), sys.bonds());
@@ -1286,6 +1394,7 @@ RunStatus Scene::run(const RunOptions& options) {
       membrane_->forces(sys.time());
     });
   }
+  if (bonded_membrane_) loop.attach("membrane_forces", [&] { bonded_membrane_->forces(); });
   loop.attach("integration", [&] { sys.integrate(); });
   if (membrane_) loop.attach("membrane_integration", [&] { membrane_->advance(sys.time_step()); });
   double stage_target = program_->target_stress();

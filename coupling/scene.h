@@ -12,6 +12,7 @@
 #include <string>
 #include <vector>
 
+#include "coupling/bonded_ball_membrane.h"
 #include "coupling/fe_membrane_boundary.h"
 #include "dem/breakage.h"
 #include "coupling/load_program.h"
@@ -92,7 +93,8 @@ class Scene {
   std::unique_ptr<dem::System> system_;
   std::unique_ptr<FeMembraneBoundary> membrane_;  // FE membrane lateral boundary, if named
   std::unique_ptr<ServoCylinderBoundary> servo_cylinder_;  // rigid cylinder servo-controlled to sigma3, if named
-  LateralBoundary* lateral_ = nullptr;             // the triaxial test's lateral boundary (one of the two)
+  std::unique_ptr<BondedBallMembrane> bonded_membrane_;   // bonded-ball membrane, if named
+  LateralBoundary* lateral_ = nullptr;             // the triaxial test's lateral boundary (one of the three)
   TriaxialProgram* triaxial_ = nullptr;            // program_ when the procedure is triaxial
   OedometerProgram* oedometer_ = nullptr;          // program_ for the oedometer and creep
   std::unique_ptr<dem::BreakageModel> breakage_;   // grain crushing, if named
@@ -101,6 +103,8 @@ class Scene {
   void write_bond_strengths(const std::string& dir) const;
   std::vector<double> creep_times_;                // [s], creep procedure
   double membrane_contact_stiffness_ = 0.0;        // [N/m]
+  double membrane_ball_stiffness_ = 0.0;           // bonded-ball membrane: ball normal stiffness [N/m]
+  double membrane_bond_stiffness_ = 0.0;           // bonded-ball membrane: contact bond stiffness [N/m]
   double membrane_grain_diameter_ = 0.0;           // mean grain diameter d_mean [m]
   double membrane_penetration_number_ = 0.0;       // sigma3 d_mean / (E t) [-]
   std::unique_ptr<LoadProgram> program_;

@@ -570,6 +570,67 @@ void MembraneContactSection::parse(ParameterHandler& prm) {
   prm.leave_subsection();
 }
 
+void BondedBallMembraneSection::declare(ParameterHandler& prm) {
+  prm.enter_subsection("Bonded-ball membrane");
+  prm.declare_entry("ball diameter ratio", "0.6666666667", Double(0.05, 2.0),
+                    "Diameter of the membrane balls as a fraction of the smallest grain diameter "
+                    "d_min [-] (2/3 in the reference study). Only with Container/lateral boundary = "
+                    "bonded-ball membrane.");
+  prm.declare_entry("extension", "0.2", Double(0.0, 2.0),
+                    "Length of membrane beyond the specimen, as a fraction of its height [-]: half "
+                    "below the bottom platen, half above the top one; those rows are clamped to "
+                    "their platen (the o-rings).");
+  prm.declare_entry("density", "1000", Double(1e-3), "Density of the membrane balls [kg/m^3].");
+  prm.declare_entry("normal stiffness", "0", Double(0.0),
+                    "Normal stiffness of a membrane ball for the linear law [N/m], in series with "
+                    "the grain's; 0 = automatic, 75 sigma3 d_b (the reference study's 0.6 MN/m for "
+                    "balls of 0.667 mm at sigma3 = 12 MPa, scaled with the load a ball carries).");
+  prm.declare_entry("shear stiffness", "0", Double(0.0),
+                    "Shear stiffness of a membrane ball for the linear law [N/m]; 0 = the normal stiffness.");
+  prm.declare_entry("shear modulus", "28e9", Double(1.0),
+                    "Shear modulus of the membrane balls for the Hertz–Mindlin law [Pa] (the "
+                    "contact takes the mean of the ball's and the grain's).");
+  prm.declare_entry("friction", "0.0", Double(0.0, 10.0),
+                    "Coulomb friction between grains and membrane balls [-] (0 in the reference study).");
+  prm.declare_entry("bond stiffness", "0", Double(0.0),
+                    "Normal and shear stiffness of the contact bonds between membrane balls [N/m]; "
+                    "0 = automatic, sigma3 R_0 (the reference study's 0.3 MN/m at 12 MPa for "
+                    "R_0 = 25 mm): the share of the cell pressure the membrane's hoop compression "
+                    "carries is then about 1.15 eps_r for any specimen size.");
+  prm.declare_entry("bond strength", "1e9", Double(1e-9),
+                    "Normal and shear strength of the membrane's contact bonds [N] (1e9: they never break).");
+  prm.declare_entry("hoop relief stretch", "0.01", Double(1e-6, 1.0),
+                    "Hoop-tension relief: a row whose mean bond stretch exceeds this fraction of "
+                    "its ball radius has its balls enlarged [-].");
+  prm.declare_entry("hoop relief expansion", "0.005", Double(0.0, 0.1),
+                    "Growth of a relieved row's ball radii [-] (0: no relief).");
+  prm.declare_entry("hoop relief interval", "100", Integer(0),
+                    "Steps between hoop-tension relief checks [-] (0: no relief).");
+  prm.declare_entry("wrinkling", "true", Bool(),
+                    "A bond carries at most the compression of a shortening of 'hoop relief "
+                    "stretch' r_b, so the ring does not hold the cell pressure in hoop compression "
+                    "(a rubber membrane wrinkles instead); false = the reference study's membrane.");
+  prm.leave_subsection();
+}
+
+void BondedBallMembraneSection::parse(ParameterHandler& prm) {
+  prm.enter_subsection("Bonded-ball membrane");
+  ball_diameter_ratio = prm.get_double("ball diameter ratio");
+  extension = prm.get_double("extension");
+  density = prm.get_double("density");
+  normal_stiffness = prm.get_double("normal stiffness");
+  shear_stiffness = prm.get_double("shear stiffness");
+  shear_modulus = prm.get_double("shear modulus");
+  friction = prm.get_double("friction");
+  bond_stiffness = prm.get_double("bond stiffness");
+  bond_strength = prm.get_double("bond strength");
+  hoop_relief_stretch = prm.get_double("hoop relief stretch");
+  hoop_relief_expansion = prm.get_double("hoop relief expansion");
+  hoop_relief_interval = static_cast<unsigned int>(prm.get_integer("hoop relief interval"));
+  wrinkling = prm.get_bool("wrinkling");
+  prm.leave_subsection();
+}
+
 void PlatenCompressionSection::declare(ParameterHandler& prm) {
   prm.enter_subsection("Platen compression");
   prm.declare_entry("platen speed", "0.05", Double(1e-9, 100.0),
@@ -652,6 +713,7 @@ void SceneParameters::declare(ParameterHandler& prm) {
   OedometerSection::declare(prm);
   TriaxialSection::declare(prm);
   MembraneContactSection::declare(prm);
+  BondedBallMembraneSection::declare(prm);
   membrane_fe::MembraneParameters::declare(prm);
   OutputSection::declare(prm);
 }
@@ -670,6 +732,7 @@ void SceneParameters::parse(ParameterHandler& prm) {
   oedometer.parse(prm);
   triaxial.parse(prm);
   membrane_contact.parse(prm);
+  bonded_ball_membrane.parse(prm);
   fe_membrane = membrane_fe::MembraneParameters::parse(prm);
   output.parse(prm);
 }

@@ -194,6 +194,25 @@ struct MembraneContactSection {
   void parse(ParameterHandler& prm);
 };
 
+// The bonded-ball membrane of the reference study (coupling/bonded_ball_membrane.h).
+struct BondedBallMembraneSection {
+  double ball_diameter_ratio = 0.0;  // d_b / d_min [-]
+  double extension = 0.0;            // [-] of the specimen height
+  double density = 0.0;              // [kg/m^3]
+  double normal_stiffness = 0.0;     // [N/m] linear law, per ball
+  double shear_stiffness = 0.0;      // [N/m] linear law, per ball
+  double shear_modulus = 0.0;        // [Pa] Hertz–Mindlin
+  double friction = 0.0;             // [-]
+  double bond_stiffness = 0.0;       // [N/m]
+  double bond_strength = 0.0;        // [N]
+  double hoop_relief_stretch = 0.0;  // [-]
+  double hoop_relief_expansion = 0.0;  // [-]
+  unsigned int hoop_relief_interval = 0;  // [steps]
+  bool wrinkling = true;
+  static void declare(ParameterHandler& prm);
+  void parse(ParameterHandler& prm);
+};
+
 struct PlatenCompressionSection {
   double platen_speed = 0.0;       // [m/s]
   unsigned int ramp_steps = 0;     // steps over which the speed ramps up linearly
@@ -232,6 +251,7 @@ struct SceneParameters {
   OedometerSection oedometer;
   TriaxialSection triaxial;
   MembraneContactSection membrane_contact;
+  BondedBallMembraneSection bonded_ball_membrane;
   membrane_fe::MembraneParameters fe_membrane;
   OutputSection output;
 

@@ -208,6 +208,16 @@ void BondSet::resolve_indices(const ParticleStore& p, double time) {
   if (lost) fail_marked(p, time, marks_);
 }
 
+void BondSet::lengthen(std::size_t k, double delta) {
+  Bond& b = bonds_.at(k);
+  b.normal_force -= b.properties.normal_stiffness * b.properties.area() * delta;
+}
+
+void BondSet::limit_compression(double max_shortening) {
+  for (Bond& b : bonds_)
+    b.normal_force = std::max(b.normal_force, -b.properties.normal_stiffness * b.properties.area() * max_shortening);
+}
+
 void BondSet::fail(std::size_t k, BondFailure failure, const ParticleStore& p, double time) {
   if (k >= bonds_.size()) throw std::out_of_range("BondSet::fail: bond index out of range");
   marks_.assign(bonds_.size(), BondFailure::intact);

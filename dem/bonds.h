@@ -146,6 +146,12 @@ class BondSet {
   std::vector<std::uint32_t> bonds_per_particle(const ParticleStore& p) const;
   // Indices (into bonds()) of the intact bonds attached to grain id.
   std::vector<std::size_t> bonds_of(GlobalId id) const;
+  // The bond's rest length grows by delta [m] (its grains grew: the membrane's hoop-tension
+  // relief): the normal force drops by k_n A delta (F_n = k_n A (stretch), tension positive).
+  void lengthen(std::size_t k, double delta);
+  // Wrinkling of a membrane of bonded balls: every intact bond keeps at most the compression of a
+  // shortening `max_shortening` [m], F_n >= -k_n A max_shortening (tension positive).
+  void limit_compression(double max_shortening);
   // Removes intact bond k, logging it as failed.
   void fail(std::size_t k, BondFailure failure, const ParticleStore& p, double time);
   // Re-bonds bond k: its end at grain old_id moves to grain new_id (a fragment of old_id), with

@@ -96,7 +96,7 @@ void BreakageModel::assign_strengths(System& system) {
   ParticleStore& p = system.particles();
   p.enable_breakage_arrays();
   for (std::size_t i = 0; i < p.size(); ++i)
-    if (std::isinf(p.strength[i])) p.strength[i] = settings_.strength.sample(2.0 * p.radius[i], rng_);
+    if (std::isinf(p.strength[i]) && p.is_grain(i)) p.strength[i] = settings_.strength.sample(2.0 * p.radius[i], rng_);
 }
 
 void BreakageModel::set_strength_factor(double factor) {

@@ -68,6 +68,7 @@ std::optional<GuardReport> check_guards(const System& system, const GuardLimits&
   }
   const auto& walls = system.walls();
   for (std::size_t i = 0; i < p.size(); ++i) {
+    if (!p.is_grain(i)) continue;  // boundary balls touch no wall (the membrane wraps the platens)
     const Vec3& x = p.position[i];
     const double r = p.radius[i];
     for (const auto& w : walls.planes) {

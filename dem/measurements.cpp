@@ -6,15 +6,19 @@
 
 namespace demfe::dem {
 
+// Every measurement here is of the specimen: boundary balls (ParticleFlags::boundary) are left out.
+
 double solid_volume(const ParticleStore& p) {
   double v = 0.0;
-  for (const double r : p.radius) v += 4.0 / 3.0 * M_PI * r * r * r;
+  for (std::size_t i = 0; i < p.size(); ++i)
+    if (p.is_grain(i)) v += 4.0 / 3.0 * M_PI * p.radius[i] * p.radius[i] * p.radius[i];
   return v;
 }
 
 double total_surface_area(const ParticleStore& p) {
   double a = 0.0;
-  for (const double r : p.radius) a += 4.0 * M_PI * r * r;
+  for (std::size_t i = 0; i < p.size(); ++i)
+    if (p.is_grain(i)) a += 4.0 * M_PI * p.radius[i] * p.radius[i];
   return a;
 }
 
@@ -33,6 +37,7 @@ VoxelCount voxel_count(const ParticleStore& p, const CylinderRegion& region, dou
   std::vector<std::uint8_t> solid(static_cast<std::size_t>(nxy * nxy * nz), 0);
   auto index = [&](long i, long j, long k) { return static_cast<std::size_t>((k * nxy + j) * nxy + i); };
   for (std::size_t q = 0; q < p.size(); ++q) {
+    if (!p.is_grain(q)) continue;
     const Vec3& x = p.position[q];
     const double r = p.radius[q], r2 = r * r;
     const long i0 = std::max(0L, static_cast<long>(std::floor((x.x() - r - x0) / cell)));
@@ -77,7 +82,18 @@ Mat3 average_stress(const System& s, double volume) {
   for (std::size_t c = 0; c < pairs.size(); ++c) {
     const Vec3& f = s.pair_force(c);
     if (f.squaredNorm() == 0.0) continue;
-    sum += f * (p.position[pairs[c].j] - p.position[pairs[c].i]).transpose();
+    const std::uint32_t i = pairs[c].i, j = pairs[c].j;
+    if (p.is_grain(i) && p.is_grain(j)) {
+      sum += f * (p.position[j] - p.position[i]).transpose();
+      continue;
+    }
+    // A grain against a boundary ball: like a wall contact, the grain's force times the branch
+    // from the contact point to its centre (the sum over both ends of a grain pair is f (x) l).
+    const Vec3 d = p.position[j] - p.position[i];
+    const double dist = d.norm();
+    const Vec3 xc = p.position[i] + (p.radius[i] - 0.5 * (p.radius[i] + p.radius[j] - dist)) * (d / dist);
+    if (p.is_grain(j)) sum += f * (p.position[j] - xc).transpose();
+    else sum += (-f) * (p.position[i] - xc).transpose();
   }
   for (const auto& wc : s.wall_contacts()) {
     if (wc.force_on_particle.squaredNorm() == 0.0) continue;
@@ -110,6 +126,7 @@ Mat3 measurement_sphere_stress(const System& s, const Vec3& centre, double radiu
   std::vector<double> inside(p.size());
   for (std::size_t i = 0; i < p.size(); ++i) {
     const double a = p.radius[i];
+    if (!p.is_grain(i)) continue;  // a boundary ball holds no specimen stress
     inside[i] = lens_volume(radius, a, (p.position[i] - centre).norm()) / (4.0 / 3.0 * M_PI * a * a * a);
   }
   Mat3 sum = Mat3::Zero();
@@ -139,7 +156,7 @@ double envelope_volume(const ParticleStore& p, double z_min, double z_max, doubl
   if (!(ball >= 0.0)) throw std::invalid_argument("envelope_volume: ball radius must not be negative");
   double r_outer = 0.0;
   for (std::size_t i = 0; i < p.size(); ++i)
-    r_outer = std::max(r_outer, std::hypot(p.position[i].x(), p.position[i].y()) + p.radius[i] + ball);
+    if (p.is_grain(i)) r_outer = std::max(r_outer, std::hypot(p.position[i].x(), p.position[i].y()) + p.radius[i] + ball);
   if (r_outer == 0.0) return 0.0;
   const long n_theta = std::max(8L, static_cast<long>(std::ceil(2.0 * M_PI * r_outer / cell)));
   const long n_z = std::max(1L, static_cast<long>(std::ceil((z_max - z_min) / cell)));
@@ -147,6 +164,7 @@ double envelope_volume(const ParticleStore& p, double z_min, double z_max, doubl
   const double d_z = (z_max - z_min) / static_cast<double>(n_z);
   std::vector<double> r_env(static_cast<std::size_t>(n_theta * n_z), 0.0);
   for (std::size_t i = 0; i < p.size(); ++i) {
+    if (!p.is_grain(i)) continue;
     const Vec3& x = p.position[i];
     const double a = p.radius[i] + ball;  // the grain dilated by the ball
     const double rc = std::hypot(x.x(), x.y());
@@ -184,14 +202,22 @@ double envelope_volume(const ParticleStore& p, double z_min, double z_max, doubl
 }
 
 double coordination_number(const System& s) {
-  const std::size_t n = s.particles().size();
-  return n ? 2.0 * static_cast<double>(s.contact_count()) / static_cast<double>(n) : 0.0;
+  const ParticleStore& p = s.particles();
+  const std::size_t n = p.grain_count();
+  if (n == 0) return 0.0;
+  if (n == p.size()) return 2.0 * static_cast<double>(s.contact_count()) / static_cast<double>(n);
+  std::size_t contacts = 0;  // grain–grain contacts carrying force
+  const auto& pairs = s.pair_list();
+  for (std::size_t c = 0; c < pairs.size(); ++c)
+    contacts += p.is_grain(pairs[c].i) && p.is_grain(pairs[c].j) && s.pair_force(c).squaredNorm() > 0.0;
+  return 2.0 * static_cast<double>(contacts) / static_cast<double>(n);
 }
 
 namespace {
 std::vector<GradingPoint> grading(const ParticleStore& p, bool by_mass) {
-  std::vector<double> d(p.radius.begin(), p.radius.end());
-  for (auto& x : d) x *= 2.0;
+  std::vector<double> d;
+  for (std::size_t i = 0; i < p.size(); ++i)
+    if (p.is_grain(i)) d.push_back(2.0 * p.radius[i]);
   std::sort(d.begin(), d.end());
   double total = 0.0;
   for (const double x : d) total += by_mass ? x * x * x : 1.0;

@@ -1,5 +1,7 @@
 // Specimen-level measurements (DESIGN §6 "Quantities"), as library functions of the DEM state.
-// Stresses are compression positive.
+// Stresses are compression positive. They measure the specimen: boundary balls
+// (ParticleFlags::boundary, the bonded-ball membrane) are left out, and a grain's contact with
+// one counts like a wall contact.
 #pragma once
 
 #include <Eigen/Core>

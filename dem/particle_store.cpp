@@ -173,6 +173,26 @@ double ParticleStore::max_radius() const {
   return empty() ? 0.0 : *std::max_element(radius.begin(), radius.end());
 }
 
+std::size_t ParticleStore::grain_count() const {
+  std::size_t n = 0;
+  for (std::size_t i = 0; i < size(); ++i) n += is_grain(i);
+  return n;
+}
+
+double ParticleStore::min_grain_radius() const {
+  double r = std::numeric_limits<double>::infinity();
+  for (std::size_t i = 0; i < size(); ++i)
+    if (is_grain(i)) r = std::min(r, radius[i]);
+  return std::isinf(r) ? 0.0 : r;
+}
+
+double ParticleStore::max_grain_radius() const {
+  double r = 0.0;
+  for (std::size_t i = 0; i < size(); ++i)
+    if (is_grain(i)) r = std::max(r, radius[i]);
+  return r;
+}
+
 void ParticleStore::save(StateWriter& out) const {
   out.section("particles");
   out.put(position);

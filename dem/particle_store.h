@@ -21,6 +21,14 @@ class StateReader;
 
 struct ParticleFlags {
   static constexpr std::uint32_t fixed = 1u << 0;  // velocity and spin held at zero
+  // A ball of a boundary made of particles (the bonded-ball membrane), not a grain of the
+  // specimen: it has no contacts with walls or with other boundary balls (bonds join those),
+  // never breaks, and specimen measurements (volumes, voids ratio, stresses, coordination,
+  // grading, counts) leave it out.
+  static constexpr std::uint32_t boundary = 1u << 1;
+  // Velocity prescribed: the particle moves with the velocity set on it, forces do not act
+  // (the membrane's end loops clamped to the platens). Spin is held at zero.
+  static constexpr std::uint32_t driven = 1u << 2;
 };
 
 class ParticleStore {
@@ -60,6 +68,12 @@ class ParticleStore {
   bool has_breakage_arrays() const { return breakage_enabled_; }
 
   double min_radius() const;
+  // Grains only (particles without ParticleFlags::boundary): is particle i a grain, how many
+  // grains there are, their smallest and largest radius [m] (0 without grains).
+  bool is_grain(std::size_t i) const { return !(flags[i] & ParticleFlags::boundary); }
+  std::size_t grain_count() const;
+  double min_grain_radius() const;
+  double max_grain_radius() const;
 
   // Checkpoint of every array, the id counter and the enabled optional arrays (bit-exact).
   void save(StateWriter& out) const;

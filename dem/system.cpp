@@ -47,6 +47,15 @@ void System::set_friction(int material, double mu) {
   materials_[static_cast<std::size_t>(material)].friction = mu;
 }
 
+void System::set_stiffness(int material, double normal, double shear) {
+  if (material < 0 || static_cast<std::size_t>(material) >= materials_.size() || !(normal > 0.0) || !(shear > 0.0))
+    throw std::invalid_argument("System::set_stiffness: bad material or stiffness");
+  materials_[static_cast<std::size_t>(material)].normal_stiffness = normal;
+  materials_[static_cast<std::size_t>(material)].shear_stiffness = shear;
+  lists_valid_ = false;  // the contacts' coefficients are prepared at the rebuild
+  dt_due_ = true;
+}
+
 void System::set_radius(std::size_t index, double r) {
   particles_.set_radius(index, r, materials_[particles_.material[index]].density);
   lists_valid_ = false;
@@ -127,6 +136,15 @@ void System::rebuild_lists() {
       (rebuilds_ - 1) % static_cast<std::size_t>(settings_.spatial_sort_interval) == 0)
     sort_particles_spatially();
   grid_.find_pairs(particles_, skin_, candidate_scratch_);
+  // Boundary balls (a bonded-ball membrane) interact with one another through their bonds only.
+  const auto& flags = particles_.flags;
+  const bool any_boundary = std::any_of(flags.begin(), flags.end(), [](std::uint32_t f) { return f & ParticleFlags::boundary; });
+  if (any_boundary)
+    candidate_scratch_.erase(std::remove_if(candidate_scratch_.begin(), candidate_scratch_.end(),
+                                            [&](const auto& c) {
+                                              return (flags[c.first] & flags[c.second] & ParticleFlags::boundary) != 0;
+                                            }),
+                             candidate_scratch_.end());
   pairs_.resize(candidate_scratch_.size());
   for (std::size_t c = 0; c < candidate_scratch_.size(); ++c) {
     PairContact& pc = pairs_[c];
@@ -158,6 +176,7 @@ void System::rebuild_lists() {
   const auto& planes = walls_.planes;
   const auto& cyls = walls_.cylinders;
   for (std::size_t i = 0; i < n; ++i) {
+    if (flags[i] & ParticleFlags::boundary) continue;  // boundary balls touch no wall
     const Vec3& x = particles_.position[i];
     const double reach = particles_.radius[i] + skin_;
     auto add = [&](std::uint32_t w) {
@@ -551,9 +570,10 @@ void System::integrate() {
   // Local damping (Cundall): F_d,k = -alpha |F_k| sign(v_k), per component, with v at t-dt/2.
 #pragma omp parallel for reduction(+ : damp, body) schedule(static) if (n > kParallelThreshold)
   for (std::size_t i = 0; i < n; ++i) {
-    if (p.flags[i] & ParticleFlags::fixed) {
-      p.velocity[i].setZero();
+    if (p.flags[i] & (ParticleFlags::fixed | ParticleFlags::driven)) {
+      if (p.flags[i] & ParticleFlags::fixed) p.velocity[i].setZero();
       p.angular_velocity[i].setZero();
+      p.position[i] += dt * p.velocity[i];
       continue;
     }
     Vec3 f = p.force[i] + p.mass[i] * g;
@@ -633,6 +653,13 @@ void System::update_time_step_if_due() {
   }
   if (dt_due_ || steps_since_dt_ >= static_cast<std::uint64_t>(settings_.time_step_update_interval))
     update_time_step();
+}
+
+std::size_t System::compute_boundary_bond_forces() {
+  if (boundary_bonds_.empty() && boundary_bonds_.failed_count() == 0) return 0;
+  const std::size_t failed = boundary_bonds_.compute(particles_, dt_, time_);
+  if (settings_.track_energy) energy_.strain += boundary_bonds_.strain_energy();
+  return failed;
 }
 
 std::size_t System::compute_bond_forces() {
@@ -721,10 +748,11 @@ std::vector<double> System::critical_steps(std::vector<char>& touching) const {
   // Bonds add their stiffness to both grains (Potyondy & Cundall 2004 include the parallel
   // bonds in the PFC step estimate the same way), on top of the contacts or the reference one.
   std::vector<double> bond_tran, bond_rot;
-  if (!bonds_.empty()) {
-    bond_tran.assign(n, 0.0);
-    bond_rot.assign(n, 0.0);
-    for (const Bond& b : bonds_.bonds()) {
+  for (const BondSet* set : {&bonds_, &boundary_bonds_}) {
+    if (set->empty()) continue;
+    bond_tran.resize(n, 0.0);
+    bond_rot.resize(n, 0.0);
+    for (const Bond& b : set->bonds()) {
       std::size_t ia, ib;
       if (!BondSet::grain_indices(p, b, ia, ib)) continue;
       const double kt = BondSet::translational_stiffness(b);
@@ -932,6 +960,7 @@ void System::save(StateWriter& out) const {
   out.put(pending_cylinder_moves_);
   out.put(energy_);
   bonds_.save(out);
+  boundary_bonds_.save(out);
 }
 
 void System::load(StateReader& in) {
@@ -969,6 +998,7 @@ void System::load(StateReader& in) {
   in.get(pending_cylinder_moves_);
   in.get(energy_);
   bonds_.load(in);
+  boundary_bonds_.load(in);
   const std::size_t n = particles_.size();
   for (const auto& c : pairs_)
     if (c.i >= n || c.j >= n) throw StateError("checkpoint contact list refers to a particle that does not exist");

@@ -80,11 +80,18 @@ class System {
   const std::vector<Material>& materials() const { return materials_; }
   // Changes the friction coefficient of a material (e.g. low friction while generating).
   void set_friction(int material, double mu);
+  // Changes the linear-law normal and shear stiffness of a material [N/m].
+  void set_stiffness(int material, double normal, double shear);
   const ContactLaw& law() const { return law_; }
   // Cementation bonds (empty unless a scene installs them). After installing bonds, call
   // update_time_step(): bond stiffnesses enter the critical step.
   BondSet& bonds() { return bonds_; }
   const BondSet& bonds() const { return bonds_; }
+  // Bonds between boundary balls (the bonded-ball membrane), kept apart from the cementation:
+  // they enter the critical step and the checkpoint like cement bonds, but no cement count,
+  // output or stress measurement sees them.
+  BondSet& boundary_bonds() { return boundary_bonds_; }
+  const BondSet& boundary_bonds() const { return boundary_bonds_; }
   const KernelSettings& settings() const { return settings_; }
   KernelSettings& settings() { return settings_; }
 
@@ -97,6 +104,7 @@ class System {
   void compute_forces();
   // Bond forces and moments (after compute_forces(), which resets the particle forces).
   std::size_t compute_bond_forces();  // returns the bonds that failed (real-time checks)
+  std::size_t compute_boundary_bond_forces();  // the same for the boundary bonds
   void integrate();
   void move_walls();
   // One full step in the order above, for tests and simple drivers.
@@ -234,6 +242,7 @@ class System {
   WallSet walls_;
   HierarchicalGrid grid_;
   BondSet bonds_;
+  BondSet boundary_bonds_;
 
   struct OverlapRelease {
     double overlap = 0.0;

@@ -178,7 +178,11 @@ def main(argv):
     for r in sheared:
         path, r["eps_rot"] = particle_file_at(r["dir"], r["history"], eps_cmp)
         arrays = vtu_arrays(path, ["cumulative_rotation", "radius"])
-        r["points"], r["rotation"], r["radii"] = arrays["Points"], arrays["cumulative_rotation"], arrays["radius"]
+        grains = np.ones(len(arrays["radius"]), dtype=bool)
+        if r["boundary"] == "bonded-ball membrane":  # its balls are in the particle file too
+            grains = vtu_arrays(path, ["membrane_ball"])["membrane_ball"] == 0.0
+        r["points"], r["rotation"], r["radii"] = (arrays["Points"][grains], arrays["cumulative_rotation"][grains],
+                                                  arrays["radius"][grains])
         radius = float(np.max(np.hypot(r["points"][:, 0], r["points"][:, 1])))
         r["share"], r["thickness"], r["inclination"] = rotation_mode(r["points"], r["rotation"], radius)
     os.makedirs(a.out, exist_ok=True)

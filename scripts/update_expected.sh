@@ -8,7 +8,7 @@ demfe="$root/build/apps/demfe"
 tmp="$(mktemp -d)"
 trap 'rm -rf "$tmp"' EXIT
 for name in compression_short oedometer_short triaxial_hydrostatic_short triaxial_hydrostatic_1MPa_short \
-    triaxial_mesh_file_short triaxial_shear_short triaxial_crushing_increments_short triaxial_servo_cylinder_short triaxial_cemented_short \
+    triaxial_mesh_file_short triaxial_shear_short triaxial_crushing_increments_short triaxial_servo_cylinder_short triaxial_bonded_ball_short triaxial_cemented_short \
     oedometer_crushing_short creep_short \
     oedometer_cemented_short; do
   "$demfe" run "$root/tests/app/$name.prm" --output "$tmp/$name" > /dev/null

@@ -11,7 +11,7 @@ demfe_cli_error_test(unknown_parameter ${_data}/unknown_parameter.prm "unknown_p
 demfe_cli_error_test(wrong_type ${_data}/wrong_type.prm "wrong_type.prm:2: .*two millimetres")
 demfe_cli_error_test(out_of_range ${_data}/out_of_range.prm "out_of_range.prm:2: .*1.5")
 demfe_cli_error_test(missing_file ${_data}/missing.prm "missing.prm: no such scene file")
-demfe_cli_error_test(unavailable_effect ${_data}/unavailable_effect.prm "lateral boundary = 'bonded-ball membrane': this boundary is not available yet")
+demfe_cli_error_test(membrane_outside_triaxial ${_data}/membrane_outside_triaxial.prm "lateral boundary = 'bonded-ball membrane' with Scene/procedure = 'platen compression'")
 
 # The shipped scenes must pass `demfe check`.
 file(GLOB _scenes ${PROJECT_SOURCE_DIR}/apps/scenes/*.prm)
@@ -106,6 +106,13 @@ demfe_app_test(triaxial_servo_cylinder_short ${_app}/triaxial_servo_cylinder_sho
   ${_app}/triaxial_servo_cylinder_short.expected.csv
   "step=0,0;particles=0,0;sigma_v_Pa=1e-6,1;sigma_h_Pa=1e-6,1;sigma3_boundary_Pa=1e-6,1;q_Pa=1e-6,1;e=1e-9,0;eps_a=1e-6,1e-12;eps_v=1e-6,1e-12;volume_m3=1e-9,0")
 
+# The same shear on the second lateral boundary, the bonded-ball membrane: the grain count
+# excludes the membrane's 486 balls; sigma3 read by the grains, q and eps_v (from the rows'
+# polygons) pinned; hoop reliefs exact.
+demfe_app_test(triaxial_bonded_ball_short ${_app}/triaxial_bonded_ball_short.prm
+  ${_app}/triaxial_bonded_ball_short.expected.csv
+  "step=0,0;particles=0,0;membrane_hoop_reliefs=0,0;sigma_v_Pa=1e-6,1;sigma3_boundary_Pa=1e-6,1;q_Pa=1e-6,1;e=1e-9,0;eps_a=1e-6,1e-12;eps_v=1e-6,1e-12;volume_m3=1e-9,0")
+
 # Cemented triaxial (parallel bonds, Weibull m = 0.5) on the servo cylinder: bonds failing as the
 # specimen shears; intact bond count exact, q and eps_v pinned.
 demfe_app_test(triaxial_cemented_short ${_app}/triaxial_cemented_short.prm
@@ -134,6 +141,9 @@ demfe_kill_resume_test(membrane ${_app}/triaxial_hydrostatic_short.prm 2
 # The servo cylinder's PI state (its speed and integral) survives the kills.
 demfe_kill_resume_test(servo_cylinder ${_app}/triaxial_servo_cylinder_short.prm 4
   --set "Triaxial/target axial strain=0.1" --set "Output/checkpoint interval=2000")
+# The bonded-ball membrane: its rows, clamps, relief count and bonds survive the kills.
+demfe_kill_resume_test(bonded_ball ${_app}/triaxial_bonded_ball_short.prm 6
+  --set "Triaxial/target axial strain=0.05" --set "Output/checkpoint interval=2000")
 # Strain increments with breakage rounds on the membrane: the program's increment count and
 # rest counter, the strengths and the breakage log survive the kills.
 demfe_kill_resume_test(crushing_triaxial ${_app}/triaxial_crushing_increments_short.prm 5
@@ -223,13 +233,14 @@ add_test(NAME app.membrane_study_driver
     ${CMAKE_CURRENT_BINARY_DIR}/app_runs/membrane_study_driver)
 set_tests_properties(app.membrane_study_driver PROPERTIES LABELS app TIMEOUT 300)
 
-# The lateral-boundary comparison (scripts/compare_boundaries.py) on the two short shear runs,
-# FE membrane and servo cylinder.
-set_tests_properties(app.triaxial_shear_short app.triaxial_servo_cylinder_short PROPERTIES
-  FIXTURES_SETUP boundary_pair)
+# The lateral-boundary comparison (scripts/compare_boundaries.py) on the three short shear
+# runs: FE membrane, servo cylinder and bonded-ball membrane.
+set_tests_properties(app.triaxial_shear_short app.triaxial_servo_cylinder_short app.triaxial_bonded_ball_short
+  PROPERTIES FIXTURES_SETUP boundary_pair)
 add_test(NAME app.compare_boundaries
   COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/tools/check_compare_boundaries.py
     ${PROJECT_SOURCE_DIR}/scripts/compare_boundaries.py ${CMAKE_CURRENT_BINARY_DIR}/app_runs/triaxial_shear_short
     ${CMAKE_CURRENT_BINARY_DIR}/app_runs/triaxial_servo_cylinder_short
+    ${CMAKE_CURRENT_BINARY_DIR}/app_runs/triaxial_bonded_ball_short
     ${CMAKE_CURRENT_BINARY_DIR}/app_runs/compare_boundaries)
 set_tests_properties(app.compare_boundaries PROPERTIES LABELS app TIMEOUT 120 FIXTURES_REQUIRED boundary_pair)

@@ -1,13 +1,15 @@
 #!/usr/bin/env python3
-"""Test of scripts/compare_boundaries.py on the two short shear runs of the regression suite (the
-FE membrane and the servo cylinder on the same specimen):
+"""Test of scripts/compare_boundaries.py on the three short shear runs of the regression suite
+(the FE membrane, the servo cylinder and the bonded-ball membrane on the same specimen):
 
-  check_compare_boundaries.py COMPARE_BOUNDARIES_PY MEMBRANE_RUN SERVO_RUN WORK_DIR
+  check_compare_boundaries.py COMPARE_BOUNDARIES_PY MEMBRANE_RUN SERVO_RUN BONDED_BALL_RUN WORK_DIR
 
 The table's sigma3 errors and peak q must equal those computed here from each history's shear
 rows (to 1e-12: the same numbers, read twice); each run's lateral boundary must be the one its
 scene names; the rotation measures must be read from the run's last particle file, the share of
-the 10 % most rotated grains lying between 0.1 (all alike) and 1; the three PNGs must exist; an
+the 10 % most rotated grains lying between 0.1 (all alike) and 1, and the bonded-ball run's
+rotations must be those of its grains only (its particle file holds the membrane's balls too); the
+three PNGs must exist; an
 argument without LABEL= must be refused with exit code 2.
 """
 import csv
@@ -25,16 +27,17 @@ def shear_rows(run):
 
 
 def main():
-    script, membrane, servo, work = sys.argv[1:5]
+    script, membrane, servo, bonded, work = sys.argv[1:6]
     shutil.rmtree(work, ignore_errors=True)
-    r = subprocess.run(["/usr/bin/python3", script, work, f"membrane={membrane}", f"servo={servo}"],
-                       capture_output=True, text=True)
+    r = subprocess.run(["/usr/bin/python3", script, work, f"membrane={membrane}", f"servo={servo}",
+                        f"balls={bonded}"], capture_output=True, text=True)
     if r.returncode != 0:
         print(f"compare_boundaries.py failed: {r.stderr}")
         return 1
     with open(os.path.join(work, "boundaries.csv")) as f:
         table = {row["label"]: row for row in csv.DictReader(f)}
-    for label, run, boundary in (("membrane", membrane, "fe membrane"), ("servo", servo, "servo cylinder")):
+    for label, run, boundary in (("membrane", membrane, "fe membrane"), ("servo", servo, "servo cylinder"),
+                                 ("balls", bonded, "bonded-ball membrane")):
         row, shear = table[label], shear_rows(run)
         err = [float(x["sigma3_boundary_Pa"]) / float(x["sigma3_Pa"]) - 1.0 for x in shear]
         expected = {"s3_mean": sum(err) / len(err), "s3_max": max(err, key=abs),

@@ -83,12 +83,12 @@ TEST(Cli, MissingFile) {
   EXPECT_NE(r.err.find("does_not_exist.prm: no such scene file"), std::string::npos) << r.err;
 }
 
-TEST(Cli, UnavailableEffectIsRefusedNotIgnored) {
-  const Result r = cli({"check", data("unavailable_effect.prm")});
+TEST(Cli, LateralBoundaryOutsideItsProcedureIsRefused) {
+  const Result r = cli({"check", data("membrane_outside_triaxial.prm")});
   EXPECT_EQ(r.code, 2);
   EXPECT_EQ(lines(r.err), 1) << r.err;
-  EXPECT_NE(r.err.find("Container/lateral boundary = 'bonded-ball membrane'"), std::string::npos) << r.err;
-  EXPECT_NE(r.err.find("not available yet"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("Container/lateral boundary = 'bonded-ball membrane' with Scene/procedure = 'platen compression'"),
+            std::string::npos) << r.err;
   const Result m = cli({"check", data("tiny.prm"), "--set", "Container/lateral boundary=fe membrane"});
   EXPECT_EQ(m.code, 2);
   EXPECT_NE(m.err.find("fe membrane"), std::string::npos) << m.err;

@@ -146,6 +146,43 @@ TEST(Stress, AverageAndMeasurementSphereOfAUniaxialChain) {
   EXPECT_THROW(measurement_sphere_stress(sys, Vec3::Zero(), 0.0), std::invalid_argument);
 }
 
+TEST(Stress, BoundaryBallsAreLeftOutOfTheSpecimen) {
+  // The column of the test above pressed from the top by a fixed boundary ball (a ball of the
+  // bonded-ball membrane) instead of a platen; a second boundary ball overlaps the first and the
+  // bottom platen. Boundary balls touch no wall and no other boundary ball; the measurements see
+  // five grains, the contact with the ball counting like a wall contact: sigma_zz V = F H with H
+  // the height of that contact point, coordination 2 * 4 / 5.
+  Material m;
+  KernelSettings s;
+  s.local_damping = 0.0;
+  System sys({m}, LinearSpring{}, s);
+  const double r = 1e-3, U = 1e-6;
+  const double kn = LinearSpring::pair(m, m).kn;
+  for (int k = 0; k < 6; ++k) sys.add_particle(Vec3(0, 0, r - 2 * U + k * (2 * r - 2 * U)), r, 0);
+  const std::size_t ball = 5;
+  const std::size_t other = sys.add_particle(Vec3(1.5 * r, 0, 11.5 * r), r, 0);
+  const std::size_t low = sys.add_particle(Vec3(5 * r, 0, 0.5 * r), r, 0);
+  auto& p = sys.particles();
+  for (const std::size_t i : {ball, other, low}) p.flags[i] |= ParticleFlags::boundary;
+  p.flags[ball] |= ParticleFlags::fixed;
+  PlaneWall bottom;
+  sys.walls().planes = {bottom};
+  sys.compute_forces();
+  EXPECT_EQ(sys.contact_count(), 5u);  // 4 grain–grain, 1 grain–ball
+  EXPECT_EQ(sys.wall_contact_count(), 1u);  // the bottom grain only
+  const double F = kn * 2.0 * U;
+  ASSERT_NEAR(-sys.walls().planes[0].force.z(), F, 1e-9 * F);
+  const double H = r - 2 * U + 4 * (2 * r - 2 * U) + r - U, V = 1e-6;
+  EXPECT_NEAR(average_stress(sys, V)(2, 2), F * H / V, 1e-9 * F * H / V);
+  const double Rs = 10.0 * r;
+  const Mat3 whole = measurement_sphere_stress(sys, Vec3(0, 0, 0.5 * H), Rs);
+  EXPECT_NEAR(whole(2, 2) * 4.0 / 3.0 * M_PI * Rs * Rs * Rs, F * H, 1e-9 * F * H);
+  EXPECT_NEAR(coordination_number(sys), 2.0 * 4 / 5, 1e-12);
+  EXPECT_EQ(p.grain_count(), 5u);
+  EXPECT_NEAR(solid_volume(p), 5 * 4.0 / 3.0 * M_PI * r * r * r, 1e-20);
+  EXPECT_EQ(grading_by_number(p).size(), 5u);
+}
+
 TEST(Grading, ByMassAndByNumber) {
   ParticleStore p;
   p.add(Vec3::Zero(), 0.5e-3, 1.0, 0);  // d = 1 mm

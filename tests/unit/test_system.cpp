@@ -351,3 +351,29 @@ TEST(System, SimpleCubicHertzPackingFollowsTheClosedFormStressStrainCurve) {
     EXPECT_NEAR(measured / sigma, 1.0, 0.01) << "eps = " << eps;
   }
 }
+
+TEST(System, DrivenParticleMovesWithItsVelocityWhateverTheForce) {
+  // ParticleFlags::driven (the membrane's clamped end loops): x += v dt with the velocity set on
+  // it, forces and damping ignored, spin held at zero; a free particle beside it accelerates.
+  Material m;
+  KernelSettings s;
+  s.fixed_time_step = 1e-6;
+  System sys({m}, LinearSpring{}, s);
+  const double r = 1e-3;
+  const std::size_t a = sys.add_particle(Vec3(0, 0, 0), r, 0);
+  const std::size_t b = sys.add_particle(Vec3(1.9 * r, 0, 0), r, 0);  // overlapping: a force on both
+  auto& p = sys.particles();
+  p.flags[a] |= ParticleFlags::driven;
+  p.velocity[a] = Vec3(0.0, 0.0, 0.25);
+  p.angular_velocity[a] = Vec3(1.0, 0.0, 0.0);
+  sys.update_time_step();
+  sys.update_neighbours();
+  sys.compute_forces();
+  ASSERT_GT(p.force[a].norm(), 0.0);
+  sys.integrate();
+  EXPECT_EQ(p.velocity[a], Vec3(0.0, 0.0, 0.25));
+  EXPECT_NEAR(p.position[a].z(), 0.25 * 1e-6, 1e-21);
+  EXPECT_EQ(p.position[a].x(), 0.0);
+  EXPECT_EQ(p.angular_velocity[a].norm(), 0.0);
+  EXPECT_GT(p.velocity[b].x(), 0.0);
+}
