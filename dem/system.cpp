@@ -856,8 +856,11 @@ double System::kinetic_energy() const {
 double System::unbalanced_force_ratio() const {
   const ParticleStore& p = particles_;
   double unbalanced = 0.0, contact = 0.0;
+  // Held particles (fixed, or driven like the membrane's clamped end loops) carry reactions, not
+  // unbalanced forces.
   for (std::size_t i = 0; i < p.size(); ++i)
-    unbalanced += (p.force[i] + p.mass[i] * settings_.gravity).norm();
+    if (!(p.flags[i] & (ParticleFlags::fixed | ParticleFlags::driven)))
+      unbalanced += (p.force[i] + p.mass[i] * settings_.gravity).norm();
   for (const auto& f : pair_force_) contact += f.norm();
   for (const auto& wc : wall_contacts_) contact += wc.force_on_particle.norm();
   return contact > 0.0 ? unbalanced / contact : 0.0;

@@ -138,7 +138,7 @@ class System {
   std::size_t neighbour_rebuilds() const { return rebuilds_; }
   double kinetic_energy() const;
   // Sum over particles of |unbalanced force| divided by the sum of |contact force|, a
-  // quasi-static measure (0 = equilibrium).
+  // quasi-static measure (0 = equilibrium). Fixed and driven particles are left out.
   double unbalanced_force_ratio() const;
   const EnergyTally& energy() const { return energy_; }
 
