@@ -107,17 +107,31 @@ TEST(Envelope, BallRollingOverASleeveOfGrains) {
   EXPECT_LT(envelope_volume(p, z0, z1, a / 6.0, 0.0), v);
 }
 
+namespace {
+// A vertical column of `count` spheres of radius r on the bottom platen (z = 0), every contact
+// overlapping by 2U: grain–grain and grain–platen contacts share one series stiffness kn.
+struct Column {
+  static constexpr double r = 1e-3, U = 1e-6;
+  Material m;
+  System sys;
+  double kn;
+  explicit Column(int count) : sys({m}, LinearSpring{}, settings()), kn(LinearSpring::pair(m, m).kn) {
+    for (int k = 0; k < count; ++k) sys.add_particle(Vec3(0, 0, r - 2 * U + k * (2 * r - 2 * U)), r, 0);
+  }
+  static KernelSettings settings() {
+    KernelSettings s;
+    s.local_damping = 0.0;
+    return s;
+  }
+};
+}  // namespace
+
 TEST(Stress, AverageAndMeasurementSphereOfAUniaxialChain) {
   // A column of 5 touching spheres between two platens pressed with force F: the average
   // stress over the column's bounding volume is F * height / V along z and zero across.
-  Material m;
-  KernelSettings s;
-  s.local_damping = 0.0;
-  System sys({m}, LinearSpring{}, s);
-  const double r = 1e-3, U = 1e-6;
-  const double kn = LinearSpring::pair(m, m).kn;
-  // Every contact, grain–grain and grain–platen, has overlap 2U and the same series stiffness.
-  for (int k = 0; k < 5; ++k) sys.add_particle(Vec3(0, 0, r - 2 * U + k * (2 * r - 2 * U)), r, 0);
+  Column column(5);
+  System& sys = column.sys;
+  const double r = Column::r, U = Column::U, kn = column.kn;
   PlaneWall bottom, top;
   top.point = Vec3(0, 0, 2 * (r - 2 * U) + 4 * (2 * r - 2 * U));
   top.normal = -Vec3::UnitZ();
@@ -152,13 +166,9 @@ TEST(Stress, BoundaryBallsAreLeftOutOfTheSpecimen) {
   // bottom platen. Boundary balls touch no wall and no other boundary ball; the measurements see
   // five grains, the contact with the ball counting like a wall contact: sigma_zz V = F H with H
   // the height of that contact point, coordination 2 * 4 / 5.
-  Material m;
-  KernelSettings s;
-  s.local_damping = 0.0;
-  System sys({m}, LinearSpring{}, s);
-  const double r = 1e-3, U = 1e-6;
-  const double kn = LinearSpring::pair(m, m).kn;
-  for (int k = 0; k < 6; ++k) sys.add_particle(Vec3(0, 0, r - 2 * U + k * (2 * r - 2 * U)), r, 0);
+  Column column(6);
+  System& sys = column.sys;
+  const double r = Column::r, U = Column::U, kn = column.kn;
   const std::size_t ball = 5;
   const std::size_t other = sys.add_particle(Vec3(1.5 * r, 0, 11.5 * r), r, 0);
   const std::size_t low = sys.add_particle(Vec3(5 * r, 0, 0.5 * r), r, 0);
