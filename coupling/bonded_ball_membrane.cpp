@@ -25,11 +25,17 @@ void BondedBallMembraneSettings::validate() const {
   if (!(bond_stiffness > 0.0) || !std::isfinite(bond_stiffness))
     throw std::invalid_argument("bonded-ball membrane: bond stiffness = " + num(bond_stiffness) +
                                 " N/m, expected > 0");
+  if (!(bond_shear_stiffness_ratio >= 0.0) || bond_shear_stiffness_ratio > 1.0)
+    throw std::invalid_argument("bonded-ball membrane: bond shear stiffness ratio = " +
+                                num(bond_shear_stiffness_ratio) + ", expected 0 .. 1");
   if (!(bond_strength > 0.0))
     throw std::invalid_argument("bonded-ball membrane: bond strength = " + num(bond_strength) + " N, expected > 0");
   if (!(hoop_relief_stretch > 0.0))
     throw std::invalid_argument("bonded-ball membrane: hoop relief stretch = " + num(hoop_relief_stretch) +
                                 ", expected > 0");
+  if (!(compression_stiffness_ratio > 0.0) || compression_stiffness_ratio > 1.0)
+    throw std::invalid_argument("bonded-ball membrane: compression stiffness ratio = " +
+                                num(compression_stiffness_ratio) + ", expected > 0 and <= 1");
   if (!(hoop_relief_expansion >= 0.0) || hoop_relief_expansion > 0.1)
     throw std::invalid_argument("bonded-ball membrane: hoop relief expansion = " + num(hoop_relief_expansion) +
                                 ", expected 0 .. 0.1");
@@ -41,6 +47,7 @@ BondedBallMembrane::BondedBallMembrane(dem::System& system, std::size_t bottom_w
     : system_(system), bottom_(bottom_wall), top_(top_wall), specimen_radius_(specimen_radius), axis_x_(axis_x),
       axis_y_(axis_y), settings_(settings) {
   settings_.validate();
+  system_.boundary_bonds().compression_stiffness_factor = settings_.compression_stiffness_ratio;
   if (!(specimen_radius_ > 0.0))
     throw std::invalid_argument("bonded-ball membrane: specimen radius = " + num(specimen_radius_) +
                                 " m, expected > 0");
@@ -88,14 +95,15 @@ void BondedBallMembrane::build() {
           dem::Vec3(axis_x_ + ring_radius_ * std::cos(theta), axis_y_ + ring_radius_ * std::sin(theta), z), r,
           settings_.material);
       p.flags[at] |= dem::ParticleFlags::boundary;
-      if (clamp_[k] != 0) p.flags[at] |= dem::ParticleFlags::driven;
+      if (clamp_[k] != 0 && !settings_.end_loops_slide_radially) p.flags[at] |= dem::ParticleFlags::driven;
       balls_.push_back(p.global_id[at]);
     }
   }
   // Contact bonds: in the row to the next ball; to the row above, the two balls nearest in angle.
   dem::BondProperties bond;
   bond.kind = dem::BondKind::contact;
-  bond.normal_stiffness = bond.shear_stiffness = settings_.bond_stiffness;
+  bond.normal_stiffness = settings_.bond_stiffness;
+  bond.shear_stiffness = settings_.bond_shear_stiffness_ratio * settings_.bond_stiffness;
   bond.normal_strength = bond.shear_strength = settings_.bond_strength;
   dem::BondSet& bonds = system_.boundary_bonds();
   auto id = [&](std::size_t row, std::size_t i) { return balls_[row * n + (i % n)]; };
@@ -107,12 +115,18 @@ void BondedBallMembrane::build() {
       bonds.add(p, id(k, i), id(k + 1, i), bond);
       bonds.add(p, id(k, i), id(k + 1, k % 2 == 0 ? i + n - 1 : i + 1), bond);
     }
-  index_cache_.assign(balls_.size(), dem::ParticleStore::npos);
+  index_slots();
   system_.particles_changed();
 }
 
 std::size_t BondedBallMembrane::free_row_count() const {
   return static_cast<std::size_t>(std::count(clamp_.begin(), clamp_.end(), 0));
+}
+
+void BondedBallMembrane::index_slots() {
+  index_cache_.assign(balls_.size(), dem::ParticleStore::npos);
+  slot_of_.clear();
+  for (std::size_t k = 0; k < balls_.size(); ++k) slot_of_.emplace(balls_[k], k);
 }
 
 std::size_t BondedBallMembrane::index(std::size_t k) const {
@@ -132,10 +146,21 @@ void BondedBallMembrane::set_cell_pressure(std::function<double(double)> pressur
 
 void BondedBallMembrane::follow_platens(double bottom_velocity_z, double top_velocity_z) {
   dem::ParticleStore& p = system_.particles();
+  const auto& planes = system_.walls().planes;
+  const double zb = planes[bottom_].point.z(), zt = planes[top_].point.z();
   for (std::size_t k = 0; k < clamp_.size(); ++k) {
-    if (clamp_[k] == 0) continue;
-    const dem::Vec3 v(0.0, 0.0, clamp_[k] < 0 ? bottom_velocity_z : top_velocity_z);
-    for (std::size_t i = 0; i < per_row_; ++i) p.velocity[index(k * per_row_ + i)] = v;
+    if (clamp_[k] == 0 && !settings_.affine_axial_motion) continue;
+    for (std::size_t i = 0; i < per_row_; ++i) {
+      dem::Vec3& v = p.velocity[index(k * per_row_ + i)];
+      double v_z = clamp_[k] < 0 ? bottom_velocity_z : top_velocity_z;
+      if (clamp_[k] == 0) {
+        // The platens' affine field at the ball's height, v_b + (v_t - v_b)(z - z_b)/(z_t - z_b).
+        const double s = std::clamp((p.position[index(k * per_row_ + i)].z() - zb) / (zt - zb), 0.0, 1.0);
+        v_z = bottom_velocity_z + s * (top_velocity_z - bottom_velocity_z);
+      }
+      const bool radially_free = clamp_[k] == 0 || settings_.end_loops_slide_radially;
+      v = radially_free ? dem::Vec3(v.x(), v.y(), v_z) : dem::Vec3(0.0, 0.0, v_z);
+    }
   }
 }
 
@@ -157,22 +182,25 @@ BondedBallMembrane::RowShape BondedBallMembrane::row_shape(std::size_t row) cons
   s.z /= static_cast<double>(n);
   r_mean /= static_cast<double>(n);
   s.inner_area = s.area - s.perimeter * r_mean + M_PI * r_mean * r_mean;
-  s.inner_perimeter = s.perimeter - 2.0 * M_PI * r_mean;
   return s;
 }
 
 void BondedBallMembrane::forces() {
-  if (settings_.wrinkling && built())
-    system_.boundary_bonds().limit_compression(settings_.hoop_relief_stretch * 0.5 * settings_.ball_diameter);
   system_.compute_boundary_bond_forces();
   if (settings_.hoop_relief_interval > 0 && system_.step_count() % settings_.hoop_relief_interval == 0)
     relieve_hoop_tension();
+  apply_cell_pressure();
+  if (settings_.end_loops_slide_radially || settings_.affine_axial_motion) hold_axially();
+}
+
+void BondedBallMembrane::apply_cell_pressure() {
   applied_radial_ = applied_vertical_ = 0.0;
   const double sigma3 = pressure_of_time_ ? pressure_of_time_(system_.time()) : 0.0;
   if (sigma3 == 0.0) return;
   dem::ParticleStore& p = system_.particles();
   const std::size_t n = per_row_, rows = clamp_.size();
-  std::vector<RowShape> shape(rows);
+  shape_.resize(rows);
+  std::vector<RowShape>& shape = shape_;
   for (std::size_t k = 0; k < rows; ++k) shape[k] = row_shape(k);
   const auto& planes = system_.walls().planes;
   const double zb = planes[bottom_].point.z(), zt = planes[top_].point.z();
@@ -181,49 +209,78 @@ void BondedBallMembrane::forces() {
     // The row's band, halfway to its neighbours, within the platens (the specimen's height).
     const double thickness = std::max(0.0, std::min(zt, 0.5 * (shape[k].z + shape[k + 1].z)) -
                                                std::max(zb, 0.5 * (shape[k - 1].z + shape[k].z)));
-    const double f_h = sigma3 * shape[k].inner_perimeter * thickness / static_cast<double>(n);
+    // The row's share of the lateral area: 2 pi R_in t on the circle of its inner area A_in.
+    const double f_row = sigma3 * 2.0 * M_PI * std::sqrt(std::max(0.0, shape[k].inner_area) / M_PI) * thickness;
     const double f_z = sigma3 * 0.5 * (shape[k + 1].inner_area - shape[k - 1].inner_area) / static_cast<double>(n);
+    // Each ball's share is its projected length |x_{i+1} - x_{i-1}| / 2 of the row's, along
+    // z x (x_{i+1} - x_{i-1}), which points towards the axis for the counter-clockwise rows.
+    inward_.resize(n);
+    double projected = 0.0;
     for (std::size_t i = 0; i < n; ++i) {
       const dem::Vec3& prev = p.position[index(k * n + (i + n - 1) % n)];
       const dem::Vec3& next = p.position[index(k * n + (i + 1) % n)];
-      // z x t for the counter-clockwise tangent t = next - prev points towards the axis.
-      dem::Vec3 inward(-(next.y() - prev.y()), next.x() - prev.x(), 0.0);
-      const double len = inward.norm();
-      if (len > 0.0) inward /= len;
-      p.force[index(k * n + i)] += f_h * inward + dem::Vec3(0.0, 0.0, f_z);
-      applied_radial_ += f_h;
+      inward_[i] = dem::Vec3(-(next.y() - prev.y()), next.x() - prev.x(), 0.0);
+      projected += inward_[i].norm();
+    }
+    if (!(projected > 0.0)) continue;
+    for (std::size_t i = 0; i < n; ++i) {
+      const dem::Vec3 f_h = (f_row / projected) * inward_[i];
+      p.force[index(k * n + i)] += f_h + dem::Vec3(0.0, 0.0, f_z);
+      applied_radial_ += f_h.norm();
       applied_vertical_ += f_z;
     }
   }
 }
 
-void BondedBallMembrane::relieve_hoop_tension() {
+void BondedBallMembrane::hold_axially() {
+  // No net axial force (gravity included) on the balls whose axial motion is prescribed: the
+  // leapfrog keeps the velocity follow_platens() set, while the forces move them radially and
+  // around. (The fixed end loops are driven particles, which forces do not move at all.)
   dem::ParticleStore& p = system_.particles();
-  const std::size_t n = per_row_;
-  std::unordered_map<dem::GlobalId, std::vector<std::size_t>> bonds_of;
+  const double g_z = system_.settings().gravity.z();
   for (std::size_t k = 0; k < clamp_.size(); ++k) {
+    const bool held = clamp_[k] == 0 ? settings_.affine_axial_motion : settings_.end_loops_slide_radially;
+    if (!held) continue;
+    for (std::size_t i = 0; i < per_row_; ++i) {
+      const std::size_t a = index(k * per_row_ + i);
+      p.force[a].z() = -p.mass[a] * g_z;
+    }
+  }
+}
+
+void BondedBallMembrane::relieve_hoop_tension() {
+  if (settings_.hoop_relief_expansion == 0.0) return;
+  dem::ParticleStore& p = system_.particles();
+  dem::BondSet& bonds = system_.boundary_bonds();
+  const std::size_t n = per_row_, rows = clamp_.size();
+  // A row's stretch is the mean elastic stretch F_n / k_n of its in-row bonds: the hoop tension
+  // the ring actually carries. (The gaps between the balls would not do: a bond that wrinkled
+  // has been shortened, so it pulls while its balls still overlap.)
+  std::vector<double> stretch(rows, 0.0);
+  for (const dem::Bond& b : bonds.bonds()) {
+    const std::size_t ka = slot_of_.at(b.a) / n, kb = slot_of_.at(b.b) / n;
+    if (ka == kb) stretch[ka] += b.normal_force / (b.properties.normal_stiffness * b.properties.area());
+  }
+  std::vector<double> growth(balls_.size(), 0.0);
+  bool any = false;
+  for (std::size_t k = 0; k < rows; ++k) {
     if (clamp_[k] != 0) continue;
-    double stretch = 0.0, r_mean = 0.0;
-    for (std::size_t i = 0; i < n; ++i) {
-      const std::size_t a = index(k * n + i), b = index(k * n + (i + 1) % n);
-      stretch += (p.position[b] - p.position[a]).norm() - p.radius[a] - p.radius[b];
-      r_mean += p.radius[a];
-    }
-    if (stretch <= settings_.hoop_relief_stretch * r_mean || settings_.hoop_relief_expansion == 0.0) continue;
-    if (bonds_of.empty()) {
-      const auto& all = system_.boundary_bonds().bonds();
-      for (std::size_t b = 0; b < all.size(); ++b) {
-        bonds_of[all[b].a].push_back(b);
-        bonds_of[all[b].b].push_back(b);
-      }
-    }
+    double r_sum = 0.0;
+    for (std::size_t i = 0; i < n; ++i) r_sum += p.radius[index(k * n + i)];
+    if (stretch[k] <= settings_.hoop_relief_stretch * r_sum) continue;  // both summed over the n bonds
     for (std::size_t i = 0; i < n; ++i) {
       const std::size_t a = index(k * n + i);
-      const double grow = settings_.hoop_relief_expansion * p.radius[a];
-      system_.set_radius(a, p.radius[a] + grow);
-      for (const std::size_t b : bonds_of[balls_[k * n + i]]) system_.boundary_bonds().lengthen(b, grow);
+      growth[k * n + i] = settings_.hoop_relief_expansion * p.radius[a];
+      system_.set_radius(a, p.radius[a] + growth[k * n + i]);
     }
+    any = true;
     ++reliefs_;
+  }
+  if (!any) return;
+  const auto& all = bonds.bonds();
+  for (std::size_t b = 0; b < all.size(); ++b) {
+    const double grow = growth[slot_of_.at(all[b].a)] + growth[slot_of_.at(all[b].b)];
+    if (grow > 0.0) bonds.lengthen(b, grow);
   }
 }
 
@@ -295,7 +352,7 @@ void BondedBallMembrane::load(dem::StateReader& in) {
   in.get(balls_);
   in.get(clamp_);
   in.get(reliefs_);
-  index_cache_.assign(balls_.size(), dem::ParticleStore::npos);
+  index_slots();
 }
 
 }  // namespace demfe::coupling

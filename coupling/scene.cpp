@@ -262,11 +262,14 @@ Scene::Scene(const SceneParameters& parameters, const std::string& scene_directo
       bs.bond_stiffness = bb.bond_stiffness > 0.0 ? bb.bond_stiffness
                                                   : t.cell_pressure * 0.5 * prm_.container.diameter;
       membrane_bond_stiffness_ = bs.bond_stiffness;
+      bs.bond_shear_stiffness_ratio = bb.bond_shear_stiffness_ratio;
       bs.bond_strength = bb.bond_strength;
       bs.hoop_relief_stretch = bb.hoop_relief_stretch;
       bs.hoop_relief_expansion = bb.hoop_relief_expansion;
       bs.hoop_relief_interval = bb.hoop_relief_interval;
-      bs.wrinkling = bb.wrinkling;
+      bs.compression_stiffness_ratio = bb.wrinkling ? bb.wrinkling_stiffness_ratio : 1.0;
+      bs.end_loops_slide_radially = bb.end_loops == "slide radially";
+      bs.affine_axial_motion = bb.axial_motion == "affine";
       try {
         bonded_membrane_ = std::make_unique<BondedBallMembrane>(*system_, bottom_wall_, top_wall_,
                                                                 0.5 * prm_.container.diameter, 0.0, 0.0, bs);
@@ -709,11 +712,12 @@ std::vector<std::string> Scene::effects_table() const {
                                    (bb.normal_stiffness > 0.0 ? "" : " (automatic, 75 sigma3 d_b)")
                              : "G = " + fmt(bb.shear_modulus) + " Pa") +
                         ", friction " + fmt(bb.friction) + ", contact bonds " + fmt(membrane_bond_stiffness_) +
-                        " N/m (strength " + fmt(bb.bond_strength) + " N), " + fmt(bb.extension) +
-                        " H beyond the platens, hoop relief above a stretch of " + fmt(bb.hoop_relief_stretch) +
+                        " N/m (shear " + fmt(bb.bond_shear_stiffness_ratio) + " of it, strength " + fmt(bb.bond_strength) + " N), " + fmt(bb.extension) +
+                        " H beyond the platens (end loops " + bb.end_loops + ", axial motion " + bb.axial_motion + "), hoop relief above a stretch of " + fmt(bb.hoop_relief_stretch) +
                         " r_b by " + fmt(bb.hoop_relief_expansion) + " every " +
                         std::to_string(bb.hoop_relief_interval) + " steps, wrinkling " +
-                        (bb.wrinkling ? "on" : "off")));
+                        (bb.wrinkling ? "on (compression stiffness " + fmt(bb.wrinkling_stiffness_ratio) + " k_b)"
+                                      : std::string("off"))));
   }
   if (bond_recipe_) {
     const auto& b = prm_.bonds;

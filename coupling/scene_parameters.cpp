@@ -597,6 +597,11 @@ void BondedBallMembraneSection::declare(ParameterHandler& prm) {
                     "0 = automatic, sigma3 R_0 (the reference study's 0.3 MN/m at 12 MPa for "
                     "R_0 = 25 mm): the share of the cell pressure the membrane's hoop compression "
                     "carries is then about 1.15 eps_r for any specimen size.");
+  prm.declare_entry("bond shear stiffness ratio", "0.3", Double(0.0, 1.0),
+                    "Shear stiffness of the membrane's contact bonds as a fraction of their normal "
+                    "stiffness [-] (1 in the reference study). The shear springs hold a ball out of "
+                    "the surface voids it is pressed into; in shear they also carry hoop load the "
+                    "hoop relief does not take out.");
   prm.declare_entry("bond strength", "1e9", Double(1e-9),
                     "Normal and shear strength of the membrane's contact bonds [N] (1e9: they never break).");
   prm.declare_entry("hoop relief stretch", "0.01", Double(1e-6, 1.0),
@@ -606,10 +611,27 @@ void BondedBallMembraneSection::declare(ParameterHandler& prm) {
                     "Growth of a relieved row's ball radii [-] (0: no relief).");
   prm.declare_entry("hoop relief interval", "100", Integer(0),
                     "Steps between hoop-tension relief checks [-] (0: no relief).");
+  prm.declare_entry("end loops", "slide radially", Selection("fixed|slide radially"),
+                    "The rows beyond the platen faces move with their platen. fixed: in every "
+                    "direction (the reference study's o-rings); slide radially: axially only, free "
+                    "to follow the specimen's ends outwards, so that the rows next to them are not "
+                    "held at the initial radius.");
+  prm.declare_entry("axial motion", "affine", Selection("free|affine"),
+                    "How the free rows move along the axis. free: under their forces, bonds and "
+                    "the pressure's axial part (the reference study); affine: with the platens, "
+                    "each ball at v_b + (v_t - v_b)(z - z_b)/H, so the membrane shortens evenly "
+                    "with the specimen; radially and around the balls stay free.");
   prm.declare_entry("wrinkling", "true", Bool(),
-                    "A bond carries at most the compression of a shortening of 'hoop relief "
-                    "stretch' r_b, so the ring does not hold the cell pressure in hoop compression "
-                    "(a rubber membrane wrinkles instead); false = the reference study's membrane.");
+                    "The bonds are softer in compression than in tension, by 'wrinkling stiffness "
+                    "ratio', so the rings do not hold the cell pressure in hoop compression (a "
+                    "rubber membrane wrinkles instead); false = the reference study's membrane, "
+                    "equally stiff both ways.");
+  prm.declare_entry("wrinkling stiffness ratio", "0.1", Double(1e-6, 1.0),
+                    "With wrinkling: the bonds' normal stiffness in compression as a fraction of "
+                    "the bond stiffness [-]. Elastic, without memory: a shortened bond unloads "
+                    "along the same line. Small enough that a ring carries little hoop compression, "
+                    "large enough that the membrane's axial shortening spreads over its rows "
+                    "instead of folding a few of them.");
   prm.leave_subsection();
 }
 
@@ -623,11 +645,15 @@ void BondedBallMembraneSection::parse(ParameterHandler& prm) {
   shear_modulus = prm.get_double("shear modulus");
   friction = prm.get_double("friction");
   bond_stiffness = prm.get_double("bond stiffness");
+  bond_shear_stiffness_ratio = prm.get_double("bond shear stiffness ratio");
   bond_strength = prm.get_double("bond strength");
   hoop_relief_stretch = prm.get_double("hoop relief stretch");
   hoop_relief_expansion = prm.get_double("hoop relief expansion");
   hoop_relief_interval = static_cast<unsigned int>(prm.get_integer("hoop relief interval"));
   wrinkling = prm.get_bool("wrinkling");
+  wrinkling_stiffness_ratio = prm.get_double("wrinkling stiffness ratio");
+  end_loops = prm.get("end loops");
+  axial_motion = prm.get("axial motion");
   prm.leave_subsection();
 }
 

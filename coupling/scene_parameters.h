@@ -204,11 +204,15 @@ struct BondedBallMembraneSection {
   double shear_modulus = 0.0;        // [Pa] Hertz–Mindlin
   double friction = 0.0;             // [-]
   double bond_stiffness = 0.0;       // [N/m]
+  double bond_shear_stiffness_ratio = 0.0;  // [-]
   double bond_strength = 0.0;        // [N]
   double hoop_relief_stretch = 0.0;  // [-]
   double hoop_relief_expansion = 0.0;  // [-]
   unsigned int hoop_relief_interval = 0;  // [steps]
   bool wrinkling = true;
+  double wrinkling_stiffness_ratio = 0.0;  // [-]
+  std::string end_loops;
+  std::string axial_motion;
   static void declare(ParameterHandler& prm);
   void parse(ParameterHandler& prm);
 };

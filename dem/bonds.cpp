@@ -13,6 +13,15 @@
 namespace demfe::dem {
 
 namespace {
+
+// Normal force after an increment k du of a bond whose stiffness is k in tension (F > 0) and
+// beta k in compression: elastic and piecewise linear in the stretch, so the force crosses zero
+// where the stretch does, whichever way the step goes.
+double bilinear_normal_force(double force, double k_du, double beta) {
+  const double stretch = force > 0.0 ? force : force / beta;  // in units of k [N]
+  const double next = stretch + k_du;
+  return next > 0.0 ? next : beta * next;
+}
 // Below this many bonds the force loop runs on one thread (a parallel region costs more).
 constexpr std::size_t kParallelThreshold = 4096;
 
@@ -210,12 +219,10 @@ void BondSet::resolve_indices(const ParticleStore& p, double time) {
 
 void BondSet::lengthen(std::size_t k, double delta) {
   Bond& b = bonds_.at(k);
-  b.normal_force -= b.properties.normal_stiffness * b.properties.area() * delta;
-}
-
-void BondSet::limit_compression(double max_shortening) {
-  for (Bond& b : bonds_)
-    b.normal_force = std::max(b.normal_force, -b.properties.normal_stiffness * b.properties.area() * max_shortening);
+  const double k_delta = b.properties.normal_stiffness * b.properties.area() * delta;
+  b.normal_force = compression_stiffness_factor == 1.0
+                       ? b.normal_force - k_delta
+                       : bilinear_normal_force(b.normal_force, -k_delta, compression_stiffness_factor);
 }
 
 void BondSet::fail(std::size_t k, BondFailure failure, const ParticleStore& p, double time) {
@@ -288,6 +295,7 @@ std::size_t BondSet::compute(ParticleStore& p, double dt, double time) {
   std::size_t failed = 0;
   marks_.assign(nb, BondFailure::intact);
   const bool real_time = real_time_checks;
+  const double beta = compression_stiffness_factor;
 #pragma omp parallel for reduction(+ : failed) schedule(static) if (nb > kParallelThreshold)
   for (std::size_t k = 0; k < nb; ++k) {
     Bond& b = bonds_[k];
@@ -334,7 +342,8 @@ std::size_t BondSet::compute(ParticleStore& p, double dt, double time) {
     const Vec3 dth_s = (w - w.dot(n) * n) * dt;
 
     const double A = pr.area(), I = pr.bending(), J = pr.polar();
-    b.normal_force += pr.normal_stiffness * A * du_n;
+    b.normal_force = beta == 1.0 ? b.normal_force + pr.normal_stiffness * A * du_n
+                                 : bilinear_normal_force(b.normal_force, pr.normal_stiffness * A * du_n, beta);
     b.shear_force -= pr.shear_stiffness * A * du_s;
     if (pr.kind == BondKind::parallel) {
       b.twist_moment -= pr.shear_stiffness * J * dth_n;
@@ -387,7 +396,8 @@ std::size_t BondSet::check(const ParticleStore& p, double time) {
 double BondSet::stored_energy(const Bond& b) const {
   const BondProperties& pr = b.properties;
   const double A = pr.area(), I = pr.bending(), J = pr.polar();
-  double e = 0.5 * b.normal_force * b.normal_force / (pr.normal_stiffness * A);
+  const double k_n = b.normal_force < 0.0 ? compression_stiffness_factor * pr.normal_stiffness : pr.normal_stiffness;
+  double e = 0.5 * b.normal_force * b.normal_force / (k_n * A);
   if (pr.shear_stiffness > 0.0) e += 0.5 * b.shear_force.squaredNorm() / (pr.shear_stiffness * A);
   if (pr.kind == BondKind::parallel) {
     if (pr.shear_stiffness > 0.0) e += 0.5 * b.twist_moment * b.twist_moment / (pr.shear_stiffness * J);
@@ -431,6 +441,7 @@ void BondSet::save(StateWriter& out) const {
   out.section("bonds");
   out.put(real_time_checks);
   out.put(breakage_mode);
+  out.put(compression_stiffness_factor);
   out.put(bonds_);
   out.put(broken_);
   out.put(installed_strengths_);
@@ -444,6 +455,7 @@ void BondSet::load(StateReader& in) {
   in.section("bonds");
   in.get(real_time_checks);
   in.get(breakage_mode);
+  in.get(compression_stiffness_factor);
   in.get(bonds_);
   in.get(broken_);
   in.get(installed_strengths_);

@@ -119,6 +119,10 @@ class BondSet {
 
   // Settings: real-time break checks (every step) or only at breakage rounds; mode with grains.
   bool real_time_checks = true;
+  // Normal stiffness in compression as a fraction of k_n [-]: 1 for cement; below 1 a bond
+  // shortens more easily than it stretches, elastically (no memory: it unloads along the same
+  // line), the wrinkling of a membrane of bonded balls.
+  double compression_stiffness_factor = 1.0;
   BondBreakageMode breakage_mode = BondBreakageMode::delete_bonds;
 
   // Adds one bond between the grains with global ids a and b (a != b); its state starts unloaded.
@@ -147,19 +151,17 @@ class BondSet {
   // Indices (into bonds()) of the intact bonds attached to grain id.
   std::vector<std::size_t> bonds_of(GlobalId id) const;
   // The bond's rest length grows by delta [m] (its grains grew: the membrane's hoop-tension
-  // relief): the normal force drops by k_n A delta (F_n = k_n A (stretch), tension positive).
+  // relief): the normal force drops by k_n A delta (F_n = k_n A (stretch), tension positive;
+  // beta k_n A in compression).
   void lengthen(std::size_t k, double delta);
-  // Wrinkling of a membrane of bonded balls: every intact bond keeps at most the compression of a
-  // shortening `max_shortening` [m], F_n >= -k_n A max_shortening (tension positive).
-  void limit_compression(double max_shortening);
   // Removes intact bond k, logging it as failed.
   void fail(std::size_t k, BondFailure failure, const ParticleStore& p, double time);
   // Re-bonds bond k: its end at grain old_id moves to grain new_id (a fragment of old_id), with
   // the same properties and an unloaded state (bond-breakage mode `durable`).
   void reattach(std::size_t k, GlobalId old_id, GlobalId new_id, const ParticleStore& p);
 
-  // Elastic energy stored in the intact bonds [J]: F_n^2/2k_nA + |F_s|^2/2k_sA + M_n^2/2k_sJ +
-  // |M_s|^2/2k_nI.
+  // Elastic energy stored in the intact bonds [J]: F_n^2/2k_nA (k_n times the compression
+  // stiffness factor when F_n < 0) + |F_s|^2/2k_sA + M_n^2/2k_sJ + |M_s|^2/2k_nI.
   double strain_energy() const;
   // Cumulative elastic energy lost with failed bonds [J].
   double released_energy() const { return released_energy_; }

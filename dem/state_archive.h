@@ -140,8 +140,9 @@ class StateReader {
 // Reading and writing whole state files.
 namespace state_file {
 // Raised whenever the saved layout of any part changes (v2: MembraneEnergy gained its bending
-// term; v3: the scene keeps the cell of its specimen envelope).
-constexpr std::uint32_t format_version = 3;
+// term; v3: the scene keeps the cell of its specimen envelope; v4: bond sets keep their
+// compression stiffness factor).
+constexpr std::uint32_t format_version = 4;
 // FNV-1a 64-bit hash of `bytes`.
 std::uint64_t checksum(const std::string& bytes);
 // Writes header + payload to `path` through `path`.tmp and a rename (a reader never sees a

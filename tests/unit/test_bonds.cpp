@@ -228,6 +228,35 @@ TEST(ContactBond, CarriesForceWithoutMomentAndBreaksAtItsStrengthInNewtons) {
   EXPECT_NEAR(t.bonds.broken()[0].bond.normal_force, 2.0, 0.01);
 }
 
+TEST(ContactBond, SofterInCompressionItUnloadsAlongTheSameLine) {
+  // Compression stiffness factor beta = 0.1 (the wrinkling membrane): shortened by delta the
+  // bond pushes with beta k delta; back at its rest length it carries nothing (no memory of the
+  // compression, unlike a cap); stretched by delta it pulls with k delta. Each leg is 100 steps
+  // of 1e-9 m, so the closed forms hold to round-off (1e-12 of the forces).
+  BondProperties cb;
+  cb.kind = BondKind::contact;
+  cb.normal_stiffness = cb.shear_stiffness = 1e7;  // [N/m]
+  cb.normal_strength = cb.shear_strength = 1e9;
+  Pair t(cb);
+  t.bonds.compression_stiffness_factor = 0.1;
+  const double k = 1e7, v = 0.1, delta = 100 * v * kDt;  // 1e-7 m
+  const auto leg = [&](double velocity) {
+    t.p.velocity[1] = Vec3(0, 0, velocity);
+    for (int s = 0; s < 100; ++s) t.step(kDt);
+    return t.bonds.bonds()[0].normal_force;  // tension positive
+  };
+  EXPECT_NEAR(leg(-v), -0.1 * k * delta, 1e-12);
+  EXPECT_NEAR(t.bonds.strain_energy(), 0.5 * 0.1 * k * delta * delta, 1e-20);  // beta k delta^2 / 2
+  EXPECT_NEAR(leg(v), 0.0, 1e-12);
+  EXPECT_NEAR(leg(v), k * delta, 1e-12 * k * delta);
+  // A leg across the rest length splits at zero: from the tension k delta down through a
+  // shortening of 2 delta in one leg ends at -beta k delta.
+  EXPECT_NEAR(leg(-2 * v), -0.1 * k * delta, 1e-12);
+  // Lengthening (the hoop relief's grown balls) moves along the same bilinear line.
+  t.bonds.lengthen(0, delta);
+  EXPECT_NEAR(t.bonds.bonds()[0].normal_force, -0.2 * k * delta, 1e-12);
+}
+
 TEST(BondChecks, AtBreakageRoundsBondsOverStrengthFailOnlyWhenChecked) {
   Pair t(parallel_bond(2e-3, 1e6, 1e12));
   t.bonds.real_time_checks = false;
