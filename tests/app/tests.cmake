@@ -171,6 +171,18 @@ add_test(NAME app.hardcase_membrane_64MPa
     --set "FE membrane/Young modulus=8.96e8" --set "Triaxial/tolerance=0.03" --set "Numerics/guard interval=1"
     --set "Output/history interval=1000")
 set_tests_properties(app.hardcase_membrane_64MPa PROPERTIES LABELS "app;hardcase" TIMEOUT ${DEMFE_APP_TIMEOUT})
+# The bonded-ball membrane to 20 % axial strain (the short shear scene, about a minute): sigma3
+# on the grains within 5 % of the applied (the reference study's check) at every history row
+# of the shear, consolidated within 5 %, no grain lost. The membrane before its rows moved
+# axially with the platens read +19.6 % at 20 % here (measured), its rings crowding under the
+# top platen.
+add_test(NAME app.hardcase_bonded_ball_20_percent
+  COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/tools/check_hard_case.py
+    ${CMAKE_CURRENT_BINARY_DIR}/app_runs/hardcase_bonded_ball_20_percent --stage-tolerance 0.05
+    --shear-sigma3-tolerance 0.05 --demfe $<TARGET_FILE:demfe>
+    --scene ${_app}/triaxial_bonded_ball_short.prm --set "Triaxial/target axial strain=0.2"
+    --set "Output/history interval=2000")
+set_tests_properties(app.hardcase_bonded_ball_20_percent PROPERTIES LABELS "app;hardcase" TIMEOUT ${DEMFE_APP_TIMEOUT})
 # Two threads on 4000 grains (the parallel loops run: more than 4096 items): the killed and
 # resumed run equals the uninterrupted one bit for bit, so the result depends neither on the
 # interruption nor on how the threads were scheduled.

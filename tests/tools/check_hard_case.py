@@ -2,6 +2,7 @@
 """Checks a hard-case run directory (docs/robustness.md "Hard cases"):
 
   check_hard_case.py RUN_DIR [--stage-tolerance 0.02] [--energy-tolerance 0.02]
+                     [--shear-sigma3-tolerance T]
                      [--demfe DEMFE --scene SCENE [--set "Section/name=value" ...]]
 
 With --demfe and --scene the scene is run into RUN_DIR first (a failed run fails the check).
@@ -12,7 +13,10 @@ With --demfe and --scene the scene is run into RUN_DIR first (a failed run fails
   * wall work (the energy the platens put in);
 - the particle count did not change (rigid grains: nothing may get lost);
 - with an FE membrane, its contacts carry the cell pressure at the end:
-  |sigma3_boundary - sigma3| <= stage tolerance * sigma3.
+  |sigma3_boundary - sigma3| <= stage tolerance * sigma3;
+- with --shear-sigma3-tolerance, a triaxial run holds sigma3 on the boundary through the whole
+  shear: every history row after the consolidation stage has |sigma3_boundary - sigma3| <= T
+  sigma3.
 Exit 0 when all hold, 1 with the first failure.
 """
 import argparse
@@ -33,6 +37,7 @@ def main():
     ap.add_argument("run")
     ap.add_argument("--stage-tolerance", type=float, default=0.02)
     ap.add_argument("--energy-tolerance", type=float, default=0.02)
+    ap.add_argument("--shear-sigma3-tolerance", type=float)
     ap.add_argument("--demfe")
     ap.add_argument("--scene")
     ap.add_argument("--set", action="append", default=[])
@@ -67,6 +72,19 @@ def main():
         print(f"membrane contacts {s3m:.6g} Pa against the cell pressure {s3:.6g} Pa")
         if not abs(s3m - s3) <= a.stage_tolerance * s3:
             print("the membrane does not carry the cell pressure")
+            return 1
+    if a.shear_sigma3_tolerance is not None:
+        consolidated = int(stages[0]["step"])
+        shear = [h for h in history if int(h["step"]) > consolidated]
+        if not shear:
+            print("no history row after the consolidation")
+            return 1
+        worst = max(shear, key=lambda h: abs(float(h["sigma3_boundary_Pa"]) / float(h["sigma3_Pa"]) - 1.0))
+        error = float(worst["sigma3_boundary_Pa"]) / float(worst["sigma3_Pa"]) - 1.0
+        print(f"sigma3 on the boundary in shear: largest error {100 * error:+.2f} % at eps_a "
+              f"{float(worst['eps_a']):.4f}, last eps_a {float(shear[-1]['eps_a']):.4f}")
+        if abs(error) > a.shear_sigma3_tolerance:
+            print("the boundary does not hold sigma3 in shear")
             return 1
     if "energy_balance_J" in history[0]:
         drift = float(history[-1]["energy_balance_J"]) - float(history[0]["energy_balance_J"])
