@@ -254,8 +254,8 @@ void BondedBallMembrane::relieve_hoop_tension() {
   dem::BondSet& bonds = system_.boundary_bonds();
   const std::size_t n = per_row_, rows = clamp_.size();
   // A row's stretch is the mean elastic stretch F_n / k_n of its in-row bonds: the hoop tension
-  // the ring actually carries. (The gaps between the balls would not do: a bond that wrinkled
-  // has been shortened, so it pulls while its balls still overlap.)
+  // the ring actually carries, which squeezes the specimen. (The bond forces are integrated
+  // from the motion, so they need not follow the gaps between the balls.)
   std::vector<double> stretch(rows, 0.0);
   for (const dem::Bond& b : bonds.bonds()) {
     const std::size_t ka = slot_of_.at(b.a) / n, kb = slot_of_.at(b.b) / n;

@@ -55,7 +55,8 @@
 // relief takes the stretch out of the bonds, as in the reference study where gaps between
 // stretched balls would let grains through. The stretch is the bond force's, not the gap
 // |x_{i+1} - x_i| - r_i - r_{i+1}: in PFC the two are the same, but here a bond's force is
-// incremental and a ring that has been compressed pulls while its balls still overlap.
+// integrated from the motion, and under an earlier wrinkling law that capped compression
+// plastically, rings pulled while their balls still overlapped and the gaps hid their tension.
 //
 // Wrinkling (our addition, `wrinkling`, off in the reference study): a rubber membrane buckles
 // rather than carries compression in its plane (the FE membrane's tension field). A ring of
