@@ -30,7 +30,7 @@
 // `bond_shear_stiffness_ratio` k_b, holds a ball out of the surface void it is pressed into
 // (without it the membrane sinks into the specimen during consolidation); at the full k_b it
 // also carries hoop load in shear that the relief does not take out (sigma3 on the grains
-// +4.5 % on average, +10.5 % at most, on that specimen at 100 kPa, against +0.4 / +1.9 % at 0.3).
+// +4.4 % on average, +10.0 % at most, on that specimen at 100 kPa, against +0.4 / +1.9 % at 0.3).
 //
 // Cell pressure (after the reference study's scheme). Row j has n balls of radius r_b, a polygon
 // through their centres of perimeter L_j and area A_j, and mean height z_j. The membrane's inner
