@@ -14,7 +14,8 @@ FeMembraneBoundary::FeMembraneBoundary(const membrane_fe::MembraneParameters& me
     : contact_(contact),
       contact_stiffness_(contact.normal_stiffness),
       radius_(radius),
-      overlap_(0.5 * membrane.extra_length * (z_top - z_bottom)) {
+      overlap_(0.5 * membrane.extra_length * (z_top - z_bottom)),
+      affine_axial_motion_(membrane.axial_motion == membrane_fe::AxialMotion::affine) {
   membrane_fe::SleeveGeometry g;
   g.radius = radius;
   g.z_bottom = z_bottom - overlap_;
@@ -102,17 +103,20 @@ void FeMembraneBoundary::advance(double dt) {
   const double z_bottom = x[bottom][2] + overlap_, z_top = x[top][2] - overlap_;
   const double v_bottom = v[bottom][2], v_top = v[top][2];
   for (unsigned n = 0; n < membrane_->n_nodes(); ++n) {
-    if (membrane_->is_constrained(n, 2)) continue;
+    if (membrane_->is_constrained(n, 0)) continue;  // a ring node, clamped
     const double depth_side = radius_ - std::hypot(x[n][0], x[n][1]);
     if (depth_side <= 0.0) continue;
     const double depth_top = x[n][2] - z_top, depth_bottom = z_bottom - x[n][2];
+    // A node moving axially with the platens' field is never moved along the axis; within the
+    // platens' height range it cannot enter them, beyond it it lies along their sides.
+    const bool axially_free = !membrane_->is_constrained(n, 2);
     if (depth_top > 0.0) {
-      if (overlap_ == 0.0 || depth_top < depth_side)
+      if (axially_free && (overlap_ == 0.0 || depth_top < depth_side))
         membrane_->support_node_at_height(n, z_top, v_top);
       else
         membrane_->support_node_at_radius(n, radius_);
     } else if (depth_bottom > 0.0) {
-      if (overlap_ == 0.0 || depth_bottom < depth_side)
+      if (axially_free && (overlap_ == 0.0 || depth_bottom < depth_side))
         membrane_->support_node_at_height(n, z_bottom, v_bottom);
       else
         membrane_->support_node_at_radius(n, radius_);
@@ -123,6 +127,22 @@ void FeMembraneBoundary::advance(double dt) {
 void FeMembraneBoundary::follow_platens(double bottom_velocity_z, double top_velocity_z) {
   membrane_->set_ring_velocity(0, dealii::Tensor<1, 3>({0.0, 0.0, bottom_velocity_z}));
   membrane_->set_ring_velocity(1, dealii::Tensor<1, 3>({0.0, 0.0, top_velocity_z}));
+  if (!axial_motion_prescribed_) return;
+  const auto& x = membrane_->positions();
+  const double z_bottom = x[membrane_->ring_nodes(0).front()][2] + overlap_;
+  const double z_top = x[membrane_->ring_nodes(1).front()][2] - overlap_;
+  for (unsigned n = 0; n < membrane_->n_nodes(); ++n) {
+    if (membrane_->is_constrained(n, 0)) continue;
+    const double s = std::clamp((x[n][2] - z_bottom) / (z_top - z_bottom), 0.0, 1.0);
+    membrane_->constrain(n, 2, bottom_velocity_z + s * (top_velocity_z - bottom_velocity_z));
+  }
+}
+
+void FeMembraneBoundary::begin_shear() {
+  if (!affine_axial_motion_ || axial_motion_prescribed_) return;
+  axial_motion_prescribed_ = true;
+  for (unsigned n = 0; n < membrane_->n_nodes(); ++n)
+    if (!membrane_->is_constrained(n, 0)) membrane_->constrain(n, 2, membrane_->velocities()[n][2]);
 }
 
 Vec3 FeMembraneBoundary::inverted_triangle_centroid() const {
@@ -199,6 +219,7 @@ void FeMembraneBoundary::save(dem::StateWriter& out) const {
   out.put(positions_);
   out.put(velocities_);
   out.put(nodal_forces_);
+  out.put(axial_motion_prescribed_);
   contact_.save(out);
   const auto records = output_ ? output_->records() : resumed_records_;
   out.put<std::uint64_t>(records.size());
@@ -228,6 +249,9 @@ void FeMembraneBoundary::load(dem::StateReader& in) {
   in.get(positions_);
   in.get(velocities_);
   in.get(nodal_forces_);
+  bool prescribed = false;
+  in.get(prescribed);
+  if (prescribed) begin_shear();  // the flags; the prescribed velocities came with the state
   contact_.load(in);
   resumed_records_.resize(in.get<std::uint64_t>());
   for (auto& [t, name] : resumed_records_) {

@@ -38,8 +38,18 @@ class FeMembraneBoundary : public LateralBoundary {
   void contact(dem::ParticleStore& particles, double dt);
   void forces(double time);
   void advance(double dt);
-  // Ring velocities: bottom ring with the bottom platen, top ring with the top platen [m/s].
+  // Ring velocities: bottom ring with the bottom platen, top ring with the top platen [m/s]. With
+  // FE membrane/axial motion = affine, once shear has begun, every other node's axial velocity
+  // follows the platens' affine field at its height, v_b + (v_t - v_b) s,
+  // s = (z - z_b)/(z_t - z_b) clamped to [0, 1] (the sleeve along a platen's side moves with
+  // that platen).
   void follow_platens(double bottom_velocity_z, double top_velocity_z) override;
+  // With axial motion = affine: constrains the free nodes' axial motion from now on. In
+  // consolidation the sleeve stays free to settle into the surface voids and along the platen
+  // edges (held to the platens' field from the start, it keeps the draping's axial tension and
+  // carries part of the pressure to the platens: sigma3 on the grains -2.6 % in the 1 MPa short
+  // case).
+  void begin_shear() override;
 
   // Hoop-tension relief (Membrane::relieve_hoop_tension) when the scene asks for it (FE
   // membrane/hoop relief stretch > 0) and `step` is a multiple of the relief interval, in bands
@@ -84,6 +94,8 @@ class FeMembraneBoundary : public LateralBoundary {
   double contact_stiffness_;
   double radius_;                    // specimen (and platen) radius [m]
   double overlap_ = 0.0;             // length of sleeve along each platen's side [m]
+  bool affine_axial_motion_ = false;  // the scene asks for it
+  bool axial_motion_prescribed_ = false;  // and shear has begun
   std::array<double, 2> ring_area_{};  // area of the bottom and top ring polygons [m^2]
   double relief_band_height_ = 0.0;  // [m]
   std::vector<Vec3> positions_, velocities_, nodal_forces_;

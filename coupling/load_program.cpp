@@ -217,7 +217,10 @@ void TriaxialProgram::apply(dem::System& system) {
       h_ref_ = height;
       v_ref_ = boundary_.volume();
       top.velocity.setZero();
-      if (settings_.consolidation_only) finished_ = true;
+      if (settings_.consolidation_only)
+        finished_ = true;
+      else
+        boundary_.begin_shear();
     } else if (steps_ > settings_.max_consolidation_steps) {
       std::ostringstream m;
       m << "triaxial consolidation did not reach sigma3 = " << settings_.cell_pressure << " Pa within "

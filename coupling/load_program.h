@@ -185,6 +185,9 @@ class LateralBoundary {
   // Called once per step after the platens' velocities are set [m/s] (the membrane's rings
   // follow them; the servo cylinder sets its radial speed for the coming step).
   virtual void follow_platens(double bottom_velocity_z, double top_velocity_z) = 0;
+  // Called once, at the step consolidation ends and shear begins (the FE membrane's axial
+  // motion becomes affine from there).
+  virtual void begin_shear() {}
   // Specimen volume enclosed by the boundary between the platens [m^3].
   virtual double volume() const = 0;
   // Radial stress the grains exert on the boundary over its current lateral area [Pa].

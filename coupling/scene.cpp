@@ -685,6 +685,7 @@ std::vector<std::string> Scene::effects_table() const {
                         ", damping " + fmt(fm.damping) + " 1/s, wrinkling " +
                         (fm.wrinkling == membrane_fe::Wrinkling::tension_field ? "tension field" : "none") +
                         ", bending " + (fm.bending == membrane_fe::Bending::discrete_hinge ? "discrete hinge" : "none") +
+                        ", axial motion " + (fm.axial_motion == membrane_fe::AxialMotion::affine ? "affine" : "free") +
                         ", hoop relief " +
                         (fm.hoop_relief_stretch > 0.0 ? "above stretch 1 + " + fmt(fm.hoop_relief_stretch) + " by " +
                                                             fmt(fm.hoop_relief_increment) + " every " +

@@ -79,6 +79,11 @@ void MembraneParameters::declare(dealii::ParameterHandler& prm) {
                     "Relative growth of a band's reference circumference per relief [-] (the study: 0.005).");
   prm.declare_entry("hoop relief interval", "1000", dealii::Patterns::Integer(1),
                     "Steps between two hoop-relief checks [-].");
+  prm.declare_entry("axial motion", "free", Selection("free|affine"),
+                    "How the sleeve's nodes move along the specimen axis: free (under the membrane's "
+                    "stresses, the pressure and the grains' friction) or affine (with the platens, each "
+                    "node at v_b + (v_t - v_b)(z - z_b)/H, so the sleeve shortens evenly with the "
+                    "specimen; radially and around the nodes stay free).");
   prm.declare_entry("pressure load", "follower", Selection("follower|dead"),
                     "Cell pressure on the current surface (follower) or on the reference surface (dead, "
                     "for verification only).");
@@ -98,6 +103,7 @@ MembraneParameters MembraneParameters::parse(dealii::ParameterHandler& prm) {
   p.bending = prm.get("bending") == "discrete hinge" ? Bending::discrete_hinge : Bending::none;
   p.wrinkling = prm.get("wrinkling") == "tension field" ? Wrinkling::tension_field : Wrinkling::none;
   p.pressure_load = prm.get("pressure load") == "dead" ? PressureLoad::dead : PressureLoad::follower;
+  p.axial_motion = prm.get("axial motion") == "affine" ? AxialMotion::affine : AxialMotion::free;
   p.hoop_relief_stretch = prm.get_double("hoop relief stretch");
   p.hoop_relief_increment = prm.get_double("hoop relief increment");
   p.hoop_relief_interval = static_cast<unsigned int>(prm.get_integer("hoop relief interval"));

@@ -19,6 +19,11 @@ enum class Bending { none, discrete_hinge };
 // reference surface (dead, for verification only).
 enum class PressureLoad { follower, dead };
 
+// How the sleeve's free nodes move along the specimen axis: under their forces (free), or with
+// the platens' affine field v_b + (v_t - v_b)(z - z_b)/H (affine; the coupling prescribes it), so
+// the sleeve shortens evenly with the specimen while its nodes stay free radially and around.
+enum class AxialMotion { free, affine };
+
 struct MembraneParameters {
   double young_modulus = 1.4e6;   // E [Pa]; mu = E/3
   double thickness = 3.0e-4;      // reference thickness H [m]
@@ -32,6 +37,7 @@ struct MembraneParameters {
   Bending bending = Bending::none;
   Wrinkling wrinkling = Wrinkling::tension_field;
   PressureLoad pressure_load = PressureLoad::follower;
+  AxialMotion axial_motion = AxialMotion::free;
   // Hoop-tension relief (Membrane::relieve_hoop_tension): checked every `hoop_relief_interval`
   // steps; a band of the sleeve whose mean hoop stretch exceeds 1 + hoop_relief_stretch grows its
   // reference circumference by the factor 1 + hoop_relief_increment. 0 stretch: off.

@@ -10,10 +10,12 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <vector>
 
 #include "coupling/fe_membrane_boundary.h"
 #include "coupling/load_program.h"
 #include "dem/particle_store.h"
+#include "dem/state_archive.h"
 
 using namespace demfe;
 
@@ -112,6 +114,88 @@ TEST(FeMembraneBoundary, ALongerSleeveLiesOnThePlatenSides) {
   EXPECT_LT(membrane.volume(), 0.9 * polygon * L);
   std::printf("[ measured ] node-steps on the platen sides: %ld, volume ratio %.3f\n", on_side,
               membrane.volume() / (polygon * L));
+}
+
+// FE membrane/axial motion = affine: from begin_shear() on, every free node moves along the axis
+// with the platens' affine field v_b + (v_t - v_b)(z - z_b)/H. Stepped by central differences
+// with the field taken at the start of each step, z_b + s H_n + dt v_t s = z_b + s H_{n+1}: a
+// node's fraction s = (z - z_b)/H of the height stays what it was to round-off, and the sleeve
+// along a platen's side keeps its distance to that platen's ring. Radially the nodes stay free:
+// under a cell pressure with no grains the sleeve between the platen edges still collapses
+// inward. Before begin_shear() the same sleeve's nodes move axially under their forces. A
+// checkpoint taken in shear restores the prescribed motion: the resumed sleeve steps
+// bit-identically with the uninterrupted one.
+TEST(FeMembraneBoundary, AffineAxialMotionShortensTheSleeveEvenly) {
+  const double R = 5e-3, L = 10e-3, overlap = 0.1 * L;  // [m]
+  membrane_fe::MembraneParameters mp;
+  mp.element_size = 0.5e-3;
+  mp.damping = 2000.0;
+  mp.extra_length = 0.2;
+  mp.axial_motion = membrane_fe::AxialMotion::affine;
+  coupling::SphereMembraneSettings cs;
+  cs.normal_stiffness = 1e5;
+  coupling::FeMembraneBoundary membrane(mp, cs, R, 0.0, L);
+  membrane.set_cell_pressure([](double) { return 2e3; });  // [Pa]
+  const double dt = 0.5 * membrane.stable_time_step();
+  dem::ParticleStore no_grains;
+  const auto step = [&](coupling::FeMembraneBoundary& m, double v_top, int k) {
+    m.follow_platens(0.0, v_top);
+    m.contact(no_grains, dt);
+    m.forces(k * dt);
+    m.advance(dt);
+  };
+  // Consolidation: axially free, the collapsing sleeve moves its nodes along the axis too.
+  const auto x0 = membrane.node_positions();
+  const int settle = static_cast<int>(0.001 / dt);
+  for (int k = 0; k < settle; ++k) step(membrane, 0.0, k);
+  double axial_drift = 0.0;
+  for (std::size_t n = 0; n < x0.size(); ++n)
+    axial_drift = std::max(axial_drift, std::abs(membrane.node_positions()[n][2] - x0[n][2]));
+  EXPECT_GT(axial_drift, 1e-6) << "before shear the nodes should move axially under their forces";
+
+  membrane.begin_shear();
+  const auto x1 = membrane.node_positions();
+  const double speed = 0.2 * L / 0.001;  // top platen down by 0.2 L over 1 ms [m/s]
+  const int shorten = static_cast<int>(0.001 / dt);
+  double z_top = L, worst_fraction = 0.0, worst_overlap = 0.0, radial_move = 0.0;
+  std::vector<dealii::Point<3>> saved_positions;
+  dem::StateWriter checkpoint;
+  for (int k = 0; k < shorten; ++k) {
+    if (k == shorten / 2) {
+      membrane.save(checkpoint);
+      saved_positions = membrane.node_positions();
+    }
+    step(membrane, -speed, settle + k);
+    z_top -= speed * dt;
+  }
+  for (std::size_t n = 0; n < x1.size(); ++n) {
+    const auto& x = membrane.node_positions()[n];
+    radial_move = std::max(radial_move, std::hypot(x1[n][0], x1[n][1]) - std::hypot(x[0], x[1]));
+    if (x1[n][2] > L)  // along the top platen's side: moves with it
+      worst_overlap = std::max(worst_overlap, std::abs((x[2] - z_top) - (x1[n][2] - L)));
+    else if (x1[n][2] < 0.0)  // along the bottom platen's side, which stands still
+      worst_overlap = std::max(worst_overlap, std::abs(x[2] - x1[n][2]));
+    else
+      worst_fraction = std::max(worst_fraction, std::abs(x[2] / z_top - x1[n][2] / L));
+  }
+  // Round-off of a few thousand steps of increments ~1e-8 m on heights ~1e-2 m.
+  EXPECT_LT(worst_fraction, 1e-12);
+  EXPECT_LT(worst_overlap, 1e-15 + 1e-12 * L);
+  EXPECT_GT(radial_move, 0.1 * overlap) << "the nodes should stay radially free";
+
+  // Resume from the mid-shear checkpoint into a fresh boundary of the same scene.
+  coupling::FeMembraneBoundary resumed(mp, cs, R, 0.0, L);
+  resumed.set_cell_pressure([](double) { return 2e3; });
+  dem::StateReader in(checkpoint.bytes());
+  resumed.load(in);
+  ASSERT_EQ(resumed.node_positions().size(), saved_positions.size());
+  for (int k = shorten / 2; k < shorten; ++k) step(resumed, -speed, settle + k);
+  double difference = 0.0;
+  for (std::size_t n = 0; n < x1.size(); ++n)
+    difference = std::max(difference, (resumed.node_positions()[n] - membrane.node_positions()[n]).norm());
+  EXPECT_EQ(difference, 0.0) << "the resumed sleeve should step bit-identically";
+  std::printf("[ measured ] axial drift before shear %.3g m; largest fraction error %.3g; radial move %.3g m\n",
+              axial_drift, worst_fraction, radial_move);
 }
 
 // The platen move of one strain increment (coupling::increment_platen_speed): simulated step by

@@ -26,9 +26,10 @@ TEST(MembraneParameters, DefaultsAndParsing) {
   EXPECT_EQ(p.wrinkling, Wrinkling::tension_field);
   EXPECT_EQ(p.bending, Bending::none);
   EXPECT_EQ(p.pressure_load, PressureLoad::follower);
+  EXPECT_EQ(p.axial_motion, AxialMotion::free);
   std::istringstream in(
       "subsection FE membrane\n  set thickness = 5e-4\n  set wrinkling = none\n  set pressure load = dead\n"
-      "  set damping = 300\n  set bending = discrete hinge\nend\n");
+      "  set damping = 300\n  set bending = discrete hinge\n  set axial motion = affine\nend\n");
   prm.parse_input(in, "test.prm");
   p = MembraneParameters::parse(prm);
   EXPECT_DOUBLE_EQ(p.thickness, 5e-4);
@@ -36,6 +37,7 @@ TEST(MembraneParameters, DefaultsAndParsing) {
   EXPECT_EQ(p.wrinkling, Wrinkling::none);
   EXPECT_EQ(p.pressure_load, PressureLoad::dead);
   EXPECT_EQ(p.bending, Bending::discrete_hinge);
+  EXPECT_EQ(p.axial_motion, AxialMotion::affine);
   EXPECT_DOUBLE_EQ(p.bending_stiffness(), p.young_modulus * 1.25e-10 / 9.0);  // E H^3/9, H = 5e-4 m
 }
 
@@ -45,6 +47,7 @@ TEST(MembraneParameters, RejectsBadValues) {
   prm.enter_subsection("FE membrane");
   EXPECT_ANY_THROW(prm.set("thickness", "-1"));
   EXPECT_ANY_THROW(prm.set("wrinkling", "sometimes"));
+  EXPECT_ANY_THROW(prm.set("axial motion", "sideways"));
   prm.set("thickness", "0");
   prm.leave_subsection();
   try {
