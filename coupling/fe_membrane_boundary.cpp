@@ -51,9 +51,13 @@ FeMembraneBoundary::FeMembraneBoundary(const membrane_fe::MembraneParameters& me
   relief_band_height_ = std::sqrt(2.0 * area / static_cast<double>(membrane_->triangle_references().size()));
 }
 
-unsigned int FeMembraneBoundary::relieve_hoop_tension(std::uint64_t step) {
+unsigned int FeMembraneBoundary::relieve_hoop_tension(std::uint64_t step, double time) {
   const auto& p = membrane_->parameters();
-  if (p.hoop_relief_stretch == 0.0 || step % p.hoop_relief_interval != 0) return 0;
+  if (step % p.hoop_relief_interval != 0) return 0;
+  if (p.hoop_relief_tension > 0.0)
+    return membrane_->relieve_hoop_tension_by_force(p.hoop_relief_tension, p.hoop_relief_increment,
+                                                    relief_band_height_, membrane_->pressure(time));
+  if (p.hoop_relief_stretch == 0.0) return 0;
   return membrane_->relieve_hoop_tension(p.hoop_relief_stretch, p.hoop_relief_increment, relief_band_height_);
 }
 

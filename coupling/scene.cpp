@@ -687,10 +687,13 @@ std::vector<std::string> Scene::effects_table() const {
                         ", bending " + (fm.bending == membrane_fe::Bending::discrete_hinge ? "discrete hinge" : "none") +
                         ", axial motion " + (fm.axial_motion == membrane_fe::AxialMotion::affine ? "affine" : "free") +
                         ", hoop relief " +
-                        (fm.hoop_relief_stretch > 0.0 ? "above stretch 1 + " + fmt(fm.hoop_relief_stretch) + " by " +
-                                                            fmt(fm.hoop_relief_increment) + " every " +
-                                                            std::to_string(fm.hoop_relief_interval) + " steps"
-                                                      : std::string("off")) +
+                        (fm.hoop_relief_stretch > 0.0 || fm.hoop_relief_tension > 0.0
+                             ? (fm.hoop_relief_tension > 0.0
+                                    ? "above a tension of " + fmt(fm.hoop_relief_tension) + " sigma3 r"
+                                    : "above stretch 1 + " + fmt(fm.hoop_relief_stretch)) +
+                                   " by " + fmt(fm.hoop_relief_increment) + " every " +
+                                   std::to_string(fm.hoop_relief_interval) + " steps"
+                             : std::string("off")) +
                         ", " + std::to_string(membrane_->triangle_count()) + " triangles"));
     const double n = membrane_penetration_number_;
     t.push_back(row("penetration",
@@ -1223,7 +1226,8 @@ RunStatus Scene::run(const RunOptions& options) {
   if (membrane_)
     columns.insert(columns.end(), {"membrane_contacts", "membrane_min_area_ratio", "envelope_volume_m3",
                                    "membrane_penetration_m"});
-  const bool hoop_relief = membrane_ && prm_.fe_membrane.hoop_relief_stretch > 0.0;
+  const bool hoop_relief =
+      membrane_ && (prm_.fe_membrane.hoop_relief_stretch > 0.0 || prm_.fe_membrane.hoop_relief_tension > 0.0);
   if (hoop_relief) columns.push_back("membrane_hoop_growth");
   if (bonded_membrane_) columns.insert(columns.end(), {"membrane_contacts", "membrane_hoop_reliefs"});
   if (energy)
@@ -1395,7 +1399,7 @@ RunStatus Scene::run(const RunOptions& options) {
       }
     });
     loop.attach("membrane_forces", [&] {
-      membrane_->relieve_hoop_tension(sys.step_count());
+      membrane_->relieve_hoop_tension(sys.step_count(), sys.time());
       membrane_->forces(sys.time());
     });
   }

@@ -115,40 +115,80 @@ void Membrane::compute_hoop_directions() {
   }
 }
 
-unsigned int Membrane::relieve_hoop_tension(double threshold, double increment, double band_height) {
+std::vector<unsigned int> Membrane::hoop_bands(double band_height, unsigned int& band_count) const {
   if (mesh_.rings.size() != 2) throw std::logic_error("Membrane::relieve_hoop_tension: the membrane is not a sleeve");
   if (!(band_height > 0.0)) throw std::invalid_argument("Membrane::relieve_hoop_tension: band height must be positive");
   const unsigned int n = static_cast<unsigned int>(references_.size());
-  if (hoop_directions_.empty()) compute_hoop_directions();
   double z_min = std::numeric_limits<double>::max();
   std::vector<double> z_centroid(n);
   for (unsigned int t = 0; t < n; ++t) {
     z_centroid[t] = reference_triangle_positions(t).row(2).mean();
     z_min = std::min(z_min, z_centroid[t]);
   }
-  std::vector<double> stretch_sum, count;
   std::vector<unsigned int> band(n);
+  band_count = 0;
   for (unsigned int t = 0; t < n; ++t) {
     band[t] = static_cast<unsigned int>((z_centroid[t] - z_min) / band_height);
-    if (band[t] >= stretch_sum.size()) {
-      stretch_sum.resize(band[t] + 1, 0.0);
-      count.resize(band[t] + 1, 0.0);
-    }
-    stretch_sum[band[t]] += (deformation_gradient(references_[t], triangle_positions(t)) * hoop_directions_[t]).norm();
-    count[band[t]] += 1.0;
+    band_count = std::max(band_count, band[t] + 1);
   }
-  std::vector<bool> grow(stretch_sum.size());
-  unsigned int grown = 0;
-  for (std::size_t b = 0; b < grow.size(); ++b) {
-    grow[b] = count[b] > 0.0 && stretch_sum[b] / count[b] > 1.0 + threshold;
-    grown += grow[b] ? 1 : 0;
-  }
-  for (unsigned int t = 0; t < n; ++t)
+  return band;
+}
+
+unsigned int Membrane::grow_bands(const std::vector<unsigned int>& band, const std::vector<bool>& grow, double increment) {
+  for (unsigned int t = 0; t < band.size(); ++t)
     if (grow[band[t]]) {
       hoop_growth_[t] *= 1.0 + increment;
       grow_reference(t);
     }
-  return grown;
+  return static_cast<unsigned int>(std::count(grow.begin(), grow.end(), true));
+}
+
+unsigned int Membrane::relieve_hoop_tension(double threshold, double increment, double band_height) {
+  unsigned int bands = 0;
+  const std::vector<unsigned int> band = hoop_bands(band_height, bands);
+  if (hoop_directions_.empty()) compute_hoop_directions();
+  std::vector<double> stretch_sum(bands, 0.0), count(bands, 0.0);
+  for (unsigned int t = 0; t < band.size(); ++t) {
+    stretch_sum[band[t]] += (deformation_gradient(references_[t], triangle_positions(t)) * hoop_directions_[t]).norm();
+    count[band[t]] += 1.0;
+  }
+  std::vector<bool> grow(bands);
+  for (unsigned int b = 0; b < bands; ++b) grow[b] = count[b] > 0.0 && stretch_sum[b] / count[b] > 1.0 + threshold;
+  return grow_bands(band, grow, increment);
+}
+
+unsigned int Membrane::relieve_hoop_tension_by_force(double tolerance, double increment, double band_height,
+                                                     double pressure) {
+  unsigned int bands = 0;
+  const std::vector<unsigned int> band = hoop_bands(band_height, bands);
+  if (hoop_directions_.empty()) compute_hoop_directions();
+  if (!(pressure > 0.0)) return 0;
+  std::vector<double> tension_area(bands, 0.0), radius_area(bands, 0.0), area(bands, 0.0);
+  for (unsigned int t = 0; t < band.size(); ++t) {
+    const TriangleNodes x = triangle_positions(t);
+    const Eigen::Matrix<double, 3, 2> F = deformation_gradient(references_[t], x);
+    const Eigen::Matrix2d C = F.transpose() * F;
+    const Eigen::Vector3d normal = (x.col(1) - x.col(0)).cross(x.col(2) - x.col(0));
+    const double a = 0.5 * normal.norm();
+    if (!(a > 0.0)) continue;
+    const Eigen::Vector3d n = normal.normalized();
+    const Eigen::Vector3d c = x.rowwise().mean();
+    const double r = std::hypot(c.x(), c.y());
+    Eigen::Vector3d e = Eigen::Vector3d(-c.y(), c.x(), 0.0);
+    e -= e.dot(n) * n;
+    if (!(e.norm() > 0.0)) continue;  // a triangle lying across the hoop direction carries no hoop force
+    e.normalize();
+    // Cauchy stress sigma = F S F^T (J = 1), current thickness h = H lambda_3.
+    const Eigen::Matrix3d sigma = F * material_.second_piola_kirchhoff(C) * F.transpose();
+    const double h = parameters_.thickness * std::sqrt(NeoHookeanMembrane::c33(C));
+    tension_area[band[t]] += h * e.dot(sigma * e) * a;
+    radius_area[band[t]] += r * a;
+    area[band[t]] += a;
+  }
+  std::vector<bool> grow(bands);
+  for (unsigned int b = 0; b < bands; ++b)
+    grow[b] = area[b] > 0.0 && tension_area[b] > tolerance * pressure * radius_area[b];
+  return grow_bands(band, grow, increment);
 }
 
 const std::vector<unsigned int>& Membrane::ring_nodes(unsigned int ring) const {

@@ -100,6 +100,15 @@ class Membrane {
   // reference plane (and A0 -> g A0), so the band's hoop tension falls while its bridging over
   // the voids, a local stretch, stays. Returns the number of bands grown. Sleeves only.
   unsigned int relieve_hoop_tension(double threshold, double increment, double band_height);
+  // The same relief judged by the band's hoop tension instead of its stretch: a band grows when
+  // its mean hoop tension T = h e.sigma.e [N/m] (h the current thickness, sigma = F S F^T the
+  // Cauchy stress, e the hoop direction in the triangle's plane; weighted by the current areas)
+  // exceeds tolerance p r, r the band's mean radius and p the pressure [Pa]. T/r is what the
+  // band's hoop tension adds to the radial stress it puts on the specimen (a cylinder's
+  // equilibrium, p_radial = p + T/r), so the relief bounds that excess by tolerance p. The
+  // band-mean stretch misses it where a band is partly slack (crumpled triangles pull the mean
+  // down while the taut ones carry the ring's tension). No band grows when p <= 0.
+  unsigned int relieve_hoop_tension_by_force(double tolerance, double increment, double band_height, double pressure);
   // Circumferential growth factor g of each triangle (1 until relieved).
   const std::vector<double>& hoop_growth() const { return hoop_growth_; }
 
@@ -191,6 +200,10 @@ class Membrane {
   std::vector<Eigen::Vector2d> hoop_directions_;
   std::vector<double> hoop_growth_;
   void compute_hoop_directions();
+  // Band index of every triangle (reference centroid height over band_height) and the band count.
+  std::vector<unsigned int> hoop_bands(double band_height, unsigned int& band_count) const;
+  // Grows the reference of every triangle of a band marked in `grow`; returns the bands grown.
+  unsigned int grow_bands(const std::vector<unsigned int>& band, const std::vector<bool>& grow, double increment);
   void grow_reference(unsigned int triangle);
   std::vector<Hinge> hinges_;
   std::vector<std::vector<unsigned int>> triangle_neighbours_;  // across each shared edge

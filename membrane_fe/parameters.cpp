@@ -31,6 +31,13 @@ void MembraneParameters::validate() const {
   if (!(hoop_relief_stretch >= 0.0) || !std::isfinite(hoop_relief_stretch))
     throw std::invalid_argument("FE membrane: hoop relief stretch must be non-negative (0 = off), got " +
                                 format_number(hoop_relief_stretch));
+  if (!(hoop_relief_tension >= 0.0 && hoop_relief_tension < 1.0))
+    throw std::invalid_argument("FE membrane: hoop relief tension must be in [0, 1) (a fraction of the cell pressure, 0 = off), got " +
+                                format_number(hoop_relief_tension));
+  if (hoop_relief_stretch > 0.0 && hoop_relief_tension > 0.0)
+    throw std::invalid_argument("FE membrane: hoop relief stretch = " + format_number(hoop_relief_stretch) +
+                                " and hoop relief tension = " + format_number(hoop_relief_tension) +
+                                " exclude each other: the relief is judged by one of them, set the other to 0");
   if (!(hoop_relief_increment > 0.0 && hoop_relief_increment <= 0.1))
     throw std::invalid_argument("FE membrane: hoop relief increment must be in (0, 0.1], got " +
                                 format_number(hoop_relief_increment));
@@ -75,6 +82,12 @@ void MembraneParameters::declare(dealii::ParameterHandler& prm) {
                     "(one element high) whose mean hoop stretch exceeds 1 + this value grows its reference "
                     "circumference by 'hoop relief increment', so the sleeve's hoop tension stops adding to "
                     "sigma3 as the specimen bulges. 0: off (the elastic sleeve). The study used 0.01.");
+  prm.declare_entry("hoop relief tension", "0", Double(0.0, 1.0),
+                    "Hoop-tension relief judged by the sleeve's tension [-]: a band (one element high) "
+                    "grows its reference circumference by 'hoop relief increment' when its mean hoop "
+                    "tension T [N/m] exceeds this value times the cell pressure times the band's radius, "
+                    "so T/r, what the hoop tension adds to the radial stress on the grains, stays below "
+                    "this fraction of sigma3. 0: off. Excludes 'hoop relief stretch'.");
   prm.declare_entry("hoop relief increment", "0.005", Double(0.0, 0.1),
                     "Relative growth of a band's reference circumference per relief [-] (the study: 0.005).");
   prm.declare_entry("hoop relief interval", "1000", dealii::Patterns::Integer(1),
@@ -105,6 +118,7 @@ MembraneParameters MembraneParameters::parse(dealii::ParameterHandler& prm) {
   p.pressure_load = prm.get("pressure load") == "dead" ? PressureLoad::dead : PressureLoad::follower;
   p.axial_motion = prm.get("axial motion") == "affine" ? AxialMotion::affine : AxialMotion::free;
   p.hoop_relief_stretch = prm.get_double("hoop relief stretch");
+  p.hoop_relief_tension = prm.get_double("hoop relief tension");
   p.hoop_relief_increment = prm.get_double("hoop relief increment");
   p.hoop_relief_interval = static_cast<unsigned int>(prm.get_integer("hoop relief interval"));
   prm.leave_subsection();

@@ -42,6 +42,10 @@ struct MembraneParameters {
   // steps; a band of the sleeve whose mean hoop stretch exceeds 1 + hoop_relief_stretch grows its
   // reference circumference by the factor 1 + hoop_relief_increment. 0 stretch: off.
   double hoop_relief_stretch = 0.0;     // [-]
+  // The same relief judged by the band's hoop tension T (relieve_hoop_tension_by_force): a band
+  // grows when T/r exceeds hoop_relief_tension times the cell pressure. 0: off. At most one of
+  // the two criteria is on.
+  double hoop_relief_tension = 0.0;     // [-]
   double hoop_relief_increment = 0.005;  // [-]
   unsigned int hoop_relief_interval = 1000;  // [steps]
 

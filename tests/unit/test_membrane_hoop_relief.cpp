@@ -1,4 +1,5 @@
-// Hoop-tension relief (Membrane::relieve_hoop_tension): a sleeve widened uniformly carries a hoop
+// Hoop-tension relief (Membrane::relieve_hoop_tension, judged by the stretch, and
+// relieve_hoop_tension_by_force, judged by the tension): a sleeve widened uniformly carries a hoop
 // tension that the relief removes step by step, leaving its axial state and its local stretches
 // alone, and a checkpointed membrane rebuilds its grown reference exactly.
 #include <gtest/gtest.h>
@@ -112,4 +113,42 @@ TEST(HoopRelief, StateRoundTripRebuildsTheGrownReference) {
   MembraneRunState bad = s;
   bad.hoop_growth.pop_back();
   EXPECT_THROW(fresh->set_state(bad), std::invalid_argument);
+}
+
+// The relief judged by the hoop tension (Membrane::relieve_hoop_tension_by_force). The sleeve
+// widened by 1.03 carries the hoop force per length N(l) = mu H (l^2 - l^-2)/l at the elastic hoop
+// stretch l (above); after k reliefs of 0.5 % l_k = 1.03/1.005^k. With the pressure set so that
+// the tolerance 0.01 p r lies halfway between N(l_2) and N(l_3) (r = 1.03 R, the nodes do not
+// move), the bands grow exactly three times: N(l_2) is 14 % above that level and N(l_3) 14 %
+// below, far beyond the 1 % by which the polygonal sleeve's tension differs from N. At zero
+// pressure nothing grows, and only the widened half of a half-widened sleeve grows.
+TEST(HoopRelief, ByForceGrowsTheBandsUntilTheirTensionIsWithinTheToleranceOfThePressure) {
+  auto m = sleeve();
+  widen(*m, 1.03);
+  const double band = 2.0 * M_PI * R / 32.0, tolerance = 0.01;
+  const double mu = m->material().shear_modulus(), H = m->parameters().thickness;
+  auto force = [&](double l) { return mu * H * (l * l - 1.0 / (l * l)) / l; };  // [N/m]
+  const double l2 = 1.03 / std::pow(1.005, 2), l3 = 1.03 / std::pow(1.005, 3);
+  const double p = 0.5 * (force(l2) + force(l3)) / (tolerance * 1.03 * R);  // [Pa]
+  EXPECT_EQ(m->relieve_hoop_tension_by_force(tolerance, 0.005, band, 0.0), 0u);
+  EXPECT_EQ(m->relieve_hoop_tension_by_force(tolerance, 0.005, band, -p), 0u);
+  unsigned int reliefs = 0;
+  while (m->relieve_hoop_tension_by_force(tolerance, 0.005, band, p) > 0 && reliefs < 100) ++reliefs;
+  EXPECT_EQ(reliefs, 3u);
+  for (const double g : m->hoop_growth()) EXPECT_NEAR(g, std::pow(1.005, 3), 1e-12);
+
+  auto half = sleeve();
+  std::vector<dealii::Point<3>> x = half->reference_positions();
+  for (auto& q : x)
+    if (q[2] < 0.5 * L - 1e-9) q = dealii::Point<3>(1.03 * q[0], 1.03 * q[1], q[2]);
+  half->set_positions(x);
+  EXPECT_GT(half->relieve_hoop_tension_by_force(tolerance, 0.005, band, p), 0u);
+  unsigned int grown_below = 0;
+  for (unsigned int t = 0; t < half->triangles().size(); ++t) {
+    double zc = 0.0;
+    for (const unsigned int a : half->triangles()[t]) zc += half->reference_positions()[a][2] / 3.0;
+    if (zc > 0.5 * L + band) EXPECT_EQ(half->hoop_growth()[t], 1.0) << "triangle " << t;
+    if (zc < 0.5 * L - band && half->hoop_growth()[t] > 1.0) ++grown_below;
+  }
+  EXPECT_GT(grown_below, 0u);
 }

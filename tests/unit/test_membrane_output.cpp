@@ -59,6 +59,18 @@ TEST(MembraneParameters, RejectsBadValues) {
   MembraneParameters p;
   p.damping = -1.0;
   EXPECT_THROW(p.validate(), std::invalid_argument);
+  // The two relief criteria exclude each other; the message names both.
+  MembraneParameters both;
+  both.hoop_relief_stretch = 0.01;
+  both.hoop_relief_tension = 0.02;
+  try {
+    both.validate();
+    FAIL() << "two relief criteria accepted";
+  } catch (const std::invalid_argument& e) {
+    const std::string what = e.what();
+    EXPECT_NE(what.find("hoop relief stretch"), std::string::npos) << what;
+    EXPECT_NE(what.find("hoop relief tension"), std::string::npos) << what;
+  }
 }
 
 TEST(MembraneOutput, WritesVtuSeriesWithTheFields) {
