@@ -16,7 +16,8 @@ namespace {
 
 // Normal force after an increment k du of a bond whose stiffness is k in tension (F > 0) and
 // beta k in compression: elastic and piecewise linear in the stretch, so the force crosses zero
-// where the stretch does, whichever way the step goes.
+// where the stretch does, whichever way the step goes. At beta = 1 it is force + k_du exactly
+// (force/1 and 1 next are exact in floating point), so equally stiff bonds need no branch.
 double bilinear_normal_force(double force, double k_du, double beta) {
   const double stretch = force > 0.0 ? force : force / beta;  // in units of k [N]
   const double next = stretch + k_du;
@@ -220,9 +221,7 @@ void BondSet::resolve_indices(const ParticleStore& p, double time) {
 void BondSet::lengthen(std::size_t k, double delta) {
   Bond& b = bonds_.at(k);
   const double k_delta = b.properties.normal_stiffness * b.properties.area() * delta;
-  b.normal_force = compression_stiffness_factor == 1.0
-                       ? b.normal_force - k_delta
-                       : bilinear_normal_force(b.normal_force, -k_delta, compression_stiffness_factor);
+  b.normal_force = bilinear_normal_force(b.normal_force, -k_delta, compression_stiffness_factor);
 }
 
 void BondSet::fail(std::size_t k, BondFailure failure, const ParticleStore& p, double time) {
@@ -342,8 +341,7 @@ std::size_t BondSet::compute(ParticleStore& p, double dt, double time) {
     const Vec3 dth_s = (w - w.dot(n) * n) * dt;
 
     const double A = pr.area(), I = pr.bending(), J = pr.polar();
-    b.normal_force = beta == 1.0 ? b.normal_force + pr.normal_stiffness * A * du_n
-                                 : bilinear_normal_force(b.normal_force, pr.normal_stiffness * A * du_n, beta);
+    b.normal_force = bilinear_normal_force(b.normal_force, pr.normal_stiffness * A * du_n, beta);
     b.shear_force -= pr.shear_stiffness * A * du_s;
     if (pr.kind == BondKind::parallel) {
       b.twist_moment -= pr.shear_stiffness * J * dth_n;
