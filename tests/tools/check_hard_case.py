@@ -13,10 +13,10 @@ With --demfe and --scene the scene is run into RUN_DIR first (a failed run fails
   * wall work (the energy the platens put in);
 - the particle count did not change (rigid grains: nothing may get lost);
 - with an FE membrane, its contacts carry the cell pressure at the end:
-  |sigma3_boundary - sigma3| <= stage tolerance * sigma3;
+  |sigma3_boundary - sigma3| <= stage tolerance * sigma3 (without --shear-sigma3-tolerance);
 - with --shear-sigma3-tolerance, a triaxial run holds sigma3 on the boundary through the whole
-  shear: every history row after the consolidation stage has |sigma3_boundary - sigma3| <= T
-  sigma3.
+  shear: every history row after the consolidation stage, the last included, has
+  |sigma3_boundary - sigma3| <= T sigma3.
 Exit 0 when all hold, 1 with the first failure.
 """
 import argparse
@@ -67,7 +67,7 @@ def main():
     if len(counts) != 1:
         print(f"particle count changed: {sorted(counts)}")
         return 1
-    if "sigma3_boundary_Pa" in history[-1]:
+    if "sigma3_boundary_Pa" in history[-1] and a.shear_sigma3_tolerance is None:
         s3, s3m = float(history[-1]["sigma3_Pa"]), float(history[-1]["sigma3_boundary_Pa"])
         print(f"membrane contacts {s3m:.6g} Pa against the cell pressure {s3:.6g} Pa")
         if not abs(s3m - s3) <= a.stage_tolerance * s3:
