@@ -164,12 +164,13 @@ set_tests_properties(app.hardcase_oedometer_64MPa PROPERTIES LABELS "app;hardcas
 # 0.48. Every guard at every step; consolidated when the platens and the membrane contacts read
 # 64 MPa within 3 % (the membrane reads 2-3 % low at this pressure on 1.5 mm elements, measured
 # -2.3 %); no grain lost. About 20 s.
+set(_membrane_64MPa --scene ${_app}/triaxial_hydrostatic_short.prm --set "Triaxial/cell pressure=64e6"
+    --set "FE membrane/Young modulus=8.96e8" --set "Triaxial/tolerance=0.03" --set "Numerics/guard interval=1"
+    --set "Output/history interval=1000")
 add_test(NAME app.hardcase_membrane_64MPa
   COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/tools/check_hard_case.py
     ${CMAKE_CURRENT_BINARY_DIR}/app_runs/hardcase_membrane_64MPa --stage-tolerance 0.03 --demfe $<TARGET_FILE:demfe>
-    --scene ${_app}/triaxial_hydrostatic_short.prm --set "Triaxial/cell pressure=64e6"
-    --set "FE membrane/Young modulus=8.96e8" --set "Triaxial/tolerance=0.03" --set "Numerics/guard interval=1"
-    --set "Output/history interval=1000")
+    ${_membrane_64MPa})
 set_tests_properties(app.hardcase_membrane_64MPa PROPERTIES LABELS "app;hardcase" TIMEOUT ${DEMFE_APP_TIMEOUT})
 # The same 64 MPa specimen sheared to 20 % at 0.5 m/s (inertial number about 4e-4) with the sleeve
 # moving axially with the platens (FE membrane/axial motion = affine): every guard at every step
@@ -182,12 +183,9 @@ set_tests_properties(app.hardcase_membrane_64MPa PROPERTIES LABELS "app;hardcase
 add_test(NAME app.hardcase_membrane_64MPa_shear
   COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/tools/check_hard_case.py
     ${CMAKE_CURRENT_BINARY_DIR}/app_runs/hardcase_membrane_64MPa_shear --stage-tolerance 0.03
-    --shear-sigma3-tolerance 0.15 --demfe $<TARGET_FILE:demfe>
-    --scene ${_app}/triaxial_hydrostatic_short.prm --set "Triaxial/cell pressure=64e6"
-    --set "FE membrane/Young modulus=8.96e8" --set "Triaxial/tolerance=0.03" --set "Numerics/guard interval=1"
+    --shear-sigma3-tolerance 0.15 --demfe $<TARGET_FILE:demfe> ${_membrane_64MPa}
     --set "Triaxial/consolidation only=false" --set "Triaxial/shear speed=0.5"
-    --set "Triaxial/shear ramp steps=5000" --set "FE membrane/axial motion=affine"
-    --set "Output/history interval=1000")
+    --set "Triaxial/shear ramp steps=5000" --set "FE membrane/axial motion=affine")
 set_tests_properties(app.hardcase_membrane_64MPa_shear PROPERTIES LABELS "app;hardcase" TIMEOUT ${DEMFE_APP_TIMEOUT})
 # The bonded-ball membrane to 20 % axial strain (the short shear scene, about a minute): sigma3
 # on the grains within 5 % of the applied (the reference study's check) at every history row
