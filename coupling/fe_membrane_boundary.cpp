@@ -54,11 +54,16 @@ FeMembraneBoundary::FeMembraneBoundary(const membrane_fe::MembraneParameters& me
 unsigned int FeMembraneBoundary::relieve_hoop_tension(std::uint64_t step, double time) {
   const auto& p = membrane_->parameters();
   if (step % p.hoop_relief_interval != 0) return 0;
+  unsigned int grown = 0;
   if (p.hoop_relief_tension > 0.0)
-    return membrane_->relieve_hoop_tension_by_force(p.hoop_relief_tension, p.hoop_relief_increment,
-                                                    relief_band_height_, membrane_->pressure(time));
-  if (p.hoop_relief_stretch == 0.0) return 0;
-  return membrane_->relieve_hoop_tension(p.hoop_relief_stretch, p.hoop_relief_increment, relief_band_height_);
+    grown = membrane_->relieve_hoop_tension_by_force(p.hoop_relief_tension, p.hoop_relief_increment,
+                                                     relief_band_height_, membrane_->pressure(time));
+  else if (p.hoop_relief_stretch > 0.0)
+    grown = membrane_->relieve_hoop_tension(p.hoop_relief_stretch, p.hoop_relief_increment, relief_band_height_);
+  // After the relief, so the correction sees the tension the relief left.
+  if (p.pressure_correction == membrane_fe::PressureCorrection::hoop_tension)
+    membrane_->correct_pressure_for_hoop_tension(relief_band_height_);
+  return grown;
 }
 
 double FeMembraneBoundary::max_hoop_growth() const {
@@ -220,6 +225,7 @@ void FeMembraneBoundary::save(dem::StateWriter& out) const {
   out.put(s.min_area_ratio);
   out.put(s.inverted_triangles);
   out.put(s.hoop_growth);
+  out.put(s.pressure_corrections);
   out.put(positions_);
   out.put(velocities_);
   out.put(nodal_forces_);
@@ -245,6 +251,7 @@ void FeMembraneBoundary::load(dem::StateReader& in) {
   in.get(s.min_area_ratio);
   in.get(s.inverted_triangles);
   s.hoop_growth = in.get<std::vector<double>>();
+  s.pressure_corrections = in.get<std::vector<double>>();
   try {
     membrane_->set_state(s);
   } catch (const std::invalid_argument& e) {

@@ -54,8 +54,9 @@ class FeMembraneBoundary : public LateralBoundary {
   // Hoop-tension relief when the scene asks for it and `step` is a multiple of the relief
   // interval, in bands one element high, judged by the hoop stretch (FE membrane/hoop relief
   // stretch > 0, Membrane::relieve_hoop_tension) or by the hoop tension against the cell pressure
-  // at `time` (hoop relief tension > 0, Membrane::relieve_hoop_tension_by_force); returns the
-  // number of bands grown.
+  // at `time` (hoop relief tension > 0, Membrane::relieve_hoop_tension_by_force); then, with
+  // FE membrane/pressure correction = hoop tension, each band's pressure correction T/r
+  // (Membrane::correct_pressure_for_hoop_tension). Returns the number of bands grown.
   unsigned int relieve_hoop_tension(std::uint64_t step, double time);
   // Largest circumferential growth factor of the sleeve's reference [-].
   double max_hoop_growth() const;

@@ -191,6 +191,47 @@ unsigned int Membrane::relieve_hoop_tension_by_force(double tolerance, double in
   return grow_bands(band, grow, increment);
 }
 
+double Membrane::correct_pressure_for_hoop_tension(double band_height) {
+  unsigned int bands = 0;
+  const std::vector<unsigned int> band = hoop_bands(band_height, bands);
+  // Per band, the inward radial resultant of the elements' internal forces, I = -sum f_a.e_r(x_a)
+  // [N], and that of a unit pressure, P = -sum f_a(p = 1).e_r(x_a) [m^2] (the band's area
+  // projected on the radial directions), each force taken along its own node's radial
+  // direction, as the grains' reaction on the nodes is measured (measured_radial_stress). In
+  // equilibrium the grains carry p P + I on the band; loaded with p - I/P they carry p P. A
+  // triangle's forces sum to zero, so I comes only from the turn of e_r around the axis: the
+  // hoop tension, projected exactly however steeply the sleeve drapes into the voids.
+  std::vector<double> inward(bands, 0.0), projected(bands, 0.0);
+  TriangleForces internal;
+  for (unsigned int t = 0; t < band.size(); ++t) {
+    const TriangleNodes x = triangle_positions(t);
+    internal_forces(references_[t], x, material_, parameters_.thickness, internal);
+    const TriangleForces unit_pressure =
+        pressure_forces(parameters_.pressure_load == PressureLoad::follower ? x : reference_triangle_positions(t), 1.0);
+    for (int a = 0; a < 3; ++a) {
+      const double rho = std::hypot(x(0, a), x(1, a));
+      if (!(rho > 0.0)) continue;
+      const Eigen::Vector3d e_r(x(0, a) / rho, x(1, a) / rho, 0.0);
+      inward[band[t]] -= internal.col(a).dot(e_r);
+      projected[band[t]] -= unit_pressure.col(a).dot(e_r);
+    }
+  }
+  pressure_corrections_.assign(band.size(), 0.0);
+  double largest = 0.0;
+  for (unsigned int t = 0; t < band.size(); ++t) {
+    const unsigned int b = band[t];
+    if (projected[b] > 0.0) pressure_corrections_[t] = std::max(0.0, inward[b] / projected[b]);
+    largest = std::max(largest, pressure_corrections_[t]);
+  }
+  return largest;
+}
+
+double Membrane::triangle_pressure(unsigned int t, double time) const {
+  const double p = pressure(time);
+  if (pressure_corrections_.empty() || !(p > 0.0)) return p;
+  return std::max(0.0, p - pressure_corrections_.at(t));
+}
+
 const std::vector<unsigned int>& Membrane::ring_nodes(unsigned int ring) const {
   if (ring >= mesh_.rings.size())
     throw std::invalid_argument("ring must be 0 (bottom) or 1 (top), got " + std::to_string(ring));
@@ -284,10 +325,11 @@ void Membrane::compute_forces(double time) {
                                format_number(area_ratio) + " at time " + format_number(time));
     elastic += internal_forces(ref, x, material_, parameters_.thickness, fe);
     for (int a = 0; a < 3; ++a) forces_[ref.nodes[a]] += to_tensor(fe.col(a));
-    if (p != 0.0) {
+    const double p_t = pressure_corrections_.empty() ? p : triangle_pressure(t, time);
+    if (p_t != 0.0) {
       // Dead load: the pressure on the reference surface, fixed in direction and magnitude.
       const TriangleForces fp = pressure_forces(
-          parameters_.pressure_load == PressureLoad::follower ? x : reference_triangle_positions(t), p);
+          parameters_.pressure_load == PressureLoad::follower ? x : reference_triangle_positions(t), p_t);
       for (int a = 0; a < 3; ++a) pressure_forces_[ref.nodes[a]] += to_tensor(fp.col(a));
     }
   }
@@ -434,7 +476,7 @@ MembraneRunState Membrane::state() const {
   return {positions_,       velocities_,           forces_,           pressure_forces_,
           external_forces_, prescribed_velocities_, last_pressure_forces_, last_external_forces_,
           last_increment_,  have_last_step_,        energy_,           min_area_ratio_,
-          inverted_triangles_, hoop_growth_};
+          inverted_triangles_, hoop_growth_,          pressure_corrections_};
 }
 
 void Membrane::set_state(const MembraneRunState& s) {
@@ -469,6 +511,10 @@ void Membrane::set_state(const MembraneRunState& s) {
       for (unsigned int t = 0; t < references_.size(); ++t) grow_reference(t);
     }
   }
+  if (!s.pressure_corrections.empty() && s.pressure_corrections.size() != references_.size())
+    throw std::invalid_argument("Membrane::set_state: state has " + std::to_string(s.pressure_corrections.size()) +
+                                " pressure corrections for " + std::to_string(references_.size()) + " triangles");
+  pressure_corrections_ = s.pressure_corrections;
 }
 
 }  // namespace demfe::membrane_fe

@@ -47,6 +47,7 @@ struct MembraneRunState {
   double min_area_ratio = 1.0;
   unsigned int inverted_triangles = 0;
   std::vector<double> hoop_growth;  // per triangle (relieve_hoop_tension); empty: none
+  std::vector<double> pressure_corrections;  // per triangle (correct_pressure_for_hoop_tension) [Pa]; empty: none
 };
 
 class Membrane {
@@ -111,6 +112,19 @@ class Membrane {
   unsigned int relieve_hoop_tension_by_force(double tolerance, double increment, double band_height, double pressure);
   // Circumferential growth factor g of each triangle (1 until relieved).
   const std::vector<double>& hoop_growth() const { return hoop_growth_; }
+  // Membrane correction of the cell pressure: every triangle of a band (as above) gets the
+  // correction I/P [Pa] of its band, I the inward radial resultant of the band's internal forces
+  // and P its area projected on the radial directions (for a smooth sleeve I/P = T/r, T the hoop
+  // tension and r the radius), and compute_forces loads it with max(0, p - I/P) instead of the
+  // cell pressure p. The grains then carry p P rather than p P + I: the sleeve's own hoop tension
+  // is taken out of the loading, as a laboratory membrane correction takes it out of sigma3
+  // afterwards, while the sleeve keeps its stiffness and its bridging of the voids. Returns the
+  // largest correction [Pa]. Sleeves only.
+  double correct_pressure_for_hoop_tension(double band_height);
+  // The pressure correction of each triangle [Pa] (empty until the first correction).
+  const std::vector<double>& pressure_corrections() const { return pressure_corrections_; }
+  // The pressure on triangle t at time `time` [Pa]: the cell pressure less its correction.
+  double triangle_pressure(unsigned int t, double time) const;
 
   // Unilateral support by a rigid body the membrane cannot enter (a platen): after advance(),
   // puts node `node` back at height z with vertical velocity vz; the step's position increment
@@ -202,6 +216,7 @@ class Membrane {
   void compute_hoop_directions();
   // Band index of every triangle (reference centroid height over band_height) and the band count.
   std::vector<unsigned int> hoop_bands(double band_height, unsigned int& band_count) const;
+  std::vector<double> pressure_corrections_;
   // Grows the reference of every triangle of a band marked in `grow`; returns the bands grown.
   unsigned int grow_bands(const std::vector<unsigned int>& band, const std::vector<bool>& grow, double increment);
   void grow_reference(unsigned int triangle);

@@ -107,7 +107,6 @@ std::string MembraneOutput::write(double time) {
   const unsigned int n_cells = deformed_.n_active_cells();
   dealii::Vector<double> stretch_1(n_cells), stretch_2(n_cells), stretch_3(n_cells), stress_1(n_cells),
       stress_2(n_cells), thickness(n_cells), state(n_cells), pressure(n_cells);
-  const double p = m.pressure(time);
   for (unsigned int t = 0; t < n_cells; ++t) {
     const TriangleState s = triangle_state(m, t);
     stretch_1[t] = s.stretch_1;
@@ -117,7 +116,7 @@ std::string MembraneOutput::write(double time) {
     stress_2[t] = s.stress_2;
     thickness[t] = m.parameters().thickness * s.thickness_stretch;
     state[t] = static_cast<double>(static_cast<int>(s.state));
-    pressure[t] = p;
+    pressure[t] = m.triangle_pressure(t, time);
   }
 
   dealii::DataOut<2, 3> out;

@@ -91,7 +91,15 @@ void MembraneParameters::declare(dealii::ParameterHandler& prm) {
   prm.declare_entry("hoop relief increment", "0.005", Double(0.0, 0.1),
                     "Relative growth of a band's reference circumference per relief [-] (the study: 0.005).");
   prm.declare_entry("hoop relief interval", "1000", dealii::Patterns::Integer(1),
-                    "Steps between two hoop-relief checks [-].");
+                    "Steps between two hoop-relief checks and pressure corrections [-].");
+  prm.declare_entry("pressure correction", "none", Selection("none|hoop tension"),
+                    "Membrane correction of the cell pressure: none (the grains feel the pressure plus "
+                    "T/r, T [N/m] the sleeve's hoop tension and r [m] its radius) or hoop tension (each "
+                    "band of the sleeve, one element high, is loaded with p - I/P [Pa], I [N] the inward "
+                    "radial resultant of its internal forces and P [m^2] its radially projected area, "
+                    "T/r on a smooth sleeve; updated every 'hoop relief interval' steps, so the grains "
+                    "feel the cell pressure p; the sleeve keeps its stiffness and its bridging of the voids). "
+                    "Combines with either hoop relief.");
   prm.declare_entry("axial motion", "free", Selection("free|affine"),
                     "How the sleeve's nodes move along the specimen axis: free (under the membrane's "
                     "stresses, the pressure and the grains' friction) or affine (with the platens, each "
@@ -121,6 +129,8 @@ MembraneParameters MembraneParameters::parse(dealii::ParameterHandler& prm) {
   p.hoop_relief_tension = prm.get_double("hoop relief tension");
   p.hoop_relief_increment = prm.get_double("hoop relief increment");
   p.hoop_relief_interval = static_cast<unsigned int>(prm.get_integer("hoop relief interval"));
+  p.pressure_correction =
+      prm.get("pressure correction") == "hoop tension" ? PressureCorrection::hoop_tension : PressureCorrection::none;
   prm.leave_subsection();
   p.validate();
   return p;

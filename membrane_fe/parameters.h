@@ -24,6 +24,12 @@ enum class PressureLoad { follower, dead };
 // the sleeve shortens evenly with the specimen while its nodes stay free radially and around.
 enum class AxialMotion { free, affine };
 
+// What the cell pressure on the sleeve leaves out: nothing (none: the grains feel p + T/r, the
+// sleeve's hoop tension T adding to the pressure) or the sleeve's own hoop tension (hoop tension:
+// each band is loaded with p - I/P, its internal forces' inward radial resultant I over its
+// radially projected area P, Membrane::correct_pressure_for_hoop_tension).
+enum class PressureCorrection { none, hoop_tension };
+
 struct MembraneParameters {
   double young_modulus = 1.4e6;   // E [Pa]; mu = E/3
   double thickness = 3.0e-4;      // reference thickness H [m]
@@ -48,6 +54,8 @@ struct MembraneParameters {
   double hoop_relief_tension = 0.0;     // [-]
   double hoop_relief_increment = 0.005;  // [-]
   unsigned int hoop_relief_interval = 1000;  // [steps]
+  // Membrane correction of the loading, updated every hoop_relief_interval steps.
+  PressureCorrection pressure_correction = PressureCorrection::none;
 
   // Plate bending stiffness D = E H^3 / (12 (1 - nu^2)) with nu = 1/2 (incompressible) [N m].
   double bending_stiffness() const { return young_modulus * thickness * thickness * thickness / 9.0; }

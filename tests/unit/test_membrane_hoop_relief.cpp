@@ -1,7 +1,8 @@
 // Hoop-tension relief (Membrane::relieve_hoop_tension, judged by the stretch, and
 // relieve_hoop_tension_by_force, judged by the tension): a sleeve widened uniformly carries a hoop
 // tension that the relief removes step by step, leaving its axial state and its local stretches
-// alone, and a checkpointed membrane rebuilds its grown reference exactly.
+// alone, and a checkpointed membrane rebuilds its grown reference exactly; the pressure correction
+// takes that tension out of the loading instead.
 #include <gtest/gtest.h>
 
 #include <deal.II/grid/tria.h>
@@ -147,8 +148,63 @@ TEST(HoopRelief, ByForceGrowsTheBandsUntilTheirTensionIsWithinTheToleranceOfTheP
   for (unsigned int t = 0; t < half->triangles().size(); ++t) {
     double zc = 0.0;
     for (const unsigned int a : half->triangles()[t]) zc += half->reference_positions()[a][2] / 3.0;
-    if (zc > 0.5 * L + band) EXPECT_EQ(half->hoop_growth()[t], 1.0) << "triangle " << t;
+    if (zc > 0.5 * L + band) {
+      EXPECT_EQ(half->hoop_growth()[t], 1.0) << "triangle " << t;
+    }
     if (zc < 0.5 * L - band && half->hoop_growth()[t] > 1.0) ++grown_below;
   }
   EXPECT_GT(grown_below, 0u);
+}
+
+// The membrane correction of the pressure (Membrane::correct_pressure_for_hoop_tension). The
+// sleeve widened by 1.03 carries N = mu H (l^2 - l^-2)/l [N/m] at l = 1.03 (above), so every band
+// gets about the correction T/r = N/(1.03 R): within 2 %, the 32-sided polygon's hoop force
+// differing from N by about 1 %. Loaded with p, the nodes carry the pressure's radial force P(p)
+// and the internal hoop force I (both inward), which grains inside would have to balance:
+// P(p) + I without the correction, P(p - I/P) + I with it. The invariant: with the correction the
+// grains carry the bare pressure, P(p - I/P) + I = P(p), exact but for round-off (1e-9).
+TEST(PressureCorrection, TakesTheSleevesHoopTensionOutOfThePressure) {
+  const double band = 2.0 * M_PI * R / 32.0;
+  auto at_rest = sleeve();
+  EXPECT_NEAR(at_rest->correct_pressure_for_hoop_tension(band), 0.0, 1e-6);  // no stretch: round-off [Pa]
+
+  auto m = sleeve();
+  widen(*m, 1.03);
+  const double mu = m->material().shear_modulus(), H = m->parameters().thickness, l = 1.03;
+  const double N = mu * H * (l * l - 1.0 / (l * l)) / l;  // [N/m]
+  const double expected = N / (l * R);                       // [Pa]
+  const double internal = radial_internal_force(*m);         // I, no pressure yet [N]
+  EXPECT_LT(internal, 0.0);
+  const double p = 3.0 * expected;
+  m->set_pressure([p](double) { return p; });
+  const double uncorrected = radial_internal_force(*m);  // P(p) + I
+  const double largest = m->correct_pressure_for_hoop_tension(band);
+  EXPECT_NEAR(largest, expected, 0.02 * expected);
+  ASSERT_EQ(m->pressure_corrections().size(), m->triangles().size());
+  for (unsigned int t = 0; t < m->triangles().size(); ++t) {
+    EXPECT_NEAR(m->pressure_corrections()[t], largest, 1e-9 * largest) << "triangle " << t;
+    EXPECT_DOUBLE_EQ(m->triangle_pressure(t, 0.0), p - m->pressure_corrections()[t]);
+  }
+  const double corrected = radial_internal_force(*m);  // P(p - I/P) + I
+  const double bare = uncorrected - internal;          // P(p)
+  EXPECT_NEAR(corrected, bare, 1e-9 * std::abs(bare));
+  EXPECT_GT(std::abs(uncorrected - bare), 0.9 * std::abs(internal));  // the case is not trivial
+
+  // Never a negative pressure; inflation (p < 0) and no pressure are left alone.
+  m->set_pressure([&](double) { return 0.5 * expected; });
+  for (unsigned int t = 0; t < m->triangles().size(); ++t) EXPECT_EQ(m->triangle_pressure(t, 0.0), 0.0);
+  m->set_pressure([&](double) { return -p; });
+  EXPECT_EQ(m->triangle_pressure(0, 0.0), -p);
+
+  // Checkpointed with the state; a state of the wrong size is refused.
+  m->set_pressure([p](double) { return p; });
+  const MembraneRunState s = m->state();
+  auto fresh = sleeve();
+  fresh->set_pressure([p](double) { return p; });
+  fresh->set_state(s);
+  EXPECT_EQ(fresh->pressure_corrections(), m->pressure_corrections());
+  EXPECT_EQ(radial_internal_force(*fresh), corrected);
+  MembraneRunState bad = s;
+  bad.pressure_corrections.pop_back();
+  EXPECT_THROW(fresh->set_state(bad), std::invalid_argument);
 }

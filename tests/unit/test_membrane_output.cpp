@@ -27,9 +27,11 @@ TEST(MembraneParameters, DefaultsAndParsing) {
   EXPECT_EQ(p.bending, Bending::none);
   EXPECT_EQ(p.pressure_load, PressureLoad::follower);
   EXPECT_EQ(p.axial_motion, AxialMotion::free);
+  EXPECT_EQ(p.pressure_correction, PressureCorrection::none);
   std::istringstream in(
       "subsection FE membrane\n  set thickness = 5e-4\n  set wrinkling = none\n  set pressure load = dead\n"
-      "  set damping = 300\n  set bending = discrete hinge\n  set axial motion = affine\nend\n");
+      "  set damping = 300\n  set bending = discrete hinge\n  set axial motion = affine\n"
+      "  set pressure correction = hoop tension\nend\n");
   prm.parse_input(in, "test.prm");
   p = MembraneParameters::parse(prm);
   EXPECT_DOUBLE_EQ(p.thickness, 5e-4);
@@ -38,6 +40,7 @@ TEST(MembraneParameters, DefaultsAndParsing) {
   EXPECT_EQ(p.pressure_load, PressureLoad::dead);
   EXPECT_EQ(p.bending, Bending::discrete_hinge);
   EXPECT_EQ(p.axial_motion, AxialMotion::affine);
+  EXPECT_EQ(p.pressure_correction, PressureCorrection::hoop_tension);
   EXPECT_DOUBLE_EQ(p.bending_stiffness(), p.young_modulus * 1.25e-10 / 9.0);  // E H^3/9, H = 5e-4 m
 }
 
@@ -48,6 +51,7 @@ TEST(MembraneParameters, RejectsBadValues) {
   EXPECT_ANY_THROW(prm.set("thickness", "-1"));
   EXPECT_ANY_THROW(prm.set("wrinkling", "sometimes"));
   EXPECT_ANY_THROW(prm.set("axial motion", "sideways"));
+  EXPECT_ANY_THROW(prm.set("pressure correction", "some"));
   prm.set("thickness", "0");
   prm.leave_subsection();
   try {
