@@ -262,7 +262,13 @@ void FeMembraneBoundary::load(dem::StateReader& in) {
   in.get(nodal_forces_);
   bool prescribed = false;
   in.get(prescribed);
-  if (prescribed) begin_shear();  // the flags; the prescribed velocities came with the state
+  if (prescribed) {
+    // The constraint flags, with the prescribed velocities the state holds (begin_shear would
+    // take the nodes' current velocities instead, which follow_platens has since moved on).
+    axial_motion_prescribed_ = true;
+    for (unsigned n = 0; n < membrane_->n_nodes(); ++n)
+      if (!membrane_->is_constrained(n, 0)) membrane_->constrain(n, 2, s.prescribed_velocities[n][2]);
+  }
   contact_.load(in);
   resumed_records_.resize(in.get<std::uint64_t>());
   for (auto& [t, name] : resumed_records_) {
