@@ -824,17 +824,22 @@ void System::update_time_step() {
     // Density scaling: each particle's inertial mass and inertia are raised by the factor
     // s_i = max(1, (dt_target / (safety dt_i))^2) computed with its physical mass, so that
     // safety * sqrt(s_i) * dt_i >= dt_target for every particle and the target step is stable.
+    // The target never exceeds max_time_step: what bounds it there (a membrane and its contact)
+    // has no inertia of the grains to scale.
+    const double target = settings_.max_time_step > 0.0
+                              ? std::min(settings_.density_scaling_step, settings_.max_time_step)
+                              : settings_.density_scaling_step;
     for (std::size_t i = 0; i < p.size(); ++i) p.set_inertia_scale(i, 1.0);
     const std::vector<double> dti = particle_critical_steps();
     double max_scale = 1.0;
     for (std::size_t i = 0; i < p.size(); ++i) {
-      const double ratio = settings_.density_scaling_step / (settings_.time_step_safety * dti[i]);
+      const double ratio = target / (settings_.time_step_safety * dti[i]);
       const double scale = std::max(1.0, ratio * ratio);
       p.set_inertia_scale(i, scale);
       max_scale = std::max(max_scale, scale);
     }
     max_inertia_scale_ = max_scale;
-    dt_ = settings_.density_scaling_step;
+    dt_ = target;
     return;
   }
   const double est = pfc_critical_time_step();

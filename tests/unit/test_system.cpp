@@ -317,6 +317,25 @@ TEST(System, DensityScalingReachesTheTargetStepAndConservesEnergy) {
   EXPECT_NEAR(sys.energy().balance() - e0, 0.0, 0.01 * work);
 }
 
+// A bound from outside the grains (the membrane and its contact, max_time_step) caps the density
+// scaling target: the step is the bound, and the grains are scaled only as far as it needs.
+TEST(System, DensityScalingStaysWithinTheMaximumStep) {
+  System sys = compressed_box(0.0, 0.0);
+  sys.update_time_step();
+  for (int k = 0; k < 2000; ++k) sys.step();  // contacts formed
+  const double natural = sys.pfc_critical_time_step();
+  sys.settings().density_scaling_step = 5.0 * natural;
+  sys.settings().max_time_step = 2.0 * natural;
+  sys.update_time_step();
+  EXPECT_DOUBLE_EQ(sys.time_step(), 2.0 * natural);
+  // (2 / 0.8)^2 = 6.25 at most for the stiffest particle, against (5 / 0.8)^2 = 39 unbounded.
+  EXPECT_LE(sys.max_inertia_scale(), 6.25 * (1.0 + 1e-12));
+  EXPECT_GT(sys.max_inertia_scale(), 1.0);
+  sys.settings().max_time_step = 10.0 * natural;  // a looser bound leaves the target alone
+  sys.update_time_step();
+  EXPECT_DOUBLE_EQ(sys.time_step(), 5.0 * natural);
+}
+
 TEST(System, SimpleCubicHertzPackingFollowsTheClosedFormStressStrainCurve) {
   // Columns of N equal Hertz spheres between two frictionless platens, columns apart (simple
   // cubic in plan, no lateral contacts). Each of the N + 1 contacts of a column carries the same
