@@ -294,10 +294,18 @@ TEST(System, ServoHoldsTheTargetStress) {
   EXPECT_NEAR(-w[0].force.z(), w[1].force.z(), 1e-3 * w[1].force.z());  // equilibrium
 }
 
-TEST(System, DensityScalingReachesTheTargetStepAndConservesEnergy) {
+namespace {
+// The compressed box after 2000 steps, its contacts formed (the density-scaling tests).
+System settled_box() {
   System sys = compressed_box(0.0, 0.0);
   sys.update_time_step();
-  for (int k = 0; k < 2000; ++k) sys.step();  // contacts formed
+  for (int k = 0; k < 2000; ++k) sys.step();
+  return sys;
+}
+}  // namespace
+
+TEST(System, DensityScalingReachesTheTargetStepAndConservesEnergy) {
+  System sys = settled_box();
   const double natural = sys.pfc_critical_time_step();
   sys.settings().density_scaling_step = 5.0 * natural;
   sys.update_time_step();
@@ -320,9 +328,7 @@ TEST(System, DensityScalingReachesTheTargetStepAndConservesEnergy) {
 // A bound from outside the grains (the membrane and its contact, max_time_step) caps the density
 // scaling target: the step is the bound, and the grains are scaled only as far as it needs.
 TEST(System, DensityScalingStaysWithinTheMaximumStep) {
-  System sys = compressed_box(0.0, 0.0);
-  sys.update_time_step();
-  for (int k = 0; k < 2000; ++k) sys.step();  // contacts formed
+  System sys = settled_box();
   const double natural = sys.pfc_critical_time_step();
   sys.settings().density_scaling_step = 5.0 * natural;
   sys.settings().max_time_step = 2.0 * natural;
