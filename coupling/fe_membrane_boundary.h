@@ -55,7 +55,7 @@ class FeMembraneBoundary : public LateralBoundary {
   // interval, in bands one element high, judged by the hoop stretch (FE membrane/hoop relief
   // stretch > 0, Membrane::relieve_hoop_tension) or by the hoop tension against the cell pressure
   // at `time` (hoop relief tension > 0, Membrane::relieve_hoop_tension_by_force); then, with
-  // FE membrane/pressure correction = hoop tension, each band's pressure correction T/r
+  // FE membrane/pressure correction = hoop tension, each band's pressure correction I/P
   // (Membrane::correct_pressure_for_hoop_tension). Returns the number of bands grown.
   unsigned int relieve_hoop_tension(std::uint64_t step, double time);
   // Largest circumferential growth factor of the sleeve's reference [-].

@@ -226,10 +226,11 @@ double Membrane::correct_pressure_for_hoop_tension(double band_height) {
   return largest;
 }
 
-double Membrane::triangle_pressure(unsigned int t, double time) const {
-  const double p = pressure(time);
+double Membrane::triangle_pressure(unsigned int t, double time) const { return corrected_pressure(t, pressure(time)); }
+
+double Membrane::corrected_pressure(unsigned int t, double p) const {
   if (pressure_corrections_.empty() || !(p > 0.0)) return p;
-  return std::max(0.0, p - pressure_corrections_.at(t));
+  return std::max(0.0, p - pressure_corrections_[t]);
 }
 
 const std::vector<unsigned int>& Membrane::ring_nodes(unsigned int ring) const {
@@ -325,7 +326,7 @@ void Membrane::compute_forces(double time) {
                                format_number(area_ratio) + " at time " + format_number(time));
     elastic += internal_forces(ref, x, material_, parameters_.thickness, fe);
     for (int a = 0; a < 3; ++a) forces_[ref.nodes[a]] += to_tensor(fe.col(a));
-    const double p_t = pressure_corrections_.empty() ? p : triangle_pressure(t, time);
+    const double p_t = corrected_pressure(t, p);
     if (p_t != 0.0) {
       // Dead load: the pressure on the reference surface, fixed in direction and magnitude.
       const TriangleForces fp = pressure_forces(

@@ -217,6 +217,8 @@ class Membrane {
   // Band index of every triangle (reference centroid height over band_height) and the band count.
   std::vector<unsigned int> hoop_bands(double band_height, unsigned int& band_count) const;
   std::vector<double> pressure_corrections_;
+  // The cell pressure p [Pa] less triangle t's correction (p itself when none or p <= 0).
+  double corrected_pressure(unsigned int t, double p) const;
   // Grows the reference of every triangle of a band marked in `grow`; returns the bands grown.
   unsigned int grow_bands(const std::vector<unsigned int>& band, const std::vector<bool>& grow, double increment);
   void grow_reference(unsigned int triangle);
