@@ -61,8 +61,15 @@ unsigned int FeMembraneBoundary::relieve_hoop_tension(std::uint64_t step, double
   else if (p.hoop_relief_stretch > 0.0)
     grown = membrane_->relieve_hoop_tension(p.hoop_relief_stretch, p.hoop_relief_increment, relief_band_height_);
   // After the relief, so the correction sees the tension the relief left.
-  if (p.pressure_correction == membrane_fe::PressureCorrection::hoop_tension)
+  if (p.pressure_correction == membrane_fe::PressureCorrection::hoop_tension) {
     membrane_->correct_pressure_for_hoop_tension(relief_band_height_);
+  } else if (p.pressure_correction == membrane_fe::PressureCorrection::membrane_tension) {
+    // Between the platen faces: each end ring is clamped `overlap_` beyond its face.
+    const auto& x = membrane_->positions();
+    const double z_bottom = x[membrane_->ring_nodes(0).front()][2] + overlap_;
+    const double z_top = x[membrane_->ring_nodes(1).front()][2] - overlap_;
+    membrane_->correct_pressure_for_membrane_tension(relief_band_height_, z_bottom, z_top);
+  }
   return grown;
 }
 

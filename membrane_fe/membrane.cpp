@@ -216,21 +216,78 @@ double Membrane::correct_pressure_for_hoop_tension(double band_height) {
       projected[band[t]] -= unit_pressure.col(a).dot(e_r);
     }
   }
-  pressure_corrections_.assign(band.size(), 0.0);
+  pressure_corrections_.assign(3 * band.size(), 0.0);
   double largest = 0.0;
   for (unsigned int t = 0; t < band.size(); ++t) {
     const unsigned int b = band[t];
-    if (projected[b] > 0.0) pressure_corrections_[t] = std::max(0.0, inward[b] / projected[b]);
-    largest = std::max(largest, pressure_corrections_[t]);
+    const double correction = projected[b] > 0.0 ? std::max(0.0, inward[b] / projected[b]) : 0.0;
+    for (int a = 0; a < 3; ++a) pressure_corrections_[3 * t + a] = correction;
+    largest = std::max(largest, correction);
   }
   return largest;
 }
 
-double Membrane::triangle_pressure(unsigned int t, double time) const { return corrected_pressure(t, pressure(time)); }
+double Membrane::correct_pressure_for_membrane_tension(double band_height, double z_low, double z_high) {
+  if (mesh_.rings.size() != 2) throw std::logic_error("Membrane::correct_pressure_for_membrane_tension: the membrane is not a sleeve");
+  if (!(band_height > 0.0))
+    throw std::invalid_argument("Membrane::correct_pressure_for_membrane_tension: band height must be positive");
+  const unsigned int n = n_nodes();
+  // All the internal forces on each node, f_a, and those of a unit pressure, u_a.
+  std::vector<Eigen::Vector3d> internal(n, Eigen::Vector3d::Zero()), unit(n, Eigen::Vector3d::Zero());
+  TriangleForces fe;
+  for (unsigned int t = 0; t < references_.size(); ++t) {
+    const TriangleNodes x = triangle_positions(t);
+    internal_forces(references_[t], x, material_, parameters_.thickness, fe);
+    const TriangleForces fu =
+        pressure_forces(parameters_.pressure_load == PressureLoad::follower ? x : reference_triangle_positions(t), 1.0);
+    for (int a = 0; a < 3; ++a) {
+      internal[references_[t].nodes[a]] += fe.col(a);
+      unit[references_[t].nodes[a]] += fu.col(a);
+    }
+  }
+  HingeForces fh;
+  for (const Hinge& hinge : hinges_) {
+    hinge_forces(hinge, hinge_positions(hinge), fh);
+    for (int j = 0; j < 4; ++j) internal[hinge.nodes[j]] += fh.col(j);
+  }
+  // Rings: bins of reference height centred on the rows of a structured sleeve.
+  double z_min = std::numeric_limits<double>::max();
+  for (const auto& x0 : mesh_.nodes) z_min = std::min(z_min, x0[2]);
+  std::vector<long> ring(n, -1);
+  long rings = 0;
+  for (unsigned int a = 0; a < n; ++a) {
+    const double z = positions_[a][2], rho = std::hypot(positions_[a][0], positions_[a][1]);
+    if (z < z_low || z > z_high || !(rho > 0.0)) continue;
+    ring[a] = std::lround((mesh_.nodes[a][2] - z_min) / band_height);
+    rings = std::max(rings, ring[a] + 1);
+  }
+  std::vector<double> inward(static_cast<std::size_t>(rings), 0.0), projected(static_cast<std::size_t>(rings), 0.0);
+  for (unsigned int a = 0; a < n; ++a) {
+    if (ring[a] < 0) continue;
+    const double rho = std::hypot(positions_[a][0], positions_[a][1]);
+    const Eigen::Vector3d e_r(positions_[a][0] / rho, positions_[a][1] / rho, 0.0);
+    inward[ring[a]] -= internal[a].dot(e_r);
+    projected[ring[a]] -= unit[a].dot(e_r);
+  }
+  std::vector<double> node_correction(n, 0.0);
+  for (unsigned int a = 0; a < n; ++a)
+    if (ring[a] >= 0 && projected[ring[a]] > 0.0) node_correction[a] = std::max(0.0, inward[ring[a]] / projected[ring[a]]);
+  pressure_corrections_.resize(3 * references_.size());
+  for (unsigned int t = 0; t < references_.size(); ++t)
+    for (int a = 0; a < 3; ++a) pressure_corrections_[3 * t + a] = node_correction[references_[t].nodes[a]];
+  double largest = 0.0;
+  for (const double c : node_correction) largest = std::max(largest, c);
+  return largest;
+}
 
-double Membrane::corrected_pressure(unsigned int t, double p) const {
+double Membrane::triangle_pressure(unsigned int t, double time) const {
+  const double p = pressure(time);
+  return (corrected_pressure(t, 0, p) + corrected_pressure(t, 1, p) + corrected_pressure(t, 2, p)) / 3.0;
+}
+
+double Membrane::corrected_pressure(unsigned int t, int a, double p) const {
   if (pressure_corrections_.empty() || !(p > 0.0)) return p;
-  return std::max(0.0, p - pressure_corrections_[t]);
+  return std::max(0.0, p - pressure_corrections_[3 * t + a]);
 }
 
 const std::vector<unsigned int>& Membrane::ring_nodes(unsigned int ring) const {
@@ -326,12 +383,17 @@ void Membrane::compute_forces(double time) {
                                format_number(area_ratio) + " at time " + format_number(time));
     elastic += internal_forces(ref, x, material_, parameters_.thickness, fe);
     for (int a = 0; a < 3; ++a) forces_[ref.nodes[a]] += to_tensor(fe.col(a));
-    const double p_t = corrected_pressure(t, p);
-    if (p_t != 0.0) {
+    const std::array<double, 3> p_t = {corrected_pressure(t, 0, p), corrected_pressure(t, 1, p), corrected_pressure(t, 2, p)};
+    if (p_t[0] != 0.0 || p_t[1] != 0.0 || p_t[2] != 0.0) {
       // Dead load: the pressure on the reference surface, fixed in direction and magnitude.
-      const TriangleForces fp = pressure_forces(
-          parameters_.pressure_load == PressureLoad::follower ? x : reference_triangle_positions(t), p_t);
-      for (int a = 0; a < 3; ++a) pressure_forces_[ref.nodes[a]] += to_tensor(fp.col(a));
+      const TriangleNodes& surface = parameters_.pressure_load == PressureLoad::follower ? x : reference_triangle_positions(t);
+      // Each corner takes its share of the load at its own corrected pressure.
+      const bool uniform = p_t[0] == p_t[1] && p_t[1] == p_t[2];
+      const TriangleForces fp = pressure_forces(surface, p_t[0]);
+      for (int a = 0; a < 3; ++a) {
+        const Eigen::Vector3d f = uniform || a == 0 ? Eigen::Vector3d(fp.col(a)) : Eigen::Vector3d(pressure_forces(surface, p_t[a]).col(a));
+        pressure_forces_[ref.nodes[a]] += to_tensor(f);
+      }
     }
   }
   // Inverted: the triangle faces against the surface around it, its normal pointing away from
@@ -512,7 +574,7 @@ void Membrane::set_state(const MembraneRunState& s) {
       for (unsigned int t = 0; t < references_.size(); ++t) grow_reference(t);
     }
   }
-  if (!s.pressure_corrections.empty() && s.pressure_corrections.size() != references_.size())
+  if (!s.pressure_corrections.empty() && s.pressure_corrections.size() != 3 * references_.size())
     throw std::invalid_argument("Membrane::set_state: state has " + std::to_string(s.pressure_corrections.size()) +
                                 " pressure corrections for " + std::to_string(references_.size()) + " triangles");
   pressure_corrections_ = s.pressure_corrections;

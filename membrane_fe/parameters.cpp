@@ -92,13 +92,17 @@ void MembraneParameters::declare(dealii::ParameterHandler& prm) {
                     "Relative growth of a band's reference circumference per relief [-] (the study: 0.005).");
   prm.declare_entry("hoop relief interval", "1000", dealii::Patterns::Integer(1),
                     "Steps between two hoop-relief checks and pressure corrections [-].");
-  prm.declare_entry("pressure correction", "none", Selection("none|hoop tension"),
+  prm.declare_entry("pressure correction", "none", Selection("none|hoop tension|membrane tension"),
                     "Membrane correction of the cell pressure: none (the grains feel the pressure plus "
                     "T/r, T [N/m] the sleeve's hoop tension and r [m] its radius) or hoop tension (each "
                     "band of the sleeve, one element high, is loaded with p - I/P [Pa], I [N] the inward "
                     "radial resultant of its internal forces and P [m^2] its radially projected area, "
                     "T/r on a smooth sleeve; updated every 'hoop relief interval' steps, so the grains "
-                    "feel the cell pressure p; the sleeve keeps its stiffness and its bridging of the voids). "
+                    "feel the cell pressure p; the sleeve keeps its stiffness and its bridging of the voids), "
+                    "or membrane tension (the same per ring of nodes between the platen faces, I from "
+                    "all the internal forces on the ring's nodes: also the meridional tension of the "
+                    "sleeve over a bulge and of its spans from the platens' edges to the specimen, so "
+                    "the grains between the platens carry p P; a ring pulled outwards is left at p). "
                     "Combines with either hoop relief.");
   prm.declare_entry("axial motion", "free", Selection("free|affine"),
                     "How the sleeve's nodes move along the specimen axis: free (under the membrane's "
@@ -129,8 +133,10 @@ MembraneParameters MembraneParameters::parse(dealii::ParameterHandler& prm) {
   p.hoop_relief_tension = prm.get_double("hoop relief tension");
   p.hoop_relief_increment = prm.get_double("hoop relief increment");
   p.hoop_relief_interval = static_cast<unsigned int>(prm.get_integer("hoop relief interval"));
-  p.pressure_correction =
-      prm.get("pressure correction") == "hoop tension" ? PressureCorrection::hoop_tension : PressureCorrection::none;
+  const std::string correction = prm.get("pressure correction");
+  p.pressure_correction = correction == "hoop tension"       ? PressureCorrection::hoop_tension
+                          : correction == "membrane tension" ? PressureCorrection::membrane_tension
+                                                             : PressureCorrection::none;
   prm.leave_subsection();
   p.validate();
   return p;

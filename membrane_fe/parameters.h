@@ -25,10 +25,13 @@ enum class PressureLoad { follower, dead };
 enum class AxialMotion { free, affine };
 
 // What the cell pressure on the sleeve leaves out: nothing (none: the grains feel p + T/r, the
-// sleeve's hoop tension T adding to the pressure) or the sleeve's own hoop tension (hoop tension:
+// sleeve's hoop tension T adding to the pressure), the sleeve's own hoop tension (hoop tension:
 // each band is loaded with p - I/P, its internal forces' inward radial resultant I over its
-// radially projected area P, Membrane::correct_pressure_for_hoop_tension).
-enum class PressureCorrection { none, hoop_tension };
+// radially projected area P, Membrane::correct_pressure_for_hoop_tension), or all the sleeve's
+// tension on the specimen, the pull of the spans to the platens included (membrane tension:
+// the same per ring of nodes between the platen faces,
+// Membrane::correct_pressure_for_membrane_tension).
+enum class PressureCorrection { none, hoop_tension, membrane_tension };
 
 struct MembraneParameters {
   double young_modulus = 1.4e6;   // E [Pa]; mu = E/3

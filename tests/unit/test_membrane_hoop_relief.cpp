@@ -2,7 +2,8 @@
 // relieve_hoop_tension_by_force, judged by the tension): a sleeve widened uniformly carries a hoop
 // tension that the relief removes step by step, leaving its axial state and its local stretches
 // alone, and a checkpointed membrane rebuilds its grown reference exactly; the pressure correction
-// takes that tension out of the loading instead.
+// takes that tension out of the loading instead, and its membrane-tension form all the sleeve's
+// tension, the meridional part over a bulge included.
 #include <gtest/gtest.h>
 
 #include <deal.II/grid/tria.h>
@@ -36,12 +37,14 @@ void widen(Membrane& m, double lambda) {
   m.set_positions(x);
 }
 
-// Net radial force of the internal forces on the nodes [N] (inward when the hoop is in tension).
-double radial_internal_force(Membrane& m) {
+// Net radial force of the nodal forces (internal and pressure) on the nodes at heights in
+// [z_low, z_high] [N] (inward when the hoop is in tension).
+double radial_internal_force(Membrane& m, double z_low = -1.0, double z_high = 1.0) {
   m.compute_forces(0.0);
   double f = 0.0;
   for (unsigned int a = 0; a < m.n_nodes(); ++a) {
     const auto& x = m.positions()[a];
+    if (x[2] < z_low || x[2] > z_high) continue;
     const double r = std::hypot(x[0], x[1]);
     f += (m.forces()[a][0] * x[0] + m.forces()[a][1] * x[1]) / r;
   }
@@ -180,10 +183,12 @@ TEST(PressureCorrection, TakesTheSleevesHoopTensionOutOfThePressure) {
   const double uncorrected = radial_internal_force(*m);  // P(p) + I
   const double largest = m->correct_pressure_for_hoop_tension(band);
   EXPECT_NEAR(largest, expected, 0.02 * expected);
-  ASSERT_EQ(m->pressure_corrections().size(), m->triangles().size());
+  ASSERT_EQ(m->pressure_corrections().size(), 3 * m->triangles().size());  // per corner
   for (unsigned int t = 0; t < m->triangles().size(); ++t) {
-    EXPECT_NEAR(m->pressure_corrections()[t], largest, 1e-9 * largest) << "triangle " << t;
-    EXPECT_DOUBLE_EQ(m->triangle_pressure(t, 0.0), p - m->pressure_corrections()[t]);
+    EXPECT_NEAR(m->pressure_corrections()[3 * t], largest, 1e-9 * largest) << "triangle " << t;
+    EXPECT_EQ(m->pressure_corrections()[3 * t + 1], m->pressure_corrections()[3 * t]);  // a band is uniform
+    EXPECT_EQ(m->pressure_corrections()[3 * t + 2], m->pressure_corrections()[3 * t]);
+    EXPECT_DOUBLE_EQ(m->triangle_pressure(t, 0.0), p - m->pressure_corrections()[3 * t]);
   }
   const double corrected = radial_internal_force(*m);  // P(p - I/P) + I
   const double bare = uncorrected - internal;          // P(p)
@@ -207,4 +212,64 @@ TEST(PressureCorrection, TakesTheSleevesHoopTensionOutOfThePressure) {
   MembraneRunState bad = s;
   bad.pressure_corrections.pop_back();
   EXPECT_THROW(fresh->set_state(bad), std::invalid_argument);
+}
+
+// Membrane::correct_pressure_for_membrane_tension on a barrel: the sleeve widened by 3 % at its
+// ends and 9 % at mid-height (a bulge) and stretched axially by 2 %, so that besides the hoop
+// tension its meridional tension over the curved bulge pulls the nodes in. The grains between
+// z_low and z_high would carry the nodes' net radial load there. The invariant: with the correction they carry the bare pressure's
+// load P(p) exactly (round-off, 1e-9), each ring's I/P being taken out of its nodes' shares;
+// nodes outside the range keep the bare pressure. The band-wise hoop correction does not achieve
+// it here: the meridional part (a few per cent of P(p) for this curvature) is left.
+TEST(PressureCorrection, MembraneTensionTakesAllTheSleevesTensionOutOfThePressure) {
+  const double band = 2.0 * M_PI * R / 32.0;
+  const double z_low = 0.25 * L, z_high = 0.75 * L;  // [m], current heights (the sleeve is stretched 2 %)
+  auto barrel = [&](Membrane& m) {
+    std::vector<dealii::Point<3>> x = m.reference_positions();
+    for (auto& q : x) {
+      const double l = 1.03 + 0.06 * std::sin(M_PI * q[2] / L);
+      q = dealii::Point<3>(l * q[0], l * q[1], 1.02 * q[2]);
+    }
+    m.set_positions(x);
+  };
+  auto m = sleeve();
+  barrel(*m);
+  const double internal = radial_internal_force(*m, z_low, z_high);  // I, no pressure yet [N]
+  const double largest = m->correct_pressure_for_membrane_tension(band, z_low, z_high);
+  EXPECT_GT(largest, 0.0);
+  const double p = 3.0 * largest;  // no corner's load reaches the clamp at 0
+  m->set_pressure([p](double) { return p; });
+  m->clear_external_forces();
+  // P(p): the bare pressure's load, from an uncorrected copy.
+  auto bare_sleeve = sleeve();
+  barrel(*bare_sleeve);
+  bare_sleeve->set_pressure([p](double) { return p; });
+  const double bare = radial_internal_force(*bare_sleeve, z_low, z_high) - internal;
+  EXPECT_LT(internal, -0.02 * std::abs(bare));  // the case is not trivial: I is over 2 % of P(p)
+  // The correction was made without pressure; the internal forces are the same with it.
+  EXPECT_EQ(m->correct_pressure_for_membrane_tension(band, z_low, z_high), largest);
+  ASSERT_EQ(m->pressure_corrections().size(), 3 * m->triangles().size());
+  EXPECT_NEAR(radial_internal_force(*m, z_low, z_high), bare, 1e-9 * std::abs(bare));
+  // Outside the range every node keeps the bare pressure.
+  bare_sleeve->compute_forces(0.0);
+  for (unsigned int a = 0; a < m->n_nodes(); ++a) {
+    const double z = m->positions()[a][2];
+    if (z >= z_low && z <= z_high) continue;
+    EXPECT_EQ(m->forces()[a], bare_sleeve->forces()[a]) << "node " << a;
+  }
+  // The hoop correction leaves the meridional part.
+  auto hoop = sleeve();
+  barrel(*hoop);
+  hoop->correct_pressure_for_hoop_tension(band);
+  hoop->set_pressure([p](double) { return p; });
+  EXPECT_GT(std::abs(radial_internal_force(*hoop, z_low, z_high) - bare), 0.01 * std::abs(bare));
+
+  // The load stays within [0, p] whatever the correction: never negative, never raised.
+  const double small = 0.2 * largest;
+  m->set_pressure([small](double) { return small; });
+  for (unsigned int t = 0; t < m->triangles().size(); ++t) {
+    EXPECT_GE(m->triangle_pressure(t, 0.0), 0.0);
+    EXPECT_LE(m->triangle_pressure(t, 0.0), small);
+  }
+  EXPECT_THROW(m->correct_pressure_for_membrane_tension(0.0, z_low, z_high), std::invalid_argument);
 }

@@ -42,6 +42,9 @@ TEST(MembraneParameters, DefaultsAndParsing) {
   EXPECT_EQ(p.axial_motion, AxialMotion::affine);
   EXPECT_EQ(p.pressure_correction, PressureCorrection::hoop_tension);
   EXPECT_DOUBLE_EQ(p.bending_stiffness(), p.young_modulus * 1.25e-10 / 9.0);  // E H^3/9, H = 5e-4 m
+  std::istringstream membrane_tension("subsection FE membrane\n  set pressure correction = membrane tension\nend\n");
+  prm.parse_input(membrane_tension, "test.prm");
+  EXPECT_EQ(MembraneParameters::parse(prm).pressure_correction, PressureCorrection::membrane_tension);
 }
 
 TEST(MembraneParameters, RejectsBadValues) {
