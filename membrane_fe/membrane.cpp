@@ -228,12 +228,20 @@ double Membrane::correct_pressure_for_hoop_tension(double band_height) {
 }
 
 double Membrane::correct_pressure_for_membrane_tension(double band_height, double z_low, double z_high) {
-  if (mesh_.rings.size() != 2) throw std::logic_error("Membrane::correct_pressure_for_membrane_tension: the membrane is not a sleeve");
-  if (!(band_height > 0.0))
-    throw std::invalid_argument("Membrane::correct_pressure_for_membrane_tension: band height must be positive");
+  // The local part: each band's own hoop tension, as correct_pressure_for_hoop_tension.
+  correct_pressure_for_hoop_tension(band_height);
+  const std::vector<double> hoop = pressure_corrections_;
   const unsigned int n = n_nodes();
-  // All the internal forces on each node, f_a, and those of a unit pressure, u_a.
-  std::vector<Eigen::Vector3d> internal(n, Eigen::Vector3d::Zero()), unit(n, Eigen::Vector3d::Zero());
+  std::vector<bool> inside(n);
+  std::vector<Eigen::Vector3d> e_r(n, Eigen::Vector3d::Zero());
+  for (unsigned int a = 0; a < n; ++a) {
+    const double rho = std::hypot(positions_[a][0], positions_[a][1]);
+    inside[a] = positions_[a][2] >= z_low && positions_[a][2] <= z_high && rho > 0.0;
+    if (inside[a]) e_r[a] = Eigen::Vector3d(positions_[a][0] / rho, positions_[a][1] / rho, 0.0);
+  }
+  // Over the nodes between the faces: the inward radial resultant of all the internal forces on
+  // them, I [N]; the projected area, P [m^2]; and what the band corrections take out there, H [N].
+  double inward = 0.0, projected = 0.0, hoop_load = 0.0;
   TriangleForces fe;
   for (unsigned int t = 0; t < references_.size(); ++t) {
     const TriangleNodes x = triangle_positions(t);
@@ -241,42 +249,29 @@ double Membrane::correct_pressure_for_membrane_tension(double band_height, doubl
     const TriangleForces fu =
         pressure_forces(parameters_.pressure_load == PressureLoad::follower ? x : reference_triangle_positions(t), 1.0);
     for (int a = 0; a < 3; ++a) {
-      internal[references_[t].nodes[a]] += fe.col(a);
-      unit[references_[t].nodes[a]] += fu.col(a);
+      const unsigned int node = references_[t].nodes[a];
+      if (!inside[node]) continue;
+      inward -= fe.col(a).dot(e_r[node]);
+      const double share = -fu.col(a).dot(e_r[node]);
+      projected += share;
+      hoop_load += hoop[3 * t + a] * share;
     }
   }
   HingeForces fh;
   for (const Hinge& hinge : hinges_) {
     hinge_forces(hinge, hinge_positions(hinge), fh);
-    for (int j = 0; j < 4; ++j) internal[hinge.nodes[j]] += fh.col(j);
+    for (int j = 0; j < 4; ++j)
+      if (inside[hinge.nodes[j]]) inward -= fh.col(j).dot(e_r[hinge.nodes[j]]);
   }
-  // Rings: bins of reference height centred on the rows of a structured sleeve.
-  double z_min = std::numeric_limits<double>::max();
-  for (const auto& x0 : mesh_.nodes) z_min = std::min(z_min, x0[2]);
-  std::vector<long> ring(n, -1);
-  long rings = 0;
-  for (unsigned int a = 0; a < n; ++a) {
-    const double z = positions_[a][2], rho = std::hypot(positions_[a][0], positions_[a][1]);
-    if (z < z_low || z > z_high || !(rho > 0.0)) continue;
-    ring[a] = std::lround((mesh_.nodes[a][2] - z_min) / band_height);
-    rings = std::max(rings, ring[a] + 1);
-  }
-  std::vector<double> inward(static_cast<std::size_t>(rings), 0.0), projected(static_cast<std::size_t>(rings), 0.0);
-  for (unsigned int a = 0; a < n; ++a) {
-    if (ring[a] < 0) continue;
-    const double rho = std::hypot(positions_[a][0], positions_[a][1]);
-    const Eigen::Vector3d e_r(positions_[a][0] / rho, positions_[a][1] / rho, 0.0);
-    inward[ring[a]] -= internal[a].dot(e_r);
-    projected[ring[a]] -= unit[a].dot(e_r);
-  }
-  std::vector<double> node_correction(n, 0.0);
-  for (unsigned int a = 0; a < n; ++a)
-    if (ring[a] >= 0 && projected[ring[a]] > 0.0) node_correction[a] = std::max(0.0, inward[ring[a]] / projected[ring[a]]);
-  pressure_corrections_.resize(3 * references_.size());
-  for (unsigned int t = 0; t < references_.size(); ++t)
-    for (int a = 0; a < 3; ++a) pressure_corrections_[3 * t + a] = node_correction[references_[t].nodes[a]];
+  // The rest, spread evenly: (I - H)/P on every corner between the faces.
+  const double uniform = projected > 0.0 ? (inward - hoop_load) / projected : 0.0;
   double largest = 0.0;
-  for (const double c : node_correction) largest = std::max(largest, c);
+  for (unsigned int t = 0; t < references_.size(); ++t)
+    for (int a = 0; a < 3; ++a) {
+      double& c = pressure_corrections_[3 * t + a];
+      c = inside[references_[t].nodes[a]] ? hoop[3 * t + a] + uniform : 0.0;
+      largest = std::max(largest, std::abs(c));
+    }
   return largest;
 }
 
@@ -287,7 +282,7 @@ double Membrane::triangle_pressure(unsigned int t, double time) const {
 
 double Membrane::corrected_pressure(unsigned int t, int a, double p) const {
   if (pressure_corrections_.empty() || !(p > 0.0)) return p;
-  return std::max(0.0, p - pressure_corrections_[3 * t + a]);
+  return std::clamp(p - pressure_corrections_[3 * t + a], 0.0, 2.0 * p);
 }
 
 const std::vector<unsigned int>& Membrane::ring_nodes(unsigned int ring) const {

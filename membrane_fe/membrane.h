@@ -121,20 +121,19 @@ class Membrane {
   // afterwards, while the sleeve keeps its stiffness and its bridging of the voids. Returns the
   // largest correction [Pa]. Sleeves only.
   double correct_pressure_for_hoop_tension(double band_height);
-  // The same correction for all the sleeve's tension on the specimen. Nodes are grouped in rings
-  // by their reference height (bins of `band_height` centred on the node rows); of each ring only
-  // the nodes whose current height lies in [z_low, z_high] (between the platen faces) count, with
-  // I the inward radial resultant of all the internal forces on them (every triangle and hinge
-  // that shares the node, not the band's own triangles alone) and P that of a unit pressure.
-  // Besides the hoop tension, I then holds the meridional tension of a bulging sleeve and the
-  // pull of its spans from the platens' edges to the grains at the specimen's corners, which the
-  // band's own forces cancel. Each triangle corner gets the I/P of its node's ring (0 outside the
-  // faces), so that node's share of the pressure load is p - I/P: the rings' corrections then
-  // take exactly sum I out of the load, and the grains between the faces carry p P. A ring pulled
-  // outwards (I < 0, next to a clamped ring wider than the consolidated specimen) is left at p:
-  // raising the pressure there folded the sleeve over the platen's edge. compute_forces keeps
-  // each corner's load at or above 0.
-  // Returns the largest correction in magnitude [Pa]. Sleeves only.
+  // The same correction for all the sleeve's tension on the specimen between the platen faces,
+  // the nodes whose current height lies in [z_low, z_high]. Each band first gets its own hoop
+  // part, as above. Over the nodes between the faces, I [N] is the inward radial resultant of all
+  // the internal forces on them (every triangle and hinge that shares one), P [m^2] that of a unit
+  // pressure, and H [N] what the band corrections take out there; the rest, (I - H)/P, goes on
+  // every corner between the faces, and the corners outside them get none. Inside the faces a
+  // triangle's forces cancel but for the hoop, so I - H is the pull of the triangles that cross
+  // the faces: the sleeve's spans from the platens' edges to the specimen's corners, inward on a
+  // bulged specimen, outward on one that has shrunk from its clamped rings; it includes the
+  // meridional tension over a bulge. In equilibrium the grains between the faces then carry
+  // exactly p P, as a laboratory membrane correction takes one value off sigma3 for the whole
+  // specimen. Corrections may be negative; compute_forces keeps each corner's load within
+  // [0, 2p]. Returns the largest correction in magnitude [Pa]. Sleeves only.
   double correct_pressure_for_membrane_tension(double band_height, double z_low, double z_high);
   // The pressure correction of each triangle corner, 3 t + a [Pa] (empty until the first
   // correction): the corner's node takes its share of the triangle's pressure load at p less it.
@@ -234,8 +233,8 @@ class Membrane {
   // Band index of every triangle (reference centroid height over band_height) and the band count.
   std::vector<unsigned int> hoop_bands(double band_height, unsigned int& band_count) const;
   std::vector<double> pressure_corrections_;
-  // The cell pressure p [Pa] less the correction of corner a of triangle t, at least 0 (p itself
-  // when none or p <= 0).
+  // The cell pressure p [Pa] less the correction of corner a of triangle t, within [0, 2p] (p
+  // itself when none or p <= 0).
   double corrected_pressure(unsigned int t, int a, double p) const;
   // Grows the reference of every triangle of a band marked in `grow`; returns the bands grown.
   unsigned int grow_bands(const std::vector<unsigned int>& band, const std::vector<bool>& grow, double increment);

@@ -99,10 +99,10 @@ void MembraneParameters::declare(dealii::ParameterHandler& prm) {
                     "radial resultant of its internal forces and P [m^2] its radially projected area, "
                     "T/r on a smooth sleeve; updated every 'hoop relief interval' steps, so the grains "
                     "feel the cell pressure p; the sleeve keeps its stiffness and its bridging of the voids), "
-                    "or membrane tension (the same per ring of nodes between the platen faces, I from "
-                    "all the internal forces on the ring's nodes: also the meridional tension of the "
-                    "sleeve over a bulge and of its spans from the platens' edges to the specimen, so "
-                    "the grains between the platens carry p P; a ring pulled outwards is left at p). "
+                    "or membrane tension (each band's hoop part, and the rest of the sleeve's net inward "
+                    "radial load on the grains between the platen faces, the pull of its spans from the "
+                    "platens' edges and of its meridional tension over a bulge, spread evenly over them, "
+                    "so that they carry p P; the load kept within [0, 2p]). "
                     "Combines with either hoop relief.");
   prm.declare_entry("axial motion", "free", Selection("free|affine"),
                     "How the sleeve's nodes move along the specimen axis: free (under the membrane's "

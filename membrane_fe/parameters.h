@@ -28,8 +28,8 @@ enum class AxialMotion { free, affine };
 // sleeve's hoop tension T adding to the pressure), the sleeve's own hoop tension (hoop tension:
 // each band is loaded with p - I/P, its internal forces' inward radial resultant I over its
 // radially projected area P, Membrane::correct_pressure_for_hoop_tension), or all the sleeve's
-// tension on the specimen, the pull of the spans to the platens included (membrane tension:
-// the same per ring of nodes between the platen faces,
+// tension on the specimen between the platen faces (membrane tension: the band's hoop part, and
+// the rest of the sleeve's net radial load, the pull of its spans to the platens' edges, evenly,
 // Membrane::correct_pressure_for_membrane_tension).
 enum class PressureCorrection { none, hoop_tension, membrane_tension };
 

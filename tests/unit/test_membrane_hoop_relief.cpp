@@ -217,10 +217,11 @@ TEST(PressureCorrection, TakesTheSleevesHoopTensionOutOfThePressure) {
 // Membrane::correct_pressure_for_membrane_tension on a barrel: the sleeve widened by 3 % at its
 // ends and 9 % at mid-height (a bulge) and stretched axially by 2 %, so that besides the hoop
 // tension its meridional tension over the curved bulge pulls the nodes in. The grains between
-// z_low and z_high would carry the nodes' net radial load there. The invariant: with the correction they carry the bare pressure's
-// load P(p) exactly (round-off, 1e-9), each ring's I/P being taken out of its nodes' shares;
-// nodes outside the range keep the bare pressure. The band-wise hoop correction does not achieve
-// it here: the meridional part (a few per cent of P(p) for this curvature) is left.
+// z_low and z_high would carry the nodes' net radial load there. The invariant: with the
+// correction they carry the bare pressure's load P(p) exactly (round-off, 1e-9), the band's hoop
+// part and the even rest together taking I out of the nodes' shares; nodes outside the range
+// keep the bare pressure. The band-wise hoop correction alone does not achieve it here: the
+// meridional part (about 2 % of P(p) for this curvature, N_m kappa against p) is left.
 TEST(PressureCorrection, MembraneTensionTakesAllTheSleevesTensionOutOfThePressure) {
   const double band = 2.0 * M_PI * R / 32.0;
   const double z_low = 0.25 * L, z_high = 0.75 * L;  // [m], current heights (the sleeve is stretched 2 %)
@@ -237,7 +238,7 @@ TEST(PressureCorrection, MembraneTensionTakesAllTheSleevesTensionOutOfThePressur
   const double internal = radial_internal_force(*m, z_low, z_high);  // I, no pressure yet [N]
   const double largest = m->correct_pressure_for_membrane_tension(band, z_low, z_high);
   EXPECT_GT(largest, 0.0);
-  const double p = 3.0 * largest;  // no corner's load reaches the clamp at 0
+  const double p = 3.0 * largest;  // no corner's load reaches the clamp at 0 or 2p
   m->set_pressure([p](double) { return p; });
   m->clear_external_forces();
   // P(p): the bare pressure's load, from an uncorrected copy.
@@ -264,12 +265,12 @@ TEST(PressureCorrection, MembraneTensionTakesAllTheSleevesTensionOutOfThePressur
   hoop->set_pressure([p](double) { return p; });
   EXPECT_GT(std::abs(radial_internal_force(*hoop, z_low, z_high) - bare), 0.01 * std::abs(bare));
 
-  // The load stays within [0, p] whatever the correction: never negative, never raised.
+  // The load stays within [0, 2p] whatever the correction.
   const double small = 0.2 * largest;
   m->set_pressure([small](double) { return small; });
   for (unsigned int t = 0; t < m->triangles().size(); ++t) {
     EXPECT_GE(m->triangle_pressure(t, 0.0), 0.0);
-    EXPECT_LE(m->triangle_pressure(t, 0.0), small);
+    EXPECT_LE(m->triangle_pressure(t, 0.0), 2.0 * small);
   }
   EXPECT_THROW(m->correct_pressure_for_membrane_tension(0.0, z_low, z_high), std::invalid_argument);
 }
