@@ -134,14 +134,14 @@ demfe_kill_resume_test(crushing ${_app}/oedometer_crushing_short.prm 7
 demfe_kill_resume_test(cemented ${_app}/oedometer_cemented_short.prm 3
   --set "Oedometer/maximum stress=2e6" --set "Bonds/check mode=real time" --set "Bonds/breakage mode=delete"
   --set "Output/checkpoint interval=5000")
-# The sleeve's prescribed axial motion, hoop growth and pressure corrections survive them too
-# (tolerance 10 %: corrected, this 10 mm specimen reads sigma3 5.4 % low, the sleeve spanning from
-# the last grains to the platen edges loading the platens; docs/triaxial.md).
+# The sleeve's prescribed axial motion, hoop growth and pressure corrections (per triangle corner)
+# survive them too (tolerance 10 %: corrected, this 10 mm specimen reads sigma3 a few per cent
+# low, the platens carrying the pressure on the sleeve around their edges; docs/triaxial.md).
 demfe_kill_resume_test(membrane ${_app}/triaxial_hydrostatic_short.prm 2
   --set "Triaxial/consolidation only=false" --set "Triaxial/target axial strain=0.01"
   --set "Triaxial/shear ramp steps=5000" --set "Output/checkpoint interval=2000"
   --set "Output/particle interval=20000" --set "FE membrane/axial motion=affine"
-  --set "FE membrane/hoop relief stretch=0.01" --set "FE membrane/pressure correction=hoop tension"
+  --set "FE membrane/hoop relief stretch=0.01" --set "FE membrane/pressure correction=membrane tension"
   --set "Triaxial/tolerance=0.1")
 # The servo cylinder's PI state (its speed and integral) survives the kills.
 demfe_kill_resume_test(servo_cylinder ${_app}/triaxial_servo_cylinder_short.prm 4
