@@ -694,6 +694,13 @@ std::vector<std::string> Scene::effects_table() const {
                                    " by " + fmt(fm.hoop_relief_increment) + " every " +
                                    std::to_string(fm.hoop_relief_interval) + " steps"
                              : std::string("off")) +
+                        ", pressure correction " +
+                        (fm.pressure_correction == membrane_fe::PressureCorrection::none
+                             ? std::string("none")
+                             : std::string(fm.pressure_correction == membrane_fe::PressureCorrection::hoop_tension
+                                               ? "hoop tension"
+                                               : "membrane tension") +
+                                   " every " + std::to_string(fm.hoop_relief_interval) + " steps") +
                         ", " + std::to_string(membrane_->triangle_count()) + " triangles"));
     const double n = membrane_penetration_number_;
     t.push_back(row("penetration",
