@@ -181,16 +181,18 @@ set_tests_properties(app.hardcase_membrane_64MPa PROPERTIES LABELS "app;hardcase
 # moving axially with the platens (FE membrane/axial motion = affine): every guard at every step
 # (no kinetic-energy runaway, no folded triangle, no grain crossing the sleeve), no grain lost,
 # consolidated within 3 %. About 90 s. With the sleeve free axially the same run folds at 14.7 %
-# (measured). sigma3 on the membrane within 15 % through the shear: this specimen is 2.5 grains
-# in radius and the sleeve 640 times latex's stiffness, so its hoop tension T/r reads up to
-# +11.9 % at 20 % (measured 2026-12-18); the bound catches a sleeve that stops carrying the
-# pressure or one pressed through the grains, not the membrane correction.
+# (measured). The pressure is corrected by the sleeve's tension between the platens (FE
+# membrane/pressure correction = membrane tension), and sigma3 on the membrane must stay within
+# 5 % through the shear: measured 2026-12-18, +2.1 % on average and +3.0 % at most (80 s). This
+# specimen is 2.5 grains in radius and the sleeve 640 times latex's stiffness: uncorrected, its
+# hoop tension T/r read up to +11.9 % at 20 %.
 add_test(NAME app.hardcase_membrane_64MPa_shear
   COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/tools/check_hard_case.py
     ${CMAKE_CURRENT_BINARY_DIR}/app_runs/hardcase_membrane_64MPa_shear --stage-tolerance 0.03
-    --shear-sigma3-tolerance 0.15 --demfe $<TARGET_FILE:demfe> ${_membrane_64MPa}
+    --shear-sigma3-tolerance 0.05 --demfe $<TARGET_FILE:demfe> ${_membrane_64MPa}
     --set "Triaxial/consolidation only=false" --set "Triaxial/shear speed=0.5"
-    --set "Triaxial/shear ramp steps=5000" --set "FE membrane/axial motion=affine")
+    --set "Triaxial/shear ramp steps=5000" --set "FE membrane/axial motion=affine"
+    --set "FE membrane/pressure correction=membrane tension")
 set_tests_properties(app.hardcase_membrane_64MPa_shear PROPERTIES LABELS "app;hardcase" TIMEOUT ${DEMFE_APP_TIMEOUT})
 # The bonded-ball membrane to 20 % axial strain (the short shear scene, about a minute): sigma3
 # on the grains within 5 % of the applied (the reference study's check) at every history row
