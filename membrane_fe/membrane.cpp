@@ -191,6 +191,13 @@ unsigned int Membrane::relieve_hoop_tension_by_force(double tolerance, double in
   return grow_bands(band, grow, increment);
 }
 
+void Membrane::internal_and_unit_pressure_forces(unsigned int t, const TriangleNodes& x, TriangleForces& internal,
+                                                 TriangleForces& unit_pressure) const {
+  internal_forces(references_[t], x, material_, parameters_.thickness, internal);
+  unit_pressure =
+      pressure_forces(parameters_.pressure_load == PressureLoad::follower ? x : reference_triangle_positions(t), 1.0);
+}
+
 double Membrane::correct_pressure_for_hoop_tension(double band_height) {
   unsigned int bands = 0;
   const std::vector<unsigned int> band = hoop_bands(band_height, bands);
@@ -202,12 +209,10 @@ double Membrane::correct_pressure_for_hoop_tension(double band_height) {
   // triangle's forces sum to zero, so I comes only from the turn of e_r around the axis: the
   // hoop tension, projected exactly however steeply the sleeve drapes into the voids.
   std::vector<double> inward(bands, 0.0), projected(bands, 0.0);
-  TriangleForces internal;
+  TriangleForces internal, unit_pressure;
   for (unsigned int t = 0; t < band.size(); ++t) {
     const TriangleNodes x = triangle_positions(t);
-    internal_forces(references_[t], x, material_, parameters_.thickness, internal);
-    const TriangleForces unit_pressure =
-        pressure_forces(parameters_.pressure_load == PressureLoad::follower ? x : reference_triangle_positions(t), 1.0);
+    internal_and_unit_pressure_forces(t, x, internal, unit_pressure);
     for (int a = 0; a < 3; ++a) {
       const double rho = std::hypot(x(0, a), x(1, a));
       if (!(rho > 0.0)) continue;
@@ -242,12 +247,9 @@ double Membrane::correct_pressure_for_membrane_tension(double band_height, doubl
   // Over the nodes between the faces: the inward radial resultant of all the internal forces on
   // them, I [N]; the projected area, P [m^2]; and what the band corrections take out there, H [N].
   double inward = 0.0, projected = 0.0, hoop_load = 0.0;
-  TriangleForces fe;
+  TriangleForces fe, fu;
   for (unsigned int t = 0; t < references_.size(); ++t) {
-    const TriangleNodes x = triangle_positions(t);
-    internal_forces(references_[t], x, material_, parameters_.thickness, fe);
-    const TriangleForces fu =
-        pressure_forces(parameters_.pressure_load == PressureLoad::follower ? x : reference_triangle_positions(t), 1.0);
+    internal_and_unit_pressure_forces(t, triangle_positions(t), fe, fu);
     for (int a = 0; a < 3; ++a) {
       const unsigned int node = references_[t].nodes[a];
       if (!inside[node]) continue;

@@ -233,6 +233,10 @@ class Membrane {
   // Band index of every triangle (reference centroid height over band_height) and the band count.
   std::vector<unsigned int> hoop_bands(double band_height, unsigned int& band_count) const;
   std::vector<double> pressure_corrections_;
+  // The internal forces of triangle t at positions x, and those of a unit pressure on it (on x,
+  // or on the reference for a dead load): what the pressure corrections weigh.
+  void internal_and_unit_pressure_forces(unsigned int t, const TriangleNodes& x, TriangleForces& internal,
+                                         TriangleForces& unit_pressure) const;
   // The cell pressure p [Pa] less the correction of corner a of triangle t, within [0, 2p] (p
   // itself when none or p <= 0).
   double corrected_pressure(unsigned int t, int a, double p) const;
