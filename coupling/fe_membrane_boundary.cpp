@@ -64,10 +64,7 @@ unsigned int FeMembraneBoundary::relieve_hoop_tension(std::uint64_t step, double
   if (p.pressure_correction == membrane_fe::PressureCorrection::hoop_tension) {
     membrane_->correct_pressure_for_hoop_tension(relief_band_height_);
   } else if (p.pressure_correction == membrane_fe::PressureCorrection::membrane_tension) {
-    // Between the platen faces: each end ring is clamped `overlap_` beyond its face.
-    const auto& x = membrane_->positions();
-    const double z_bottom = x[membrane_->ring_nodes(0).front()][2] + overlap_;
-    const double z_top = x[membrane_->ring_nodes(1).front()][2] - overlap_;
+    const auto [z_bottom, z_top] = face_heights();
     membrane_->correct_pressure_for_membrane_tension(relief_band_height_, z_bottom, z_top);
   }
   return grown;
@@ -103,6 +100,12 @@ void FeMembraneBoundary::contact(dem::ParticleStore& particles, double dt) {
 
 void FeMembraneBoundary::forces(double time) { membrane_->compute_forces(time); }
 
+std::pair<double, double> FeMembraneBoundary::face_heights() const {
+  // Each end ring is clamped `overlap_` beyond its platen's face and moves with it.
+  const auto& x = membrane_->positions();
+  return {x[membrane_->ring_nodes(0).front()][2] + overlap_, x[membrane_->ring_nodes(1).front()][2] - overlap_};
+}
+
 double FeMembraneBoundary::volume() const {
   return membrane_->enclosed_volume() - (ring_area_[0] + ring_area_[1]) * overlap_;
 }
@@ -115,9 +118,8 @@ void FeMembraneBoundary::advance(double dt) {
   // platen (test_fe_membrane_boundary.cpp), and the sleeve's overlap lies on the side.
   const auto& x = membrane_->positions();
   const auto& v = membrane_->velocities();
-  const unsigned bottom = membrane_->ring_nodes(0).front(), top = membrane_->ring_nodes(1).front();
-  const double z_bottom = x[bottom][2] + overlap_, z_top = x[top][2] - overlap_;
-  const double v_bottom = v[bottom][2], v_top = v[top][2];
+  const auto [z_bottom, z_top] = face_heights();
+  const double v_bottom = v[membrane_->ring_nodes(0).front()][2], v_top = v[membrane_->ring_nodes(1).front()][2];
   for (unsigned n = 0; n < membrane_->n_nodes(); ++n) {
     if (membrane_->is_constrained(n, 0)) continue;  // a ring node, clamped
     const double depth_side = radius_ - std::hypot(x[n][0], x[n][1]);

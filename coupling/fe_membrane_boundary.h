@@ -14,6 +14,7 @@
 #include <functional>
 #include <memory>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "coupling/load_program.h"
@@ -97,6 +98,8 @@ class FeMembraneBoundary : public LateralBoundary {
   double contact_stiffness_;
   double radius_;                    // specimen (and platen) radius [m]
   double overlap_ = 0.0;             // length of sleeve along each platen's side [m]
+  // Current heights of the bottom and top platen faces, from the clamped rings [m].
+  std::pair<double, double> face_heights() const;
   bool affine_axial_motion_ = false;  // the scene asks for it
   bool axial_motion_prescribed_ = false;  // and shear has begun
   std::array<double, 2> ring_area_{};  // area of the bottom and top ring polygons [m^2]
