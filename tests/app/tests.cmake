@@ -206,6 +206,31 @@ add_test(NAME app.hardcase_bonded_ball_20_percent
     --scene ${_app}/triaxial_bonded_ball_short.prm --set "Triaxial/target axial strain=0.2"
     --set "Output/history interval=2000")
 set_tests_properties(app.hardcase_bonded_ball_20_percent PROPERTIES LABELS "app;hardcase" TIMEOUT ${DEMFE_APP_TIMEOUT})
+# 20 % axial strain of the coupled test with a wrinkling latex sleeve: the short shear scene
+# (162 grains, 100 kPa, E = 1.4 MPa, tension field) to 20 % with the pressure corrected by the
+# sleeve's tension. Every history row of the shear within 5 % of sigma3 (the reference study's
+# check), no guard, no grain lost. Measured 2026-12-20 (161 s): +1.4 % on average, +2.6 % at
+# worst; at 20 % 653 of the 2184 triangles are wrinkled, 3 slack, none carries compression. With the
+# sleeve moving axially with the platens (axial motion = affine) the same run also completes,
+# at -1.9 % on average and -4.7 % at worst.
+add_test(NAME app.hardcase_membrane_20_percent
+  COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/tools/check_hard_case.py
+    ${CMAKE_CURRENT_BINARY_DIR}/app_runs/hardcase_membrane_20_percent --shear-sigma3-tolerance 0.05
+    --demfe $<TARGET_FILE:demfe> --scene ${_app}/triaxial_shear_short.prm --set "Triaxial/target axial strain=0.2"
+    --set "FE membrane/pressure correction=membrane tension")
+set_tests_properties(app.hardcase_membrane_20_percent PROPERTIES LABELS "app;hardcase" TIMEOUT ${DEMFE_APP_TIMEOUT})
+# A very stiff sleeve at low pressure: E = 1 GPa at 100 kPa (sigma3 d/(E t) = 6.7e-4, 700 times
+# latex's stiffness), every guard at every step. Uncorrected, its own hoop tension confines the
+# specimen: its contacts still read +5.5 % after 300000 steps and it never consolidates within
+# 5 % (measured 2026-12-20); with pressure correction = membrane tension they read -3.8 % at
+# the end of consolidation (3 s). So the check covers both stability and the correction.
+add_test(NAME app.hardcase_membrane_stiff
+  COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/tools/check_hard_case.py
+    ${CMAKE_CURRENT_BINARY_DIR}/app_runs/hardcase_membrane_stiff --stage-tolerance 0.05 --demfe $<TARGET_FILE:demfe>
+    --scene ${_app}/triaxial_hydrostatic_short.prm --set "FE membrane/Young modulus=1e9"
+    --set "FE membrane/pressure correction=membrane tension" --set "Triaxial/tolerance=0.05"
+    --set "Numerics/guard interval=1")
+set_tests_properties(app.hardcase_membrane_stiff PROPERTIES LABELS "app;hardcase" TIMEOUT ${DEMFE_APP_TIMEOUT})
 # Two threads on 4000 grains (the parallel loops run: more than 4096 items): the killed and
 # resumed run equals the uninterrupted one bit for bit, so the result depends neither on the
 # interruption nor on how the threads were scheduled.
@@ -229,9 +254,10 @@ foreach(_case "relaxed;20000;about 0\\.[0-9]+\n$"
       -P ${CMAKE_CURRENT_SOURCE_DIR}/app/expect_input_error.cmake)
   set_tests_properties(app.too_dense_specimen_${_name} PROPERTIES LABELS app TIMEOUT 120)
 endforeach()
-# The inverted-membrane guard end to end: a very soft sleeve (E = 0.1 MPa) at 100 kPa folds into
-# a void between the grains (measured at step 24170); the run stops there, naming the fold.
-# When the membrane learns to carry this case (bending, platen contact), this test must change.
+# The inverted-membrane guard end to end: a very soft sleeve (E = 0.1 MPa) at 100 kPa folds in
+# the pressure ramp (docs/robustness.md: above sigma3 d/(E t) of about 0.5 the sleeve creases into
+# the voids and the platen's corner); the run stops there, naming the fold. When the membrane
+# learns to carry this case (elements of the sleeve's thickness), this test must change.
 add_test(NAME app.guard_inverted_membrane
   COMMAND ${CMAKE_COMMAND} -DDEMFE=$<TARGET_FILE:demfe> -DSCENE=${_app}/triaxial_hydrostatic_short.prm
     -DRUN_DIR=${CMAKE_CURRENT_BINARY_DIR}/app_runs/guard_inverted_membrane
