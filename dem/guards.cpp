@@ -64,7 +64,8 @@ std::optional<GuardReport> check_guards(const System& system, const GuardLimits&
                         " by " + num(overlap / r_min) + " of the smaller radius (limit " + num(limits.max_overlap) +
                         ")",
                     "contacts too soft for the load or the step too large: raise the contact stiffness, lower "
-                    "Numerics/time step safety or the loading rate");
+                    "Numerics/time step safety or the loading rate; fragments of grains split under high stress "
+                    "press into their neighbours by about half their radius: raise Numerics/guard overlap");
   }
   const auto& walls = system.walls();
   for (std::size_t i = 0; i < p.size(); ++i) {
