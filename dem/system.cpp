@@ -198,6 +198,7 @@ void System::rebuild_lists() {
     }
   }
   std::visit([this](const auto& law) { prepare_coefficients(law); }, law_);
+  floors_current_ = false;
   wall_reference_planes_ = planes;
   wall_reference_cylinders_ = cyls;
   reference_position_ = particles_.position;
@@ -688,20 +689,39 @@ std::vector<double> System::particle_critical_steps() const {
   return critical_steps(touching);
 }
 
+namespace {
+// Hertz stiffness grows like sqrt(U): a contact that has only just closed (or a particle in free
+// flight about to hit something) would allow a step far too long for the overlap it reaches a
+// few steps later. Its tangent stiffness is therefore taken at least at the reference overlap
+// U_ref = reference_overlap * R~ (k_n = 1.5 c sqrt(U), c of the PFC law), with the material of
+// the particle on both sides.
+NormalResponse hertz_floor(const Material& m, double r_eff, double reference_overlap) {
+  const auto c = HertzMindlin::prepare(HertzMindlin::pair(m, m), r_eff);
+  return HertzMindlin::respond(c, reference_overlap * r_eff);
+}
+}  // namespace
+
+void System::compute_hertz_stiffness_floors() const {
+  const ParticleStore& p = particles_;
+  const double u_ref = settings_.reference_overlap;
+  auto floor = [&](std::size_t i, double r_eff) {
+    const NormalResponse f = hertz_floor(materials_[p.material[i]], r_eff, u_ref);
+    return PairStiffness{f.tangent_stiffness, f.shear_stiffness};
+  };
+  pair_floor_.resize(pairs_.size());
+  for (std::size_t c = 0; c < pairs_.size(); ++c)
+    pair_floor_[c] = floor(pairs_[c].i, pfc_effective_radius(p.radius[pairs_[c].i], p.radius[pairs_[c].j]));
+  wall_floor_.resize(wall_contacts_.size());
+  for (std::size_t c = 0; c < wall_contacts_.size(); ++c)
+    wall_floor_[c] = floor(wall_contacts_[c].particle, p.radius[wall_contacts_[c].particle]);
+  floors_current_ = true;
+}
+
 std::vector<double> System::critical_steps(std::vector<char>& touching) const {
   const ParticleStore& p = particles_;
   const std::size_t n = p.size();
   const bool hertz = std::holds_alternative<HertzMindlin>(law_);
-  const double u_ref = settings_.reference_overlap;
-  // Hertz stiffness grows like sqrt(U): a contact that has only just closed (or a particle in
-  // free flight about to hit something) would allow a step far too long for the overlap it
-  // reaches a few steps later. Its tangent stiffness is therefore taken at least at the
-  // reference overlap U_ref = reference_overlap * R~ (k_n = 1.5 c sqrt(U), c of the PFC law).
-  auto hertz_floor = [&](std::size_t i, double r_eff) {
-    const Material& m = materials_[p.material[i]];
-    const auto c = HertzMindlin::prepare(HertzMindlin::pair(m, m), r_eff);
-    return HertzMindlin::respond(c, u_ref * r_eff);
-  };
+  if (hertz && lists_valid_ && !floors_current_) compute_hertz_stiffness_floors();
   std::vector<double> k_tran(n, 0.0), k_rot(n, 0.0);
   touching.assign(n, 0);
   auto add = [&](std::size_t i, double kt, double ks) {
@@ -727,21 +747,19 @@ std::vector<double> System::critical_steps(std::vector<char>& touching) const {
       ks = std::max(ks, f.shear_stiffness);
     }
     if (hertz) {
-      const NormalResponse f = hertz_floor(i, pfc_effective_radius(p.radius[i], p.radius[j]));
-      kt = std::max(kt, f.tangent_stiffness);
-      ks = std::max(ks, f.shear_stiffness);
+      kt = std::max(kt, pair_floor_[c].tangent);
+      ks = std::max(ks, pair_floor_[c].shear);
     }
     add(i, kt, ks);
     add(j, kt, ks);
   }
-  for (const auto& wc : wall_contacts_) {
-    if (!lists_valid_) break;
+  for (std::size_t c = 0; c < wall_contacts_.size() && lists_valid_; ++c) {
+    const WallContact& wc = wall_contacts_[c];
     if (wc.tangent_stiffness == 0.0) continue;
     double kt = wc.tangent_stiffness, ks = wc.shear_stiffness;
     if (hertz) {
-      const NormalResponse f = hertz_floor(wc.particle, p.radius[wc.particle]);
-      kt = std::max(kt, f.tangent_stiffness);
-      ks = std::max(ks, f.shear_stiffness);
+      kt = std::max(kt, wall_floor_[c].tangent);
+      ks = std::max(ks, wall_floor_[c].shear);
     }
     add(wc.particle, kt, ks);
   }
@@ -771,7 +789,7 @@ std::vector<double> System::critical_steps(std::vector<char>& touching) const {
       const Material& m = materials_[p.material[i]];
       double kn, ks;
       if (hertz) {
-        const NormalResponse f = hertz_floor(i, p.radius[i]);
+        const NormalResponse f = hertz_floor(m, p.radius[i], settings_.reference_overlap);
         kn = f.tangent_stiffness;
         ks = f.shear_stiffness;
       } else {
@@ -986,6 +1004,7 @@ void System::load(StateReader& in) {
   in.get(pairs_);
   in.get(pair_force_);
   in.get(pair_stiffness_);
+  floors_current_ = false;
   in.get(wall_contacts_);
   in.get(reference_position_);
   in.get(reference_radius_);

@@ -207,6 +207,9 @@ class System {
   void sort_particles_spatially();
   // Per-particle critical steps; touching[i] says whether particle i has a contact.
   std::vector<double> critical_steps(std::vector<char>& touching) const;
+  // Hertz: the least tangent and shear stiffness the step assumes for each contact of the lists
+  // (see critical_steps), which depends only on the radii and materials fixed at the rebuild.
+  void compute_hertz_stiffness_floors() const;
 
   struct PairStiffness {
     double tangent = 0.0;  // dF_n/dU [N/m], for the critical time step
@@ -253,6 +256,11 @@ class System {
   std::vector<PairContact> pairs_;
   std::vector<Vec3> pair_force_;               // force on j [N]
   std::vector<PairStiffness> pair_stiffness_;  // of the last compute_forces(), for the time step
+  // Cache of compute_hertz_stiffness_floors() for pairs_ and wall_contacts_ (a sqrt and two cube
+  // roots per contact, which made each evaluation of the step cost as much as a force loop);
+  // cleared at each rebuild and load, recomputed at the next evaluation.
+  mutable std::vector<PairStiffness> pair_floor_, wall_floor_;
+  mutable bool floors_current_ = false;
   std::vector<std::size_t> chunk_particle_, chunk_pair_;  // per thread chunk: first particle, pair
   std::vector<std::vector<CrossingShare>> crossing_;       // per chunk
   std::vector<WallContact> wall_contacts_;
