@@ -1,7 +1,10 @@
 #include "dem/guards.h"
 
 #include <cmath>
+#include <limits>
 #include <sstream>
+
+#include "dem/particle_stress.h"
 
 namespace demfe::dem {
 
@@ -11,6 +14,29 @@ std::string num(double v) {
   s.precision(4);
   s << v;
   return s.str();
+}
+// Octahedral shear stress q [Pa] of particle i from the sphere and wall contact forces of the
+// last force computation (as particle_stresses() has it, bonds aside: a cemented grain is not
+// exempted by its bonds' load). One pass over the contact lists; called only for an overlap
+// beyond the limit.
+double contact_octahedral_stress(const System& system, std::size_t i) {
+  const ParticleStore& p = system.particles();
+  Mat3 stress = Mat3::Zero();
+  const auto& pairs = system.pair_list();
+  for (std::size_t k = 0; k < pairs.size(); ++k) {
+    const auto& c = pairs[k];
+    if (c.i != i && c.j != i) continue;
+    const Vec3 d = p.position[c.j] - p.position[c.i];
+    const double dist = d.norm();
+    if (!(dist > 0.0)) continue;
+    const double overlap = p.radius[c.i] + p.radius[c.j] - dist;
+    const Vec3 xc = p.position[c.i] + (p.radius[c.i] - 0.5 * overlap) * (d / dist);
+    const Vec3& force_on_j = system.pair_force(k);
+    add_contact_stress(stress, xc - p.position[i], c.i == i ? Vec3(-force_on_j) : force_on_j, p.radius[i]);
+  }
+  for (const auto& wc : system.wall_contacts())
+    if (wc.particle == i) add_contact_stress(stress, wc.arm, wc.force_on_particle, p.radius[i]);
+  return octahedral_shear_stress(principal_stresses(stress).values);
 }
 }  // namespace
 
@@ -50,7 +76,8 @@ std::optional<GuardReport> check_guards(const System& system, const GuardLimits&
   }
   const bool origins_known = p.has_breakage_arrays();
   const auto& pairs = system.pair_list();
-  for (const auto& c : pairs) {
+  for (std::size_t k = 0; k < pairs.size(); ++k) {
+    const auto& c = pairs[k];
     // Pieces of one original grain start inside it, and a fragment inherits its parent's
     // overlaps with the parent's siblings while they are released: exempt.
     if (origins_known && p.origin[c.i] == p.origin[c.j] && (p.generation[c.i] > 0 || p.generation[c.j] > 0))
@@ -58,11 +85,23 @@ std::optional<GuardReport> check_guards(const System& system, const GuardLimits&
     if (c.release_end > system.step_count()) continue;  // an overlap being released on purpose
     const double r_min = std::min(p.radius[c.i], p.radius[c.j]);
     const double overlap = p.radius[c.i] + p.radius[c.j] - (p.position[c.j] - p.position[c.i]).norm();
-    if (overlap > limits.max_overlap * r_min)
-      return report("deep overlap", p.radius[c.i] <= p.radius[c.j] ? c.i : c.j,
+    if (!(overlap > limits.max_overlap * r_min)) continue;
+    // A grain loaded beyond its strength breaks at the next breakage check; until then its
+    // contacts' overlaps are what the law gives for the load, however deep. Under a chain of
+    // large grains at high stress such a grain is a small fragment: one of 39 um carrying the
+    // 16.9 N of a chain of 1.6 mm grains at 28 MPa (apps/scenes/oedometer_silica.prm) is pressed
+    // U = (F/c)^(2/3) = 0.92 of its radius into its neighbour by Hertz alone (c = 2G sqrt(2R~)/
+    // (3(1-nu)), the PFC law), at q ~ 0.9 F/d^2 = 10 GPa against a 37 % strength of 1.3 GPa at
+    // its size. Exempt it.
+    const std::size_t smaller = p.radius[c.i] <= p.radius[c.j] ? c.i : c.j;
+    if (origins_known && std::isfinite(p.strength[smaller]) &&
+        contact_octahedral_stress(system, smaller) > p.strength[smaller])
+      continue;
+    return report("deep overlap", smaller,
                     "overlaps particle " + std::to_string(p.radius[c.i] <= p.radius[c.j] ? c.gid_j : c.gid_i) +
                         " by " + num(overlap / r_min) + " of the smaller radius (limit " + num(limits.max_overlap) +
-                        ")",
+                        "; radii " + num(r_min) + " and " + num(std::max(p.radius[c.i], p.radius[c.j])) +
+                        " m, contact force " + num(system.pair_force(k).norm()) + " N)",
                     "contacts too soft for the load or the step too large: raise the contact stiffness, lower "
                     "Numerics/time step safety or the loading rate; fragments of grains split under high stress "
                     "press into their neighbours by about half their radius: raise Numerics/guard overlap");

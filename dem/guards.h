@@ -11,7 +11,9 @@
 //                    load, or grains pushed through each other. Pieces of one original grain
 //                    (same origin, a generation above 0) start inside it by design, and pairs
 //                    whose overlap is being released (System::release_overlap) shrink it on
-//                    purpose: both are skipped.
+//                    purpose: both are skipped. So is a grain whose octahedral shear stress
+//                    from its contacts exceeds its strength (breakage): it breaks at the next
+//                    check, and its overlap until then is the law's answer to its load.
 //   escaped          a particle centre lies beyond a platen or outside the rigid cylinder by more
 //                    than its radius: it left the container
 #pragma once

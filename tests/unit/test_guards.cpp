@@ -87,6 +87,24 @@ TEST(Guards, PiecesOfOneGrainAndReleasedOverlapsAreExempt) {
   EXPECT_FALSE(check_guards(sys, GuardLimits{}).has_value());
 }
 
+TEST(Guards, GrainLoadedBeyondItsStrengthIsExempt) {
+  // The same 0.6 overlap with the contact force computed: the grains' q is F-determined and
+  // positive. Over its strength the smaller grain breaks at the next check: exempt; below it
+  // (or unbreakable, strength infinite) the overlap counts.
+  System sys = pair_in_cylinder(-0.6e-3);
+  sys.compute_forces();
+  auto& p = sys.particles();
+  p.enable_breakage_arrays();
+  ASSERT_GT(sys.pair_force(0).norm(), 0.0);
+  p.strength[0] = p.strength[1] = 1.0;  // Pa: far below q
+  EXPECT_FALSE(check_guards(sys, GuardLimits{}).has_value());
+  p.strength[0] = p.strength[1] = 1e30;
+  const auto r = expect_guard(sys, "deep overlap");
+  EXPECT_NE(r.detail.find("contact force"), std::string::npos) << r.detail;
+  p.strength[0] = p.strength[1] = std::numeric_limits<double>::infinity();
+  expect_guard(sys, "deep overlap");
+}
+
 TEST(Guards, GrainPushedIntoAWallIsCaught) {
   System sys = pair_in_cylinder(1e-6);
   sys.particles().position[0].z() = 0.3e-3;  // 0.7 of its radius inside the bottom platen
