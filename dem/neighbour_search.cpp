@@ -11,13 +11,12 @@
 namespace demfe::dem {
 
 namespace {
-// 21 bits per axis: up to 2^21 cells per direction per level.
-constexpr std::int64_t kAxisBits = 21;
-constexpr std::int64_t kAxisMax = (std::int64_t{1} << kAxisBits) - 1;
-
-inline std::uint64_t cell_key(std::int64_t ix, std::int64_t iy, std::int64_t iz) {
-  return (static_cast<std::uint64_t>(ix) << (2 * kAxisBits)) |
-         (static_cast<std::uint64_t>(iy) << kAxisBits) | static_cast<std::uint64_t>(iz);
+// Cell index along one axis of a level, clamped into the grid (a position outside the bounding
+// box cannot occur; the clamp keeps a non-finite one from indexing out of range).
+inline std::int64_t axis_cell(double coordinate, double cell, std::int64_t cells) {
+  const double c = std::floor(coordinate / cell);
+  if (!(c >= 0.0)) return 0;
+  return c >= static_cast<double>(cells - 1) ? cells - 1 : static_cast<std::int64_t>(c);
 }
 }  // namespace
 
@@ -42,42 +41,65 @@ void HierarchicalGrid::find_pairs(const ParticleStore& p, double skin,
     h0 = (2.0 * r_max + skin) / std::ldexp(1.0, max_levels_ - 1);
     nlev = max_levels_;
   }
-  // Keep every level addressable in 21 bits per axis: coarsen the finest cell if the domain is
-  // huge compared with the smallest particle (cost grows, correctness does not change).
-  const double extent = (hi - lo).maxCoeff() + 2.0 * (2.0 * r_max + skin);
+  // The grid spans the bounding box with a margin of one coarsest cell on each side.
+  const double margin = 2.0 * r_max + skin;
+  origin_ = lo - Vec3::Constant(margin);
+  const Vec3 span = hi - lo + Vec3::Constant(2.0 * margin);
+  auto cells_along = [](double length, double cell) {
+    return static_cast<std::int64_t>(std::floor(length / cell)) + 1;
+  };
+  auto cell_count = [&](double cell) {
+    return static_cast<double>(cells_along(span.x(), cell)) * static_cast<double>(cells_along(span.y(), cell)) *
+           static_cast<double>(cells_along(span.z(), cell));
+  };
+  const double max_cells = std::max(65536.0, 8.0 * static_cast<double>(n));
   double h_first = h0;
-  while (extent / h_first > static_cast<double>(kAxisMax - 4)) h_first *= 2.0;
+  while (cell_count(h_first) > max_cells) h_first *= 2.0;
 
-  levels_.assign(static_cast<std::size_t>(nlev), Level{});
-  for (int l = 0; l < nlev; ++l) levels_[l].cell = std::max(h_first, h0 * std::ldexp(1.0, l));
-  origin_ = lo - Vec3::Constant(2.0 * r_max + skin);
+  levels_.resize(static_cast<std::size_t>(nlev));  // keeps the arrays' capacity between rebuilds
+  for (int l = 0; l < nlev; ++l) {
+    Level& L = levels_[static_cast<std::size_t>(l)];
+    L.max_radius = 0.0;
+    L.count = 0;
+    L.cell = std::max(h_first, h0 * std::ldexp(1.0, l));
+    L.nx = cells_along(span.x(), L.cell);
+    L.ny = cells_along(span.y(), L.cell);
+    L.nz = cells_along(span.z(), L.cell);
+  }
 
+  // Counting sort of the particles into the cells of their levels.
   level_of_.resize(n);
-  std::vector<std::vector<std::pair<std::uint64_t, std::uint32_t>>> entries(levels_.size());
+  cell_of_.resize(n);
   for (std::size_t i = 0; i < n; ++i) {
     int l = 0;
-    while (levels_[l].cell < 2.0 * p.radius[i] + skin && l + 1 < nlev) ++l;
+    while (levels_[static_cast<std::size_t>(l)].cell < 2.0 * p.radius[i] + skin && l + 1 < nlev) ++l;
     level_of_[i] = l;
-    Level& L = levels_[l];
+    Level& L = levels_[static_cast<std::size_t>(l)];
     L.max_radius = std::max(L.max_radius, p.radius[i]);
-    const Vec3 c = (p.position[i] - origin_) / L.cell;
-    entries[l].emplace_back(cell_key(static_cast<std::int64_t>(c.x()), static_cast<std::int64_t>(c.y()),
-                                     static_cast<std::int64_t>(c.z())),
-                            static_cast<std::uint32_t>(i));
+    ++L.count;
+    const Vec3 c = p.position[i] - origin_;
+    cell_of_[i] = static_cast<std::size_t>(
+        (axis_cell(c.x(), L.cell, L.nx) * L.ny + axis_cell(c.y(), L.cell, L.ny)) * L.nz + axis_cell(c.z(), L.cell, L.nz));
   }
-  for (std::size_t l = 0; l < levels_.size(); ++l) {
-    auto& e = entries[l];
-    std::sort(e.begin(), e.end());
-    Level& L = levels_[l];
-    L.members.resize(e.size());
-    for (std::size_t k = 0; k < e.size(); ++k) {
-      if (k == 0 || e[k].first != e[k - 1].first) {
-        L.keys.push_back(e[k].first);
-        L.begin.push_back(static_cast<std::uint32_t>(k));
-      }
-      L.members[k] = e[k].second;
+  for (auto& L : levels_) {
+    if (L.count == 0) {
+      L.begin.clear();
+      continue;
     }
-    L.begin.push_back(static_cast<std::uint32_t>(e.size()));
+    L.begin.assign(static_cast<std::size_t>(L.nx * L.ny * L.nz) + 1, 0);
+    L.members.resize(L.count);
+  }
+  for (std::size_t i = 0; i < n; ++i) ++levels_[static_cast<std::size_t>(level_of_[i])].begin[cell_of_[i] + 1];
+  for (auto& L : levels_)
+    for (std::size_t c = 1; c < L.begin.size(); ++c) L.begin[c] += L.begin[c - 1];
+  // Particles enter their cells in index order, so each cell lists them ascending.
+  for (std::size_t i = 0; i < n; ++i) {
+    Level& L = levels_[static_cast<std::size_t>(level_of_[i])];
+    L.members[L.begin[cell_of_[i]]++] = static_cast<std::uint32_t>(i);
+  }
+  for (auto& L : levels_) {  // the fill moved each offset to its cell's end: shift back
+    for (std::size_t c = L.begin.size(); c-- > 1;) L.begin[c] = L.begin[c - 1];
+    if (!L.begin.empty()) L.begin[0] = 0;
   }
 
   int nthreads = 1;
@@ -99,32 +121,26 @@ void HierarchicalGrid::find_pairs(const ParticleStore& p, double skin,
       const double ri = p.radius[i];
       const int li = level_of_[i];
       for (int l = li; l < nlev; ++l) {
-        const Level& L = levels_[l];
-        if (L.keys.empty()) continue;
+        const Level& L = levels_[static_cast<std::size_t>(l)];
+        if (L.count == 0) continue;
         const double reach = ri + L.max_radius + skin;
-        const Vec3 a = (xi - Vec3::Constant(reach) - origin_) / L.cell;
-        const Vec3 b = (xi + Vec3::Constant(reach) - origin_) / L.cell;
-        const std::int64_t x0 = std::max<std::int64_t>(0, static_cast<std::int64_t>(std::floor(a.x())));
-        const std::int64_t y0 = std::max<std::int64_t>(0, static_cast<std::int64_t>(std::floor(a.y())));
-        const std::int64_t z0 = std::max<std::int64_t>(0, static_cast<std::int64_t>(std::floor(a.z())));
-        const std::int64_t x1 = std::min<std::int64_t>(kAxisMax, static_cast<std::int64_t>(b.x()));
-        const std::int64_t y1 = std::min<std::int64_t>(kAxisMax, static_cast<std::int64_t>(b.y()));
-        const std::int64_t z1 = std::min<std::int64_t>(kAxisMax, static_cast<std::int64_t>(b.z()));
+        const Vec3 a = xi - Vec3::Constant(reach) - origin_;
+        const Vec3 b = xi + Vec3::Constant(reach) - origin_;
+        const std::int64_t x0 = axis_cell(a.x(), L.cell, L.nx), x1 = axis_cell(b.x(), L.cell, L.nx);
+        const std::int64_t y0 = axis_cell(a.y(), L.cell, L.ny), y1 = axis_cell(b.y(), L.cell, L.ny);
+        const std::int64_t z0 = axis_cell(a.z(), L.cell, L.nz), z1 = axis_cell(b.z(), L.cell, L.nz);
         for (std::int64_t ix = x0; ix <= x1; ++ix)
           for (std::int64_t iy = y0; iy <= y1; ++iy) {
-            // Cells along z with fixed (ix, iy) are contiguous in key order.
-            const std::uint64_t k0 = cell_key(ix, iy, z0), k1 = cell_key(ix, iy, z1);
-            auto it = std::lower_bound(L.keys.begin(), L.keys.end(), k0);
-            for (; it != L.keys.end() && *it <= k1; ++it) {
-              const std::size_t c = static_cast<std::size_t>(it - L.keys.begin());
-              for (std::uint32_t m = L.begin[c]; m < L.begin[c + 1]; ++m) {
-                const std::uint32_t j = L.members[m];
-                if (l == li && j <= i) continue;
-                const double cut = ri + p.radius[j] + skin;
-                if ((p.position[j] - xi).squaredNorm() < cut * cut) {
-                  const auto ii = static_cast<std::uint32_t>(i);
-                  out.emplace_back(std::min(ii, j), std::max(ii, j));
-                }
+            // Cells z0..z1 of the column (ix, iy) are consecutive: one run of members.
+            const std::size_t column = static_cast<std::size_t>((ix * L.ny + iy) * L.nz);
+            const std::uint32_t m_end = L.begin[column + static_cast<std::size_t>(z1) + 1];
+            for (std::uint32_t m = L.begin[column + static_cast<std::size_t>(z0)]; m < m_end; ++m) {
+              const std::uint32_t j = L.members[m];
+              if (l == li && j <= i) continue;
+              const double cut = ri + p.radius[j] + skin;
+              if ((p.position[j] - xi).squaredNorm() < cut * cut) {
+                const auto ii = static_cast<std::uint32_t>(i);
+                out.emplace_back(std::min(ii, j), std::max(ii, j));
               }
             }
           }

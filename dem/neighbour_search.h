@@ -7,6 +7,12 @@
 // cost per particle does not grow with the size ratio, where a single grid sized for the largest
 // particle puts thousands of fragments in one cell. Same-level pairs are kept once (j > i);
 // a cross-level pair is found only by its smaller member.
+//
+// Each level is a dense array of cells over the packing's bounding box, filled by a counting
+// sort (cells in x, y, z order, z fastest), so the cells z0..z1 of one (x, y) column hold one
+// contiguous run of particles: a search reads nine runs per level, with no lookups. The finest
+// cell is coarsened until a level has at most max(2^16, 8 N) cells, which bounds the memory
+// and the fill cost; a coarser finest level only puts more small particles in a cell.
 #pragma once
 
 #include <cstdint>
@@ -33,13 +39,15 @@ class HierarchicalGrid {
   struct Level {
     double cell = 0.0;         // cell edge h_l [m]
     double max_radius = 0.0;   // largest radius stored in this level [m]
-    std::vector<std::uint64_t> keys;     // sorted cell keys of the occupied cells
-    std::vector<std::uint32_t> begin;    // offsets into `members` (size keys.size()+1)
-    std::vector<std::uint32_t> members;  // particle indices grouped by cell
+    std::int64_t nx = 0, ny = 0, nz = 0;  // cells per axis
+    std::size_t count = 0;                // particles in this level
+    std::vector<std::uint32_t> begin;     // per cell (x, y, z order), offset into `members`; nx ny nz + 1
+    std::vector<std::uint32_t> members;   // particle indices grouped by cell
   };
   int max_levels_;
   std::vector<Level> levels_;
   std::vector<int> level_of_;
+  std::vector<std::size_t> cell_of_;  // cell index of each particle in its level
   Vec3 origin_ = Vec3::Zero();
 };
 
