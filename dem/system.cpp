@@ -120,21 +120,31 @@ void System::rebuild_lists() {
   const std::size_t n = particles_.size();
   skin_ = settings_.skin_fraction * particles_.min_radius();
 
-  // Keep histories by global-id key, as the force on the particle with the larger id: a pair's
-  // local order (which of the two is j) changes when particles are removed or sorted.
-  auto on_larger_id = [](const PairContact& c) { return c.gid_i < c.gid_j ? c.shear_force : Vec3(-c.shear_force); };
-  std::unordered_map<std::uint64_t, Vec3> old_pairs;
-  old_pairs.reserve(pairs_.size());
-  for (const auto& c : pairs_)
-    if (c.shear_force.squaredNorm() > 0.0) old_pairs.emplace(pair_key(c.gid_i, c.gid_j), on_larger_id(c));
-  std::unordered_map<std::uint64_t, Vec3> old_walls;
-  for (const auto& c : wall_contacts_)
-    if (c.shear_force.squaredNorm() > 0.0)
-      old_walls.emplace((static_cast<std::uint64_t>(c.gid) << 16) | c.wall, c.shear_force);
+  const bool sort_now = settings_.spatial_sort_interval > 0 &&
+                        (rebuilds_ - 1) % static_cast<std::size_t>(settings_.spatial_sort_interval) == 0;
+  // Histories pass to the new lists. While the particle order is unchanged, old and new lists
+  // are both sorted by local index and are merged (the common case: a rebuild because grains
+  // moved). Otherwise they are kept by global-id key, as the force on the particle with the
+  // larger id: a pair's local order (which of the two is j) changes when particles are removed
+  // or sorted. Both give every surviving pair its history exactly.
+  const bool merge = lists_follow_particle_order_ && !sort_now;
+  std::vector<PairContact>& old_pair_list = previous_pairs_;
+  std::vector<WallContact>& old_wall_list = previous_wall_contacts_;
+  std::unordered_map<std::uint64_t, Vec3> old_pairs, old_walls;
+  if (merge) {
+    old_pair_list.swap(pairs_);  // the two lists keep their capacity between rebuilds
+    old_wall_list.swap(wall_contacts_);
+  } else {
+    auto on_larger_id = [](const PairContact& c) { return c.gid_i < c.gid_j ? c.shear_force : Vec3(-c.shear_force); };
+    old_pairs.reserve(pairs_.size());
+    for (const auto& c : pairs_)
+      if (c.shear_force.squaredNorm() > 0.0) old_pairs.emplace(pair_key(c.gid_i, c.gid_j), on_larger_id(c));
+    for (const auto& c : wall_contacts_)
+      if (c.shear_force.squaredNorm() > 0.0)
+        old_walls.emplace((static_cast<std::uint64_t>(c.gid) << 16) | c.wall, c.shear_force);
+  }
 
-  if (settings_.spatial_sort_interval > 0 &&
-      (rebuilds_ - 1) % static_cast<std::size_t>(settings_.spatial_sort_interval) == 0)
-    sort_particles_spatially();
+  if (sort_now) sort_particles_spatially();
   grid_.find_pairs(particles_, skin_, candidate_scratch_);
   // Boundary balls (a bonded-ball membrane) interact with one another through their bonds only.
   const auto& flags = particles_.flags;
@@ -146,15 +156,23 @@ void System::rebuild_lists() {
                                             }),
                              candidate_scratch_.end());
   pairs_.resize(candidate_scratch_.size());
+  std::size_t old_c = 0;
   for (std::size_t c = 0; c < candidate_scratch_.size(); ++c) {
     PairContact& pc = pairs_[c];
     pc.i = candidate_scratch_[c].first;
     pc.j = candidate_scratch_[c].second;
     pc.gid_i = particles_.global_id[pc.i];
     pc.gid_j = particles_.global_id[pc.j];
-    const auto it = old_pairs.find(pair_key(pc.gid_i, pc.gid_j));
-    pc.shear_force = it == old_pairs.end() ? Vec3::Zero() : it->second;
-    if (pc.gid_i > pc.gid_j) pc.shear_force = -pc.shear_force;  // on j, the smaller id
+    if (merge) {
+      auto before = [&](const PairContact& o) { return o.i < pc.i || (o.i == pc.i && o.j < pc.j); };
+      while (old_c < old_pair_list.size() && before(old_pair_list[old_c])) ++old_c;
+      const bool kept = old_c < old_pair_list.size() && old_pair_list[old_c].i == pc.i && old_pair_list[old_c].j == pc.j;
+      pc.shear_force = kept ? old_pair_list[old_c].shear_force : Vec3::Zero();
+    } else {
+      const auto it = old_pairs.find(pair_key(pc.gid_i, pc.gid_j));
+      pc.shear_force = it == old_pairs.end() ? Vec3::Zero() : it->second;
+      if (pc.gid_i > pc.gid_j) pc.shear_force = -pc.shear_force;  // on j, the smaller id
+    }
     pc.release_overlap = 0.0;
     if (!releases_.empty()) {
       const auto rel = releases_.find(pair_key(pc.gid_i, pc.gid_j));
@@ -175,6 +193,7 @@ void System::rebuild_lists() {
   wall_contacts_.clear();
   const auto& planes = walls_.planes;
   const auto& cyls = walls_.cylinders;
+  std::size_t old_w = 0;  // merge: the old list is sorted by particle, then wall, as the new one
   for (std::size_t i = 0; i < n; ++i) {
     if (flags[i] & ParticleFlags::boundary) continue;  // boundary balls touch no wall
     const Vec3& x = particles_.position[i];
@@ -184,8 +203,15 @@ void System::rebuild_lists() {
       wc.particle = static_cast<std::uint32_t>(i);
       wc.wall = w;
       wc.gid = particles_.global_id[i];
-      const auto it = old_walls.find((static_cast<std::uint64_t>(wc.gid) << 16) | w);
-      if (it != old_walls.end()) wc.shear_force = it->second;
+      if (merge) {
+        auto before = [&](const WallContact& o) { return o.particle < wc.particle || (o.particle == wc.particle && o.wall < w); };
+        while (old_w < old_wall_list.size() && before(old_wall_list[old_w])) ++old_w;
+        if (old_w < old_wall_list.size() && old_wall_list[old_w].particle == wc.particle && old_wall_list[old_w].wall == w)
+          wc.shear_force = old_wall_list[old_w].shear_force;
+      } else {
+        const auto it = old_walls.find((static_cast<std::uint64_t>(wc.gid) << 16) | w);
+        if (it != old_walls.end()) wc.shear_force = it->second;
+      }
       wall_contacts_.push_back(wc);
     };
     for (std::size_t w = 0; w < planes.size(); ++w)
@@ -199,6 +225,7 @@ void System::rebuild_lists() {
   }
   std::visit([this](const auto& law) { prepare_coefficients(law); }, law_);
   floors_current_ = false;
+  lists_follow_particle_order_ = true;
   wall_reference_planes_ = planes;
   wall_reference_cylinders_ = cyls;
   reference_position_ = particles_.position;
@@ -1005,6 +1032,7 @@ void System::load(StateReader& in) {
   in.get(pair_force_);
   in.get(pair_stiffness_);
   floors_current_ = false;
+  lists_follow_particle_order_ = false;
   in.get(wall_contacts_);
   in.get(reference_position_);
   in.get(reference_radius_);

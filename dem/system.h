@@ -68,7 +68,11 @@ class System {
   // histories of untouched pairs are kept because they are keyed by global ids.
   std::size_t add_particle(const Vec3& x, double r, int material);
   void remove_particle(std::size_t index);
-  void particles_changed() { lists_valid_ = false; dt_due_ = true; }
+  void particles_changed() {
+    lists_valid_ = false;
+    lists_follow_particle_order_ = false;
+    dt_due_ = true;
+  }
   // Changes a particle's radius (mass follows its material density); the lists (which cache
   // radius-dependent law coefficients) and the time step are renewed at the next step.
   void set_radius(std::size_t index, double r);
@@ -270,6 +274,12 @@ class System {
   std::vector<CylinderWall> wall_reference_cylinders_;
   std::vector<std::pair<std::uint32_t, std::uint32_t>> candidate_scratch_;
   bool lists_valid_ = false;
+  // True while pairs_ and wall_contacts_ index the particles in their current order (no particle
+  // added, removed or sorted since the rebuild): the next rebuild then carries the histories
+  // over by merging the old and new lists, both sorted by index, instead of by global-id keys.
+  bool lists_follow_particle_order_ = false;
+  std::vector<PairContact> previous_pairs_;             // the lists being merged (rebuild_lists)
+  std::vector<WallContact> previous_wall_contacts_;
   bool dt_due_ = true;
   bool dt_after_forces_ = false;
   double skin_ = 0.0;
