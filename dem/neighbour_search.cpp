@@ -147,11 +147,22 @@ void HierarchicalGrid::find_pairs(const ParticleStore& p, double skin,
       }
     }
   }
+  // Sorted by (i, j): a counting sort on i, then each particle's few partners in order.
+  first_count_.assign(n + 1, 0);
   std::size_t total = 0;
-  for (const auto& v : local) total += v.size();
-  pairs.reserve(total);
-  for (const auto& v : local) pairs.insert(pairs.end(), v.begin(), v.end());
-  std::sort(pairs.begin(), pairs.end());
+  for (const auto& v : local) {
+    total += v.size();
+    for (const auto& pr : v) ++first_count_[pr.first + 1];
+  }
+  for (std::size_t i = 1; i <= n; ++i) first_count_[i] += first_count_[i - 1];
+  pairs.resize(total);
+  for (const auto& v : local)
+    for (const auto& pr : v) pairs[first_count_[pr.first]++] = pr;
+  std::size_t start = 0;
+  for (std::size_t i = 0; i < n; ++i) {  // first_count_[i] is now the end of particle i's run
+    std::sort(pairs.begin() + static_cast<std::ptrdiff_t>(start), pairs.begin() + static_cast<std::ptrdiff_t>(first_count_[i]));
+    start = first_count_[i];
+  }
 }
 
 void brute_force_pairs(const ParticleStore& p, double skin,

@@ -48,6 +48,7 @@ class HierarchicalGrid {
   std::vector<Level> levels_;
   std::vector<int> level_of_;
   std::vector<std::size_t> cell_of_;  // cell index of each particle in its level
+  std::vector<std::size_t> first_count_;  // counting sort of the pairs by their first index
   Vec3 origin_ = Vec3::Zero();
 };
 
