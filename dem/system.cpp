@@ -53,12 +53,14 @@ void System::set_stiffness(int material, double normal, double shear) {
   materials_[static_cast<std::size_t>(material)].normal_stiffness = normal;
   materials_[static_cast<std::size_t>(material)].shear_stiffness = shear;
   lists_valid_ = false;  // the contacts' coefficients are prepared at the rebuild
+  lists_follow_particle_order_ = false;  // none is carried over
   dt_due_ = true;
 }
 
 void System::set_radius(std::size_t index, double r) {
   particles_.set_radius(index, r, materials_[particles_.material[index]].density);
   lists_valid_ = false;
+  lists_follow_particle_order_ = false;  // radius-dependent coefficients: none is carried over
   dt_due_ = true;
 }
 
@@ -131,9 +133,13 @@ void System::rebuild_lists() {
   std::vector<PairContact>& old_pair_list = previous_pairs_;
   std::vector<WallContact>& old_wall_list = previous_wall_contacts_;
   std::unordered_map<std::uint64_t, Vec3> old_pairs, old_walls;
+  carried_pairs_.clear();
+  carried_walls_.clear();
   if (merge) {
     old_pair_list.swap(pairs_);  // the two lists keep their capacity between rebuilds
     old_wall_list.swap(wall_contacts_);
+    previous_pair_floor_.swap(pair_floor_);
+    previous_wall_floor_.swap(wall_floor_);
   } else {
     auto on_larger_id = [](const PairContact& c) { return c.gid_i < c.gid_j ? c.shear_force : Vec3(-c.shear_force); };
     old_pairs.reserve(pairs_.size());
@@ -156,6 +162,10 @@ void System::rebuild_lists() {
                                             }),
                              candidate_scratch_.end());
   pairs_.resize(candidate_scratch_.size());
+  const PairStiffness unknown{std::numeric_limits<double>::quiet_NaN(), std::numeric_limits<double>::quiet_NaN()};
+  pair_floor_.assign(pairs_.size(), unknown);
+  if (merge) carried_pairs_.assign(pairs_.size(), 0);
+  const bool old_pair_floors = merge && previous_pair_floor_.size() == old_pair_list.size();
   std::size_t old_c = 0;
   for (std::size_t c = 0; c < candidate_scratch_.size(); ++c) {
     PairContact& pc = pairs_[c];
@@ -168,6 +178,11 @@ void System::rebuild_lists() {
       while (old_c < old_pair_list.size() && before(old_pair_list[old_c])) ++old_c;
       const bool kept = old_c < old_pair_list.size() && old_pair_list[old_c].i == pc.i && old_pair_list[old_c].j == pc.j;
       pc.shear_force = kept ? old_pair_list[old_c].shear_force : Vec3::Zero();
+      if (kept) {  // same particles, radii and materials: same coefficients and floor
+        pc.coefficients = old_pair_list[old_c].coefficients;
+        carried_pairs_[c] = 1;
+        if (old_pair_floors) pair_floor_[c] = previous_pair_floor_[old_c];
+      }
     } else {
       const auto it = old_pairs.find(pair_key(pc.gid_i, pc.gid_j));
       pc.shear_force = it == old_pairs.end() ? Vec3::Zero() : it->second;
@@ -191,6 +206,7 @@ void System::rebuild_lists() {
   // Wall candidates: every particle within radius + skin of a wall surface. Walls move, so the
   // margin also covers a wall travelling up to skin/2 before the next rebuild is forced.
   wall_contacts_.clear();
+  wall_floor_.clear();
   const auto& planes = walls_.planes;
   const auto& cyls = walls_.cylinders;
   std::size_t old_w = 0;  // merge: the old list is sorted by particle, then wall, as the new one
@@ -203,16 +219,24 @@ void System::rebuild_lists() {
       wc.particle = static_cast<std::uint32_t>(i);
       wc.wall = w;
       wc.gid = particles_.global_id[i];
+      PairStiffness floor = unknown;
+      char carried = 0;
       if (merge) {
         auto before = [&](const WallContact& o) { return o.particle < wc.particle || (o.particle == wc.particle && o.wall < w); };
         while (old_w < old_wall_list.size() && before(old_wall_list[old_w])) ++old_w;
-        if (old_w < old_wall_list.size() && old_wall_list[old_w].particle == wc.particle && old_wall_list[old_w].wall == w)
+        if (old_w < old_wall_list.size() && old_wall_list[old_w].particle == wc.particle && old_wall_list[old_w].wall == w) {
           wc.shear_force = old_wall_list[old_w].shear_force;
+          wc.coefficients = old_wall_list[old_w].coefficients;
+          carried = 1;
+          if (previous_wall_floor_.size() == old_wall_list.size()) floor = previous_wall_floor_[old_w];
+        }
+        carried_walls_.push_back(carried);
       } else {
         const auto it = old_walls.find((static_cast<std::uint64_t>(wc.gid) << 16) | w);
         if (it != old_walls.end()) wc.shear_force = it->second;
       }
       wall_contacts_.push_back(wc);
+      wall_floor_.push_back(floor);
     };
     for (std::size_t w = 0; w < planes.size(); ++w)
       if (planes[w].distance(x) < reach) add(static_cast<std::uint32_t>(w));
@@ -223,8 +247,8 @@ void System::rebuild_lists() {
       if (cy.radius - rho < reach) add(static_cast<std::uint32_t>(planes.size() + w));
     }
   }
-  std::visit([this](const auto& law) { prepare_coefficients(law); }, law_);
-  floors_current_ = false;
+  std::visit([this](const auto& law) { prepare_coefficients(law, carried_pairs_, carried_walls_); }, law_);
+  floors_pending_ = true;
   lists_follow_particle_order_ = true;
   wall_reference_planes_ = planes;
   wall_reference_cylinders_ = cyls;
@@ -276,14 +300,19 @@ void System::sort_particles_spatially() {
 // ---------------------------------------------------------------- forces
 
 template <class Law>
-void System::prepare_coefficients(const Law&) {
+void System::prepare_coefficients(const Law&, const std::vector<char>& carried_pairs,
+                                  const std::vector<char>& carried_walls) {
   const ParticleStore& p = particles_;
-  for (auto& pc : pairs_) {
+  for (std::size_t c = 0; c < pairs_.size(); ++c) {
+    if (!carried_pairs.empty() && carried_pairs[c]) continue;
+    PairContact& pc = pairs_[c];
     const auto mc = Law::pair(materials_[p.material[pc.i]], materials_[p.material[pc.j]]);
     pc.coefficients = Law::prepare(mc, pfc_effective_radius(p.radius[pc.i], p.radius[pc.j]));
   }
   const std::size_t nplanes = walls_.planes.size();
-  for (auto& wc : wall_contacts_) {
+  for (std::size_t c = 0; c < wall_contacts_.size(); ++c) {
+    if (!carried_walls.empty() && carried_walls[c]) continue;
+    WallContact& wc = wall_contacts_[c];
     const int wm = wc.wall < nplanes ? walls_.planes[wc.wall].material
                                      : walls_.cylinders[wc.wall - nplanes].material;
     const auto mc = Law::wall_pair(materials_[p.material[wc.particle]], materials_[static_cast<std::size_t>(wm)]);
@@ -735,20 +764,23 @@ void System::compute_hertz_stiffness_floors() const {
     const NormalResponse f = hertz_floor(materials_[p.material[i]], r_eff, u_ref);
     return PairStiffness{f.tangent_stiffness, f.shear_stiffness};
   };
-  pair_floor_.resize(pairs_.size());
+  const PairStiffness unknown{std::numeric_limits<double>::quiet_NaN(), std::numeric_limits<double>::quiet_NaN()};
+  pair_floor_.resize(pairs_.size(), unknown);
   for (std::size_t c = 0; c < pairs_.size(); ++c)
-    pair_floor_[c] = floor(pairs_[c].i, pfc_effective_radius(p.radius[pairs_[c].i], p.radius[pairs_[c].j]));
-  wall_floor_.resize(wall_contacts_.size());
+    if (std::isnan(pair_floor_[c].tangent))
+      pair_floor_[c] = floor(pairs_[c].i, pfc_effective_radius(p.radius[pairs_[c].i], p.radius[pairs_[c].j]));
+  wall_floor_.resize(wall_contacts_.size(), unknown);
   for (std::size_t c = 0; c < wall_contacts_.size(); ++c)
-    wall_floor_[c] = floor(wall_contacts_[c].particle, p.radius[wall_contacts_[c].particle]);
-  floors_current_ = true;
+    if (std::isnan(wall_floor_[c].tangent))
+      wall_floor_[c] = floor(wall_contacts_[c].particle, p.radius[wall_contacts_[c].particle]);
+  floors_pending_ = false;
 }
 
 std::vector<double> System::critical_steps(std::vector<char>& touching) const {
   const ParticleStore& p = particles_;
   const std::size_t n = p.size();
   const bool hertz = std::holds_alternative<HertzMindlin>(law_);
-  if (hertz && lists_valid_ && !floors_current_) compute_hertz_stiffness_floors();
+  if (hertz && lists_valid_ && floors_pending_) compute_hertz_stiffness_floors();
   std::vector<double> k_tran(n, 0.0), k_rot(n, 0.0);
   touching.assign(n, 0);
   auto add = [&](std::size_t i, double kt, double ks) {
@@ -1031,7 +1063,9 @@ void System::load(StateReader& in) {
   in.get(pairs_);
   in.get(pair_force_);
   in.get(pair_stiffness_);
-  floors_current_ = false;
+  pair_floor_.clear();  // recomputed at the next evaluation of the step
+  wall_floor_.clear();
+  floors_pending_ = true;
   lists_follow_particle_order_ = false;
   in.get(wall_contacts_);
   in.get(reference_position_);

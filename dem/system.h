@@ -205,8 +205,10 @@ class System {
  private:
   template <class Law>
   void compute_forces_impl(const Law&);
+  // Law coefficients of the contacts of the lists, except those whose `carried` entry is set
+  // (carried over by a merge; an empty vector carries none).
   template <class Law>
-  void prepare_coefficients(const Law&);
+  void prepare_coefficients(const Law&, const std::vector<char>& carried_pairs, const std::vector<char>& carried_walls);
   void rebuild_lists();
   void sort_particles_spatially();
   // Per-particle critical steps; touching[i] says whether particle i has a contact.
@@ -261,10 +263,11 @@ class System {
   std::vector<Vec3> pair_force_;               // force on j [N]
   std::vector<PairStiffness> pair_stiffness_;  // of the last compute_forces(), for the time step
   // Cache of compute_hertz_stiffness_floors() for pairs_ and wall_contacts_ (a sqrt and two cube
-  // roots per contact, which made each evaluation of the step cost as much as a force loop);
-  // cleared at each rebuild and load, recomputed at the next evaluation.
+  // roots per contact, which made each evaluation of the step cost as much as a force loop).
+  // An entry is NaN until computed: a rebuild carries the entries of surviving contacts over
+  // (merge) or clears them all; the next evaluation of the step fills the rest.
   mutable std::vector<PairStiffness> pair_floor_, wall_floor_;
-  mutable bool floors_current_ = false;
+  mutable bool floors_pending_ = true;
   std::vector<std::size_t> chunk_particle_, chunk_pair_;  // per thread chunk: first particle, pair
   std::vector<std::vector<CrossingShare>> crossing_;       // per chunk
   std::vector<WallContact> wall_contacts_;
@@ -280,6 +283,8 @@ class System {
   bool lists_follow_particle_order_ = false;
   std::vector<PairContact> previous_pairs_;             // the lists being merged (rebuild_lists)
   std::vector<WallContact> previous_wall_contacts_;
+  std::vector<PairStiffness> previous_pair_floor_, previous_wall_floor_;
+  std::vector<char> carried_pairs_, carried_walls_;     // merge: entry kept from the old list
   bool dt_due_ = true;
   bool dt_after_forces_ = false;
   double skin_ = 0.0;
