@@ -1,7 +1,6 @@
 #include "dem/guards.h"
 
 #include <cmath>
-#include <limits>
 #include <sstream>
 
 #include "dem/particle_stress.h"
@@ -9,6 +8,11 @@
 namespace demfe::dem {
 
 namespace {
+// A deep overlap counts only when the net force on the smaller grain is at least this fraction
+// of the contact's force: half, so that a grain balanced by its other contacts to better than
+// a half of the load is taken as loaded, not driven (check_guards).
+constexpr double kBalancedFraction = 0.5;
+
 std::string num(double v) {
   std::ostringstream s;
   s.precision(4);
@@ -97,11 +101,22 @@ std::optional<GuardReport> check_guards(const System& system, const GuardLimits&
     if (origins_known && std::isfinite(p.strength[smaller]) &&
         contact_octahedral_stress(system, smaller) > p.strength[smaller])
       continue;
+    // A grain held in balance by its other contacts carries this contact's force statically:
+    // the overlap is the law's answer to a load the packing puts on it, U = (F/c)^(2/3) for
+    // Hertz, however deep that is for a small grain between large ones (dust of 12 um between
+    // 0.63 mm grains at 26 MPa carries 1.27 N at U = 0.76 r). Grains driven through each other
+    // by an unstable step or an impact are not in balance: at the deepest point of an impact
+    // the one contact's force is the whole net force, |F_net| = |F_c|. Exempt the grain when
+    // |F_net + m g| < kBalancedFraction |F_c|.
+    const double contact_force = system.pair_force(k).norm();
+    const double net_force = (p.force[smaller] + p.mass[smaller] * system.settings().gravity).norm();
+    if (net_force < kBalancedFraction * contact_force) continue;
     return report("deep overlap", smaller,
                     "overlaps particle " + std::to_string(p.radius[c.i] <= p.radius[c.j] ? c.gid_j : c.gid_i) +
                         " by " + num(overlap / r_min) + " of the smaller radius (limit " + num(limits.max_overlap) +
                         "; radii " + num(r_min) + " and " + num(std::max(p.radius[c.i], p.radius[c.j])) +
-                        " m, contact force " + num(system.pair_force(k).norm()) + " N)",
+                        " m, contact force " + num(contact_force) + " N, net force on it " + num(net_force) +
+                        " N)",
                     "contacts too soft for the load or the step too large: raise the contact stiffness, lower "
                     "Numerics/time step safety or the loading rate; fragments of grains split under high stress "
                     "press into their neighbours by about half their radius: raise Numerics/guard overlap");

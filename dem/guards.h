@@ -13,7 +13,11 @@
 //                    whose overlap is being released (System::release_overlap) shrink it on
 //                    purpose: both are skipped. So is a grain whose octahedral shear stress
 //                    from its contacts exceeds its strength (breakage): it breaks at the next
-//                    check, and its overlap until then is the law's answer to its load.
+//                    check, and its overlap until then is the law's answer to its load. So is
+//                    a grain held in balance, |F_net + m g| < 0.5 |F_c| for the contact's force
+//                    F_c: it carries the load statically (dust between large grains), while
+//                    grains driven into each other are out of balance (|F_net| = |F_c| at the
+//                    deepest point of an impact).
 //   escaped          a particle centre lies beyond a platen or outside the rigid cylinder by more
 //                    than its radius: it left the container
 #pragma once

@@ -105,6 +105,30 @@ TEST(Guards, GrainLoadedBeyondItsStrengthIsExempt) {
   expect_guard(sys, "deep overlap");
 }
 
+TEST(Guards, GrainHeldInBalanceIsExempt) {
+  // A grain of 0.2 mm radius squeezed between two of 1 mm, 0.6 of its radius into each: the
+  // two contact forces cancel (same law, same overlap), net force zero against 2 x the contact
+  // force's half: exempt. With one neighbour moved off, the same overlap on the other side is
+  // out of balance (net force = the contact force): the guard fires.
+  Material g;
+  System sys({g}, LinearSpring{}, KernelSettings{});
+  const double r = 0.2e-3, R = 1e-3, overlap = 0.6 * r;
+  sys.add_particle(Vec3(-(R + r - overlap), 0, 2e-3), R, 0);
+  sys.add_particle(Vec3(0, 0, 2e-3), r, 0);
+  sys.add_particle(Vec3(R + r - overlap, 0, 2e-3), R, 0);
+  make_cylinder_container(sys.walls(), 0.0, 0.01, 5e-3, 0);
+  sys.set_time_step(1e-7);
+  sys.update_neighbours();
+  sys.compute_forces();
+  ASSERT_GT(sys.pair_force(0).norm(), 0.0);
+  EXPECT_FALSE(check_guards(sys, GuardLimits{}).has_value());
+  sys.particles().position[2].x() = 3e-3;  // no longer touching
+  sys.update_neighbours();
+  sys.compute_forces();
+  const auto r_report = expect_guard(sys, "deep overlap");
+  EXPECT_NE(r_report.detail.find("net force on it"), std::string::npos) << r_report.detail;
+}
+
 TEST(Guards, GrainPushedIntoAWallIsCaught) {
   System sys = pair_in_cylinder(1e-6);
   sys.particles().position[0].z() = 0.3e-3;  // 0.7 of its radius inside the bottom platen
