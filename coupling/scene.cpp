@@ -152,6 +152,7 @@ Scene::Scene(const SceneParameters& parameters, const std::string& scene_directo
   ks.local_damping = prm_.numerics.local_damping;
   ks.viscous_damping = prm_.numerics.viscous_damping;
   ks.skin_fraction = prm_.numerics.skin_fraction;
+  ks.moving_skin_steps = prm_.numerics.moving_skin_steps;
   ks.spatial_sort_interval = static_cast<int>(prm_.numerics.spatial_sort_interval);
   ks.time_step_safety = prm_.numerics.time_step_safety;
   ks.time_step_update_interval = static_cast<int>(prm_.numerics.time_step_update_interval);
@@ -814,7 +815,8 @@ std::vector<std::string> Scene::numerical_checks() const {
   if (ray > 0.0)
     t.push_back(row("Rayleigh step", fmt(ray) + " s (dt / Rayleigh = " + fmt(sys.time_step() / ray) + ")"));
   t.push_back(row("neighbour skin", fmt(prm_.numerics.skin_fraction) + " x r_min = " +
-                                        fmt(prm_.numerics.skin_fraction * p.min_radius()) + " m"));
+                                        fmt(prm_.numerics.skin_fraction * p.min_radius()) + " m; moving particles " +
+                                        fmt(prm_.numerics.moving_skin_steps) + " steps of their speed"));
   int threads = 1;
 #ifdef _OPENMP
   threads = omp_get_max_threads();

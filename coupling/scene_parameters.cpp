@@ -229,6 +229,12 @@ void NumericsSection::declare(ParameterHandler& prm) {
                     "lists are rebuilt when a particle has moved half the skin. The sphere-membrane contact "
                     "keeps its candidate triangles with the same skin, until particles and membrane nodes "
                     "have moved a skin together.");
+  prm.declare_entry("moving skin steps", "20", Double(0.0, 1e6),
+                    "Steps of motion a fast particle's share of the Verlet skin covers [-]: at a "
+                    "rebuild each particle gets max(skin/2, |v| dt x this), at most the mean radius, "
+                    "so that a few fragments flying at metres per second do not force a rebuild every "
+                    "step; 0 = one skin for all. A speed knob only: the lists stay exact, results "
+                    "change by round-off at most (docs/performance.md).");
   prm.declare_entry("spatial sort interval", "0", Integer(0),
                     "Neighbour-list rebuilds between spatial sorts of the particles (Z-order of "
                     "cells of the smallest diameter, so that neighbours in space are neighbours in "
@@ -260,6 +266,7 @@ void NumericsSection::parse(ParameterHandler& prm) {
   fixed_time_step = prm.get_double("fixed time step");
   density_scaling_step = prm.get_double("density scaling step");
   skin_fraction = prm.get_double("skin fraction");
+  moving_skin_steps = prm.get_double("moving skin steps");
   spatial_sort_interval = static_cast<unsigned int>(prm.get_integer("spatial sort interval"));
   gravity = prm.get_double("gravity");
   guard_interval = static_cast<unsigned int>(prm.get_integer("guard interval"));

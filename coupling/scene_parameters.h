@@ -86,6 +86,7 @@ struct NumericsSection {
   double fixed_time_step = 0.0;
   double density_scaling_step = 0.0;  // [s]
   double skin_fraction = 0.0;
+  double moving_skin_steps = 0.0;
   unsigned int spatial_sort_interval = 0;  // [rebuilds]; 0 = never
   double gravity = 0.0;  // [m/s^2], acting along -z
   unsigned int guard_interval = 10;  // [steps]

@@ -22,29 +22,39 @@ inline std::int64_t axis_cell(double coordinate, double cell, std::int64_t cells
 
 void HierarchicalGrid::find_pairs(const ParticleStore& p, double skin,
                                   std::vector<std::pair<std::uint32_t, std::uint32_t>>& pairs) {
+  // a_i + a_j = skin/2 + skin/2 = skin exactly (halving is exact in binary floating point).
+  uniform_margin_.assign(p.size(), 0.5 * skin);
+  find_pairs(p, uniform_margin_, pairs);
+}
+
+void HierarchicalGrid::find_pairs(const ParticleStore& p, const std::vector<double>& margin,
+                                  std::vector<std::pair<std::uint32_t, std::uint32_t>>& pairs) {
   pairs.clear();
   const std::size_t n = p.size();
   if (n < 2) return;
 
   Vec3 lo = p.position[0], hi = p.position[0];
+  double min_diameter = 2.0 * p.radius[0] + 2.0 * margin[0];
+  double max_diameter = min_diameter;
   for (std::size_t i = 1; i < n; ++i) {
     lo = lo.cwiseMin(p.position[i]);
     hi = hi.cwiseMax(p.position[i]);
+    const double d = 2.0 * p.radius[i] + 2.0 * margin[i];  // reach diameter
+    min_diameter = std::min(min_diameter, d);
+    max_diameter = std::max(max_diameter, d);
   }
-  const double r_min = p.min_radius();
-  const double r_max = p.max_radius();
   int nlev = 1;
-  double h0 = 2.0 * r_min + skin;
-  while (h0 * std::ldexp(1.0, nlev - 1) < 2.0 * r_max + skin) ++nlev;
+  double h0 = min_diameter;
+  while (h0 * std::ldexp(1.0, nlev - 1) < max_diameter) ++nlev;
   if (nlev > max_levels_) {
     // Fewer levels than the size range asks for: the finest one starts coarser.
-    h0 = (2.0 * r_max + skin) / std::ldexp(1.0, max_levels_ - 1);
+    h0 = max_diameter / std::ldexp(1.0, max_levels_ - 1);
     nlev = max_levels_;
   }
   // The grid spans the bounding box with a margin of one coarsest cell on each side.
-  const double margin = 2.0 * r_max + skin;
-  origin_ = lo - Vec3::Constant(margin);
-  const Vec3 span = hi - lo + Vec3::Constant(2.0 * margin);
+  const double box_margin = max_diameter;
+  origin_ = lo - Vec3::Constant(box_margin);
+  const Vec3 span = hi - lo + Vec3::Constant(2.0 * box_margin);
   auto cells_along = [](double length, double cell) {
     return static_cast<std::int64_t>(std::floor(length / cell)) + 1;
   };
@@ -59,7 +69,7 @@ void HierarchicalGrid::find_pairs(const ParticleStore& p, double skin,
   levels_.resize(static_cast<std::size_t>(nlev));  // keeps the arrays' capacity between rebuilds
   for (int l = 0; l < nlev; ++l) {
     Level& L = levels_[static_cast<std::size_t>(l)];
-    L.max_radius = 0.0;
+    L.max_reach = 0.0;
     L.count = 0;
     L.cell = std::max(h_first, h0 * std::ldexp(1.0, l));
     L.nx = cells_along(span.x(), L.cell);
@@ -72,10 +82,10 @@ void HierarchicalGrid::find_pairs(const ParticleStore& p, double skin,
   cell_of_.resize(n);
   for (std::size_t i = 0; i < n; ++i) {
     int l = 0;
-    while (levels_[static_cast<std::size_t>(l)].cell < 2.0 * p.radius[i] + skin && l + 1 < nlev) ++l;
+    while (levels_[static_cast<std::size_t>(l)].cell < 2.0 * p.radius[i] + 2.0 * margin[i] && l + 1 < nlev) ++l;
     level_of_[i] = l;
     Level& L = levels_[static_cast<std::size_t>(l)];
-    L.max_radius = std::max(L.max_radius, p.radius[i]);
+    L.max_reach = std::max(L.max_reach, p.radius[i] + margin[i]);
     ++L.count;
     const Vec3 c = p.position[i] - origin_;
     cell_of_[i] = static_cast<std::size_t>(
@@ -119,11 +129,12 @@ void HierarchicalGrid::find_pairs(const ParticleStore& p, double skin,
     for (std::size_t i = 0; i < n; ++i) {
       const Vec3& xi = p.position[i];
       const double ri = p.radius[i];
+      const double ai = margin[i];
       const int li = level_of_[i];
-      for (int l = li; l < nlev; ++l) {
+      for (int l = 0; l <= li; ++l) {
         const Level& L = levels_[static_cast<std::size_t>(l)];
         if (L.count == 0) continue;
-        const double reach = ri + L.max_radius + skin;
+        const double reach = ri + ai + L.max_reach;
         const Vec3 a = xi - Vec3::Constant(reach) - origin_;
         const Vec3 b = xi + Vec3::Constant(reach) - origin_;
         const std::int64_t x0 = axis_cell(a.x(), L.cell, L.nx), x1 = axis_cell(b.x(), L.cell, L.nx);
@@ -137,7 +148,7 @@ void HierarchicalGrid::find_pairs(const ParticleStore& p, double skin,
             for (std::uint32_t m = L.begin[column + static_cast<std::size_t>(z0)]; m < m_end; ++m) {
               const std::uint32_t j = L.members[m];
               if (l == li && j <= i) continue;
-              const double cut = ri + p.radius[j] + skin;
+              const double cut = (ri + p.radius[j]) + (ai + margin[j]);
               if ((p.position[j] - xi).squaredNorm() < cut * cut) {
                 const auto ii = static_cast<std::uint32_t>(i);
                 out.emplace_back(std::min(ii, j), std::max(ii, j));

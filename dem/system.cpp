@@ -100,15 +100,15 @@ std::vector<System::ActiveRelease> System::active_releases(GlobalId id) const {
 
 void System::update_neighbours() {
   const std::size_t n = particles_.size();
-  if (lists_valid_ && reference_position_.size() == n) {
-    // Rebuild when any particle has moved (or grown) by more than half the skin: two particles
-    // approaching each other then close at most the full skin, so no contact is missed.
-    // Moved |dx| plus growth g below skin/2 <=> |dx|^2 < (skin/2 - g)^2 with skin/2 - g > 0.
-    const double half_skin = 0.5 * skin_;
+  if (lists_valid_ && reference_position_.size() == n && skin_margin_.size() == n) {
+    // Rebuild when any particle has moved (or grown) by more than its margin a_i: the lists hold
+    // every pair with a gap below a_i + a_j, so two particles approaching each other close at
+    // most that gap, and no contact is missed. Moved |dx| plus growth g below a_i <=>
+    // |dx|^2 < (a_i - g)^2 with a_i - g > 0.
     int stale = 0;
 #pragma omp parallel for reduction(max : stale) schedule(static) if (n > kParallelThreshold)
     for (std::size_t i = 0; i < n; ++i) {
-      const double room = half_skin - std::max(0.0, particles_.radius[i] - reference_radius_[i]);
+      const double room = skin_margin_[i] - std::max(0.0, particles_.radius[i] - reference_radius_[i]);
       if (!(room > 0.0) || (particles_.position[i] - reference_position_[i]).squaredNorm() >= room * room)
         stale = 1;
     }
@@ -151,7 +151,29 @@ void System::rebuild_lists() {
   }
 
   if (sort_now) sort_particles_spatially();
-  grid_.find_pairs(particles_, skin_, candidate_scratch_);
+  // Each particle's margin: half the skin, or, for a particle moving fast, the distance it
+  // covers in moving_skin_steps steps at its speed, a_i = max(skin/2, |v_i| dt K), at most the
+  // mean radius. The lists hold the pairs with a gap below a_i + a_j and are rebuilt when any
+  // particle has moved its a_i, so they stay exact for any a_i; with one skin for all, a few
+  // fragments thrown from a split grain at metres per second forced a rebuild every second
+  // step of an avalanche (apps/scenes/oedometer_silica.prm at 26 MPa: 1.9 steps per rebuild,
+  // 58 % of the wall time in the neighbour search).
+  {
+    const double half_skin = 0.5 * skin_;
+    const double steps = settings_.moving_skin_steps;
+    skin_margin_.assign(n, half_skin);
+    if (steps > 0.0 && dt_ > 0.0 && n > 0) {
+      double mean_radius = 0.0;
+      for (std::size_t i = 0; i < n; ++i) mean_radius += particles_.radius[i];
+      mean_radius /= static_cast<double>(n);
+      const double reach = steps * dt_;
+      for (std::size_t i = 0; i < n; ++i) {
+        const double a = reach * particles_.velocity[i].norm();
+        if (a > half_skin) skin_margin_[i] = std::min(a, std::max(half_skin, mean_radius));
+      }
+    }
+  }
+  grid_.find_pairs(particles_, skin_margin_, candidate_scratch_);
   // Boundary balls (a bonded-ball membrane) interact with one another through their bonds only.
   const auto& flags = particles_.flags;
   const bool any_boundary = std::any_of(flags.begin(), flags.end(), [](std::uint32_t f) { return f & ParticleFlags::boundary; });
@@ -213,7 +235,8 @@ void System::rebuild_lists() {
   for (std::size_t i = 0; i < n; ++i) {
     if (flags[i] & ParticleFlags::boundary) continue;  // boundary balls touch no wall
     const Vec3& x = particles_.position[i];
-    const double reach = particles_.radius[i] + skin_;
+    // The particle may move a_i, a wall skin/2 (move_walls), before the next rebuild.
+    const double reach = particles_.radius[i] + (skin_margin_[i] + 0.5 * skin_);
     auto add = [&](std::uint32_t w) {
       WallContact wc;
       wc.particle = static_cast<std::uint32_t>(i);
@@ -1028,6 +1051,7 @@ void System::save(StateWriter& out) const {
   out.put(wall_contacts_);
   out.put(reference_position_);
   out.put(reference_radius_);
+  out.put(skin_margin_);
   out.put(lists_valid_);
   out.put(dt_due_);
   out.put(dt_after_forces_);
@@ -1070,6 +1094,7 @@ void System::load(StateReader& in) {
   in.get(wall_contacts_);
   in.get(reference_position_);
   in.get(reference_radius_);
+  in.get(skin_margin_);
   in.get(lists_valid_);
   in.get(dt_due_);
   in.get(dt_after_forces_);

@@ -2,7 +2,7 @@
 // history, and the kernel operations a step loop calls (DESIGN §3).
 //
 // A step (as the scene's StepLoop orders it):
-//   update_neighbours()  rebuild the Verlet lists when a particle moved more than skin/2
+//   update_neighbours()  rebuild the Verlet lists when a particle moved more than its skin margin
 //   compute_forces()     sphere–sphere and sphere–wall contacts (forces, torques, wall loads)
 //   compute_bond_forces() cementation bonds, added to the contact forces (nothing without bonds)
 //   integrate()          gravity, local damping, leapfrog update of velocities and positions
@@ -30,6 +30,9 @@ struct KernelSettings {
   double local_damping = 0.7;        // alpha of Cundall's local non-viscous damping [-]
   double viscous_damping = 0.0;      // critical damping ratio of contact dashpots [-]
   double skin_fraction = 0.1;        // Verlet skin as a fraction of the smallest radius [-]
+  double moving_skin_steps = 20.0;   // a moving particle's share of the skin covers this many
+                                     // steps of its speed, |v| dt x this, up to the mean radius
+                                     // (0: one skin for all) [-]; see System::rebuild_lists
   double time_step_safety = 0.8;     // fraction of the PFC critical step [-]
   int time_step_update_interval = 50;  // steps between critical-step re-evaluations
   double fixed_time_step = 0.0;      // [s]; > 0 overrides the automatic step
@@ -273,6 +276,7 @@ class System {
   std::vector<WallContact> wall_contacts_;
   std::vector<Vec3> reference_position_;
   std::vector<double> reference_radius_;
+  std::vector<double> skin_margin_;  // a_i of the last rebuild: a particle may move a_i [m]
   std::vector<PlaneWall> wall_reference_planes_;        // wall positions at the last rebuild
   std::vector<CylinderWall> wall_reference_cylinders_;
   std::vector<std::pair<std::uint32_t, std::uint32_t>> candidate_scratch_;

@@ -3,9 +3,9 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <iostream>
 #include <map>
 #include <random>
-
 
 #ifdef _OPENMP
 #include <omp.h>
@@ -401,4 +401,52 @@ TEST(System, DrivenParticleMovesWithItsVelocityWhateverTheForce) {
   EXPECT_EQ(p.position[a].x(), 0.0);
   EXPECT_EQ(p.angular_velocity[a].norm(), 0.0);
   EXPECT_GT(p.velocity[b].x(), 0.0);
+}
+
+// A particle's share of the skin grows with its speed (KernelSettings::moving_skin_steps): the
+// lists stay exact, so the run is the same bit for bit as with one skin for all, with fewer
+// rebuilds when a few particles fly fast (fragments thrown from a split grain).
+TEST(System, MovingSkinKeepsTheListsExactWithFewerRebuilds) {
+  auto run = [](double moving_skin_steps) {
+    Material g;
+    g.friction = 0.5;
+    KernelSettings s;
+    s.local_damping = 0.0;   // grains in flight keep their speed
+    s.skin_fraction = 0.02;  // skin 20 um: a grain crosses half of it in five steps (below)
+    s.moving_skin_steps = moving_skin_steps;
+    System sys({g, g}, LinearSpring{}, s);
+    // A gas of 64 grains of 1 mm, 1 mm apart, in a box, thrown in random directions at the
+    // speed that crosses 0.2 of the uniform half-skin per step, v = 0.2 (skin/2)/dt: about
+    // 500 steps of flight between collisions.
+    fixtures::add_jittered_lattice(sys, 4, 3e-3, 1e-3, 0.1e-3, 0.02, 3);
+    fixtures::add_box_walls(sys, 4 * 3e-3, 0.0, 1);
+    sys.update_time_step();
+    const double v = 0.2 * 0.5 * s.skin_fraction * sys.particles().min_radius() / sys.time_step();
+    std::mt19937_64 rng(5);
+    std::normal_distribution<double> n01;
+    for (auto& vel : sys.particles().velocity) {
+      const Vec3 dir(n01(rng), n01(rng), n01(rng));
+      vel = v * dir.normalized();
+    }
+    std::size_t contact_steps = 0;
+    for (int k = 0; k < 5000; ++k) {
+      sys.step();
+      contact_steps += sys.contact_count();
+    }
+    return std::make_pair(sys, contact_steps);
+  };
+  const auto [uniform, uniform_contacts] = run(0.0);
+  const auto [moving, moving_contacts] = run(20.0);
+  ASSERT_EQ(uniform.particles().size(), moving.particles().size());
+  for (std::size_t i = 0; i < uniform.particles().size(); ++i) {
+    EXPECT_EQ(uniform.particles().position[i], moving.particles().position[i]) << i;
+    EXPECT_EQ(uniform.particles().velocity[i], moving.particles().velocity[i]) << i;
+  }
+  EXPECT_GT(uniform_contacts, 0u);  // the grains did collide
+  EXPECT_EQ(uniform_contacts, moving_contacts);
+  // One skin: a rebuild about every 5 steps. Moving skin: each margin covers 20 steps of its
+  // grain's speed at the rebuild, so about 4 times fewer (collisions change speeds sooner).
+  std::cout << "[ measured ] rebuilds in 5000 steps: one skin " << uniform.neighbour_rebuilds() << ", moving skin "
+            << moving.neighbour_rebuilds() << ", contact-steps " << uniform_contacts << "\n";
+  EXPECT_LT(2 * moving.neighbour_rebuilds(), uniform.neighbour_rebuilds());
 }
