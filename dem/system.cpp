@@ -100,7 +100,7 @@ std::vector<System::ActiveRelease> System::active_releases(GlobalId id) const {
 
 void System::update_neighbours() {
   const std::size_t n = particles_.size();
-  if (lists_valid_ && reference_position_.size() == n && skin_margin_.size() == n) {
+  if (lists_valid_ && !rebuild_due_ && reference_position_.size() == n && skin_margin_.size() == n) {
     // Rebuild when any particle has moved (or grown) by more than its margin a_i: the lists hold
     // every pair with a gap below a_i + a_j, so two particles approaching each other close at
     // most that gap, and no contact is missed. Moved |dx| plus growth g below a_i <=>
@@ -272,12 +272,14 @@ void System::rebuild_lists() {
   }
   std::visit([this](const auto& law) { prepare_coefficients(law, carried_pairs_, carried_walls_); }, law_);
   floors_pending_ = true;
+  contacts_by_particle_pending_ = true;
   lists_follow_particle_order_ = true;
   wall_reference_planes_ = planes;
   wall_reference_cylinders_ = cyls;
   reference_position_ = particles_.position;
   reference_radius_ = particles_.radius;
   lists_valid_ = true;
+  rebuild_due_ = false;
 }
 
 namespace {
@@ -344,7 +346,7 @@ void System::prepare_coefficients(const Law&, const std::vector<char>& carried_p
 }
 
 void System::compute_forces() {
-  if (!lists_valid_) rebuild_lists();
+  if (!lists_valid_ || rebuild_due_) rebuild_lists();
   std::visit([this](const auto& law) { compute_forces_impl(law); }, law_);
   if (dt_after_forces_) {
     // Particles changed since the last step (fragments, removals): the step is re-evaluated
@@ -715,13 +717,17 @@ void System::move_walls() {
   energy_.wall_work += work;
   // A moving wall can approach particles that were beyond its candidate margin: check the
   // distance travelled since the last rebuild and force one when it exceeds half the skin.
+  // The lists still index the same particles and hold the contacts of the last force
+  // computation, so the step evaluated before the rebuild uses them (rebuild_due_, not
+  // lists_valid_: with the lists taken as stale the step would assume one reference contact per
+  // particle, and with density scaling give every grain the inertia of that contact for a step).
   for (std::size_t k = 0; k < walls_.planes.size() && k < wall_reference_planes_.size(); ++k)
     if ((walls_.planes[k].point - wall_reference_planes_[k].point).dot(walls_.planes[k].normal) <
         -0.5 * skin_)
-      lists_valid_ = false;
+      rebuild_due_ = true;
   for (std::size_t k = 0; k < walls_.cylinders.size() && k < wall_reference_cylinders_.size(); ++k)
     if (wall_reference_cylinders_[k].radius - walls_.cylinders[k].radius > 0.5 * skin_)
-      lists_valid_ = false;
+      rebuild_due_ = true;
 }
 
 void System::update_time_step_if_due() {
@@ -814,15 +820,19 @@ std::vector<double> System::critical_steps(std::vector<char>& touching) const {
   // Stale lists (particles changed since the last rebuild) hold indices that may no longer
   // exist: then every particle gets the reference contact below.
   const std::size_t npairs = lists_valid_ ? pairs_.size() : 0;
-  for (std::size_t c = 0; c < npairs; ++c) {
+  // The stiffness contact c gives the step (false: none, an open contact).
+  auto pair_stiffness = [&](std::size_t c, double& kt, double& ks) {
     const PairStiffness& o = pair_stiffness_[c];
     const bool releasing = pairs_[c].release_overlap > 0.0 && steps_ < pairs_[c].release_end;
-    if (o.tangent == 0.0 && !releasing) continue;
-    const std::uint32_t i = pairs_[c].i, j = pairs_[c].j;
-    double kt = o.tangent, ks = o.shear;
+    if (o.tangent == 0.0 && !releasing) return false;
+    kt = o.tangent;
+    ks = o.shear;
     if (hertz && releasing) {
       // An overlap being released stiffens the contact until the next evaluation: take the
-      // stiffness at the full geometric overlap, the most it can reach.
+      // stiffness at the full geometric overlap, the most it can reach. (A released pair that
+      // has come apart still counts, at its floor, while the lists hold it: the one way the
+      // skin reaches the step; docs/performance.md.)
+      const std::uint32_t i = pairs_[c].i, j = pairs_[c].j;
       const double full = p.radius[i] + p.radius[j] - (p.position[j] - p.position[i]).norm();
       const NormalResponse f = HertzMindlin::respond(pairs_[c].coefficients, std::max(full, 0.0));
       kt = std::max(kt, f.tangent_stiffness);
@@ -832,8 +842,22 @@ std::vector<double> System::critical_steps(std::vector<char>& touching) const {
       kt = std::max(kt, pair_floor_[c].tangent);
       ks = std::max(ks, pair_floor_[c].shear);
     }
-    add(i, kt, ks);
-    add(j, kt, ks);
+    return true;
+  };
+  if (npairs > 0) {
+    // Each particle sums its contacts in the order of the list, as one pass over the list
+    // adding to both particles would: first those where it is j (their i is smaller, so they
+    // come earlier in the list sorted by i), ascending, then its own run as i. The sums are the
+    // same bit for bit, and the particles are independent, so the loop runs on all threads.
+    if (contacts_by_particle_pending_) index_contacts_by_particle();
+#pragma omp parallel for schedule(static) if (n > kParallelThreshold)
+    for (std::size_t i = 0; i < n; ++i) {
+      double kt, ks;
+      for (std::size_t k = as_j_begin_[i]; k < as_j_begin_[i + 1]; ++k)
+        if (pair_stiffness(as_j_pair_[k], kt, ks)) add(i, kt, ks);
+      for (std::size_t c = as_i_begin_[i]; c < as_i_begin_[i + 1]; ++c)
+        if (pair_stiffness(c, kt, ks)) add(i, kt, ks);
+    }
   }
   for (std::size_t c = 0; c < wall_contacts_.size() && lists_valid_; ++c) {
     const WallContact& wc = wall_contacts_[c];
@@ -891,6 +915,25 @@ std::vector<double> System::critical_steps(std::vector<char>& touching) const {
                      std::sqrt(1.0 / (p.inv_inertial_inertia[i] * kr)));
   }
   return dt;
+}
+
+void System::index_contacts_by_particle() const {
+  const std::size_t n = particles_.size();
+  as_i_begin_.assign(n + 1, 0);
+  as_j_begin_.assign(n + 1, 0);
+  for (const auto& c : pairs_) {
+    ++as_i_begin_[c.i + 1];
+    ++as_j_begin_[c.j + 1];
+  }
+  for (std::size_t i = 0; i < n; ++i) {
+    as_i_begin_[i + 1] += as_i_begin_[i];
+    as_j_begin_[i + 1] += as_j_begin_[i];
+  }
+  // A counting sort by j in list order: each particle's contacts as j stay ascending.
+  as_j_pair_.resize(pairs_.size());
+  std::vector<std::size_t> fill(as_j_begin_.begin(), as_j_begin_.end() - 1);
+  for (std::size_t c = 0; c < pairs_.size(); ++c) as_j_pair_[fill[pairs_[c].j]++] = c;
+  contacts_by_particle_pending_ = false;
 }
 
 double System::pfc_critical_time_step() const {
@@ -1053,6 +1096,7 @@ void System::save(StateWriter& out) const {
   out.put(reference_radius_);
   out.put(skin_margin_);
   out.put(lists_valid_);
+  out.put(rebuild_due_);
   out.put(dt_due_);
   out.put(dt_after_forces_);
   out.put(skin_);
@@ -1090,12 +1134,14 @@ void System::load(StateReader& in) {
   pair_floor_.clear();  // recomputed at the next evaluation of the step
   wall_floor_.clear();
   floors_pending_ = true;
+  contacts_by_particle_pending_ = true;
   lists_follow_particle_order_ = false;
   in.get(wall_contacts_);
   in.get(reference_position_);
   in.get(reference_radius_);
   in.get(skin_margin_);
   in.get(lists_valid_);
+  in.get(rebuild_due_);
   in.get(dt_due_);
   in.get(dt_after_forces_);
   in.get(skin_);

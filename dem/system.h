@@ -219,6 +219,8 @@ class System {
   // Hertz: the least tangent and shear stiffness the step assumes for each contact of the lists
   // (see critical_steps), which depends only on the radii and materials fixed at the rebuild.
   void compute_hertz_stiffness_floors() const;
+  // Fills as_i_begin_, as_j_begin_ and as_j_pair_ from pairs_ (critical_steps).
+  void index_contacts_by_particle() const;
 
   struct PairStiffness {
     double tangent = 0.0;  // dF_n/dU [N/m], for the critical time step
@@ -271,6 +273,11 @@ class System {
   // (merge) or clears them all; the next evaluation of the step fills the rest.
   mutable std::vector<PairStiffness> pair_floor_, wall_floor_;
   mutable bool floors_pending_ = true;
+  // pairs_ by particle, for the step's per-particle sums: particle i's run as first index is
+  // [as_i_begin_[i], as_i_begin_[i+1]) of pairs_; its contacts as j are
+  // as_j_pair_[as_j_begin_[i] .. as_j_begin_[i+1]), ascending. Rebuilt after a list rebuild.
+  mutable std::vector<std::size_t> as_i_begin_, as_j_begin_, as_j_pair_;
+  mutable bool contacts_by_particle_pending_ = true;
   std::vector<std::size_t> chunk_particle_, chunk_pair_;  // per thread chunk: first particle, pair
   std::vector<std::vector<CrossingShare>> crossing_;       // per chunk
   std::vector<WallContact> wall_contacts_;
@@ -280,7 +287,8 @@ class System {
   std::vector<PlaneWall> wall_reference_planes_;        // wall positions at the last rebuild
   std::vector<CylinderWall> wall_reference_cylinders_;
   std::vector<std::pair<std::uint32_t, std::uint32_t>> candidate_scratch_;
-  bool lists_valid_ = false;
+  bool lists_valid_ = false;  // the lists index the current particles (none added, removed, resized)
+  bool rebuild_due_ = false;  // a wall has moved past the lists' margin: rebuild at the next update
   // True while pairs_ and wall_contacts_ index the particles in their current order (no particle
   // added, removed or sorted since the rebuild): the next rebuild then carries the histories
   // over by merging the old and new lists, both sorted by index, instead of by global-id keys.

@@ -46,3 +46,25 @@ TEST_P(GridAgainstBruteForce, SamePairs) {
 }
 
 INSTANTIATE_TEST_SUITE_P(SizeRatios, GridAgainstBruteForce, ::testing::Values(1.0, 10.0, 100.0, 1000.0));
+
+// Per-particle margins (the skin of fast particles, System::rebuild_lists): every pair with
+// |x_i - x_j| < (r_i + r_j) + (a_i + a_j), no more, when one particle in ten has a margin up to
+// three radii of the largest grain's tenth, the rest none.
+TEST_P(GridAgainstBruteForce, SamePairsWithPerParticleMargins) {
+  const ParticleStore p = random_packing(5000, GetParam(), 11);
+  std::mt19937_64 rng(3);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  std::vector<double> margin(p.size(), 0.05 * p.min_radius());
+  for (auto& a : margin)
+    if (u(rng) < 0.1) a = 3.0 * u(rng) * 0.1 * p.max_radius();
+  std::vector<std::pair<std::uint32_t, std::uint32_t>> grid_pairs, brute;
+  HierarchicalGrid grid;
+  grid.find_pairs(p, margin, grid_pairs);
+  for (std::uint32_t i = 0; i < p.size(); ++i)
+    for (std::uint32_t j = i + 1; j < p.size(); ++j) {
+      const double cut = (p.radius[i] + p.radius[j]) + (margin[i] + margin[j]);
+      if ((p.position[j] - p.position[i]).squaredNorm() < cut * cut) brute.emplace_back(i, j);
+    }
+  ASSERT_FALSE(brute.empty());
+  EXPECT_EQ(grid_pairs, brute);
+}
