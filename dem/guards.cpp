@@ -27,17 +27,8 @@ double contact_octahedral_stress(const System& system, std::size_t i) {
   const ParticleStore& p = system.particles();
   Mat3 stress = Mat3::Zero();
   const auto& pairs = system.pair_list();
-  for (std::size_t k = 0; k < pairs.size(); ++k) {
-    const auto& c = pairs[k];
-    if (c.i != i && c.j != i) continue;
-    const Vec3 d = p.position[c.j] - p.position[c.i];
-    const double dist = d.norm();
-    if (!(dist > 0.0)) continue;
-    const double overlap = p.radius[c.i] + p.radius[c.j] - dist;
-    const Vec3 xc = p.position[c.i] + (p.radius[c.i] - 0.5 * overlap) * (d / dist);
-    const Vec3& force_on_j = system.pair_force(k);
-    add_contact_stress(stress, xc - p.position[i], c.i == i ? Vec3(-force_on_j) : force_on_j, p.radius[i]);
-  }
+  for (std::size_t k = 0; k < pairs.size(); ++k)
+    if (pairs[k].i == i || pairs[k].j == i) add_pair_contact_stress(system, k, i, stress);
   for (const auto& wc : system.wall_contacts())
     if (wc.particle == i) add_contact_stress(stress, wc.arm, wc.force_on_particle, p.radius[i]);
   return octahedral_shear_stress(principal_stresses(stress).values);

@@ -13,6 +13,22 @@ void add_contact_stress(Mat3& stress, const Vec3& arm, const Vec3& force, double
   stress -= (0.5 / volume) * (outer + outer.transpose());
 }
 
+void add_pair_contact_stress(const System& system, std::size_t c, std::size_t particle, Mat3& stress) {
+  const ParticleStore& p = system.particles();
+  const std::uint32_t i = system.pair_list()[c].i, j = system.pair_list()[c].j;
+  // The contact point lies on the line of centres in the middle of the overlap.
+  const Vec3 d = p.position[j] - p.position[i];
+  const double dist = d.norm();
+  if (dist == 0.0) return;
+  const Vec3 n = d / dist;
+  const double overlap = p.radius[i] + p.radius[j] - dist;
+  const Vec3& f = system.pair_force(c);  // on j
+  if (particle == i)
+    add_contact_stress(stress, (p.radius[i] - 0.5 * overlap) * n, -f, p.radius[i]);
+  else
+    add_contact_stress(stress, -(p.radius[j] - 0.5 * overlap) * n, f, p.radius[j]);
+}
+
 void particle_stresses(const System& system, std::vector<Mat3>& stress,
                        const std::vector<BoundaryContact>& boundary_contacts) {
   if (!system.contact_lists_current())
@@ -21,17 +37,9 @@ void particle_stresses(const System& system, std::vector<Mat3>& stress,
   stress.assign(p.size(), Mat3::Zero());
   const auto& pairs = system.pair_list();
   for (std::size_t c = 0; c < pairs.size(); ++c) {
-    const Vec3& f = system.pair_force(c);
-    if (f.squaredNorm() == 0.0) continue;
-    const std::uint32_t i = pairs[c].i, j = pairs[c].j;
-    // The contact point lies on the line of centres in the middle of the overlap.
-    const Vec3 d = p.position[j] - p.position[i];
-    const double dist = d.norm();
-    if (dist == 0.0) continue;
-    const Vec3 n = d / dist;
-    const double overlap = p.radius[i] + p.radius[j] - dist;
-    add_contact_stress(stress[i], (p.radius[i] - 0.5 * overlap) * n, -f, p.radius[i]);
-    add_contact_stress(stress[j], -(p.radius[j] - 0.5 * overlap) * n, f, p.radius[j]);
+    if (system.pair_force(c).squaredNorm() == 0.0) continue;
+    add_pair_contact_stress(system, c, pairs[c].i, stress[pairs[c].i]);
+    add_pair_contact_stress(system, c, pairs[c].j, stress[pairs[c].j]);
   }
   for (const auto& wc : system.wall_contacts())
     if (wc.force_on_particle.squaredNorm() > 0.0)

@@ -35,6 +35,10 @@ void particle_stresses(const System& system, std::vector<Mat3>& stress,
 // arm = contact point minus particle centre [m].
 void add_contact_stress(Mat3& stress, const Vec3& arm, const Vec3& force, double radius);
 
+// Adds the stress that contact c of the system's pair list (last force computation) gives
+// `particle`, one of its two grains: the force acts at the middle of the overlap lens.
+void add_pair_contact_stress(const System& system, std::size_t c, std::size_t particle, Mat3& stress);
+
 struct PrincipalStresses {
   Vec3 values;       // [Pa], descending: major (most compressive) first, minor last
   Mat3 directions;   // unit eigenvectors as columns, in the order of the values
