@@ -142,8 +142,9 @@ namespace state_file {
 // Raised whenever the saved layout of any part changes (v2: MembraneEnergy gained its bending
 // term; v3: the scene keeps the cell of its specimen envelope; v4: bond sets keep their
 // compression stiffness factor; v5: the FE membrane keeps whether its axial motion is
-// prescribed; v6: and its pressure corrections; v7: per triangle corner).
-constexpr std::uint32_t format_version = 8;
+// prescribed; v6: and its pressure corrections; v7: per triangle corner; v8: the particles' list
+// margins; v9: the critical step's per-particle contact stiffness sums instead of per contact).
+constexpr std::uint32_t format_version = 9;
 // FNV-1a 64-bit hash of `bytes`.
 std::uint64_t checksum(const std::string& bytes);
 // Writes header + payload to `path` through `path`.tmp and a rename (a reader never sees a

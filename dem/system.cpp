@@ -7,6 +7,7 @@
 #include <limits>
 #include <stdexcept>
 #include <string>
+#include <type_traits>
 #include <unordered_map>
 
 #ifdef _OPENMP
@@ -151,6 +152,10 @@ void System::rebuild_lists() {
   }
 
   if (sort_now) sort_particles_spatially();
+  if (!merge) {  // the step's sums index the particles in their former order
+    contact_step_translational_.clear();
+    contact_step_rotational_.clear();
+  }
   // Each particle's margin: half the skin, or, for a particle moving fast, the distance it
   // covers in moving_skin_steps steps at its speed, a_i = max(skin/2, |v_i| dt K), at most the
   // mean radius. The lists hold the pairs with a gap below a_i + a_j and are rebuilt when any
@@ -223,7 +228,6 @@ void System::rebuild_lists() {
   for (auto it = releases_.begin(); it != releases_.end();)
     it = it->second.end <= steps_ ? releases_.erase(it) : std::next(it);
   pair_force_.assign(pairs_.size(), Vec3::Zero());
-  pair_stiffness_.assign(pairs_.size(), PairStiffness{});
 
   // Wall candidates: every particle within radius + skin of a wall surface. Walls move, so the
   // margin also covers a wall travelling up to skin/2 before the next rebuild is forced.
@@ -272,7 +276,6 @@ void System::rebuild_lists() {
   }
   std::visit([this](const auto& law) { prepare_coefficients(law, carried_pairs_, carried_walls_); }, law_);
   floors_pending_ = true;
-  contacts_by_particle_pending_ = true;
   lists_follow_particle_order_ = true;
   wall_reference_planes_ = planes;
   wall_reference_cylinders_ = cyls;
@@ -377,7 +380,14 @@ template <class Law, bool with_energy>
   k.overlap = touch - dist;
   // Contact point in the middle of the overlap lens.
   const Vec3 xc = p.position[i] + (ri - 0.5 * k.overlap) * k.normal;
-  if (pc.release_overlap > 0.0 && steps_ < pc.release_end) {
+  const bool releasing = pc.release_overlap > 0.0 && steps_ < pc.release_end;
+  if (releasing) {
+    if constexpr (std::is_same_v<Law, HertzMindlin>) {
+      // An overlap being released stiffens the contact until the next evaluation of the step:
+      // the step takes the stiffness at the full geometric overlap, the most it can reach.
+      const NormalResponse full = HertzMindlin::respond(pc.coefficients, k.overlap);
+      out.step_stiffness = {full.tangent_stiffness, full.shear_stiffness};
+    }
     k.overlap -= pc.release_overlap * static_cast<double>(pc.release_end - steps_) / pc.release_steps;
     if (k.overlap <= 0.0) {
       pc.shear_force.setZero();
@@ -398,7 +408,8 @@ template <class Law, bool with_energy>
   out.force_on_j = r.force_on_b;
   out.torque_i = arm_i.cross(-r.force_on_b);
   out.torque_j = arm_j.cross(r.force_on_b);
-  out.stiffness = {r.tangent_stiffness, r.shear_stiffness};
+  out.step_stiffness = {std::max(out.step_stiffness.tangent, r.tangent_stiffness),
+                        std::max(out.step_stiffness.shear, r.shear_stiffness)};
   out.energy = {r.strain_energy, r.slip_dissipation, r.viscous_dissipation};
   return true;
 }
@@ -440,13 +451,20 @@ System::PairEnergy System::compute_pair_forces() {
   if (crossing_.size() < chunks) crossing_.resize(chunks);
   std::vector<PairEnergy> chunk_energy(chunks);
   std::vector<std::size_t> chunk_active(chunks, 0);
+  constexpr bool hertz = std::is_same_v<Law, HertzMindlin>;
+  if (hertz && floors_pending_) compute_hertz_stiffness_floors();
+  std::vector<double>& step_tran = contact_step_translational_;
+  std::vector<double>& step_rot = contact_step_rotational_;
+  step_tran.resize(n);
+  step_rot.resize(n);
 
   auto run_chunk = [&](std::size_t t) {
-    const std::size_t last = chunk_particle_[t + 1];
-    std::fill(p.force.begin() + static_cast<std::ptrdiff_t>(chunk_particle_[t]),
-              p.force.begin() + static_cast<std::ptrdiff_t>(last), Vec3::Zero());
-    std::fill(p.torque.begin() + static_cast<std::ptrdiff_t>(chunk_particle_[t]),
-              p.torque.begin() + static_cast<std::ptrdiff_t>(last), Vec3::Zero());
+    const std::size_t first = chunk_particle_[t], last = chunk_particle_[t + 1];
+    const auto from = static_cast<std::ptrdiff_t>(first), to = static_cast<std::ptrdiff_t>(last);
+    std::fill(p.force.begin() + from, p.force.begin() + to, Vec3::Zero());
+    std::fill(p.torque.begin() + from, p.torque.begin() + to, Vec3::Zero());
+    std::fill(step_tran.begin() + from, step_tran.begin() + to, 0.0);
+    std::fill(step_rot.begin() + from, step_rot.begin() + to, 0.0);
     std::vector<CrossingShare>& crossing = crossing_[t];
     crossing.clear();
     PairEnergy e;
@@ -454,22 +472,46 @@ System::PairEnergy System::compute_pair_forces() {
     for (std::size_t c = chunk_pair_[t]; c < chunk_pair_[t + 1]; ++c) {
       PairContact& pc = pairs_[c];
       PairOutput o;
-      if (!evaluate_pair<Law, energy>(pc, dt, beta, o)) {
+      const bool touching = evaluate_pair<Law, energy>(pc, dt, beta, o);
+      // The critical step's sums (particle_critical_steps): max(k_t, k_s) and k_s r^2 of each
+      // particle, k raised to the contact's Hertz floor.
+      double k_tran = 0.0, k_shear = 0.0;
+      if (o.step_stiffness.tangent > 0.0) {
+        k_tran = o.step_stiffness.tangent;
+        k_shear = o.step_stiffness.shear;
+        if constexpr (hertz) {
+          k_tran = std::max(k_tran, pair_floor_[c].tangent);
+          k_shear = std::max(k_shear, pair_floor_[c].shear);
+        }
+        k_tran = std::max(k_tran, k_shear);
+        step_tran[pc.i] += k_tran;
+        step_rot[pc.i] += k_shear * p.radius[pc.i] * p.radius[pc.i];
+      }
+      if (!touching) {
         pair_force_[c].setZero();
-        pair_stiffness_[c] = PairStiffness{};
+        if (k_tran > 0.0) {  // an overlap being released, not yet pressing
+          if (pc.j < last) {
+            step_tran[pc.j] += k_tran;
+            step_rot[pc.j] += k_shear * p.radius[pc.j] * p.radius[pc.j];
+          } else {
+            crossing.push_back({pc.j, Vec3::Zero(), Vec3::Zero(), k_tran, k_shear * p.radius[pc.j] * p.radius[pc.j]});
+          }
+        }
         continue;
       }
       ++active;
       p.force[pc.i] -= o.force_on_j;
       p.torque[pc.i] += o.torque_i;
+      const double k_rot_j = k_shear * p.radius[pc.j] * p.radius[pc.j];
       if (pc.j < last) {
         p.force[pc.j] += o.force_on_j;
         p.torque[pc.j] += o.torque_j;
+        step_tran[pc.j] += k_tran;
+        step_rot[pc.j] += k_rot_j;
       } else {
-        crossing.push_back({pc.j, o.force_on_j, o.torque_j});
+        crossing.push_back({pc.j, o.force_on_j, o.torque_j, k_tran, k_rot_j});
       }
       pair_force_[c] = o.force_on_j;
-      pair_stiffness_[c] = o.stiffness;
       if constexpr (energy) {
         e.strain += o.energy.strain;
         e.slip += o.energy.slip;
@@ -491,6 +533,8 @@ System::PairEnergy System::compute_pair_forces() {
     for (const CrossingShare& x : crossing_[t]) {
       p.force[x.particle] += x.force;
       p.torque[x.particle] += x.torque;
+      step_tran[x.particle] += x.step_translational;
+      step_rot[x.particle] += x.step_rotational;
     }
     total.strain += chunk_energy[t].strain;
     total.slip += chunk_energy[t].slip;
@@ -769,11 +813,6 @@ void System::step() {
 
 // ---------------------------------------------------------------- time step
 
-std::vector<double> System::particle_critical_steps() const {
-  std::vector<char> touching;
-  return critical_steps(touching);
-}
-
 namespace {
 // Hertz stiffness grows like sqrt(U): a contact that has only just closed (or a particle in free
 // flight about to hit something) would allow a step far too long for the overlap it reaches a
@@ -805,60 +844,21 @@ void System::compute_hertz_stiffness_floors() const {
   floors_pending_ = false;
 }
 
-std::vector<double> System::critical_steps(std::vector<char>& touching) const {
+std::vector<double> System::particle_critical_steps() const {
   const ParticleStore& p = particles_;
   const std::size_t n = p.size();
   const bool hertz = std::holds_alternative<HertzMindlin>(law_);
   if (hertz && lists_valid_ && floors_pending_) compute_hertz_stiffness_floors();
-  std::vector<double> k_tran(n, 0.0), k_rot(n, 0.0);
-  touching.assign(n, 0);
+  // The sphere–sphere contacts' sums come from the last force loop. Stale lists (particles
+  // changed since) hold indices that may no longer exist: then every particle gets the
+  // reference contact below.
+  const bool sums = lists_valid_ && contact_step_translational_.size() == n;
+  std::vector<double> k_tran = sums ? contact_step_translational_ : std::vector<double>(n, 0.0);
+  std::vector<double> k_rot = sums ? contact_step_rotational_ : std::vector<double>(n, 0.0);
   auto add = [&](std::size_t i, double kt, double ks) {
-    touching[i] = 1;
     k_tran[i] += std::max(kt, ks);
     k_rot[i] += ks * p.radius[i] * p.radius[i];
   };
-  // Stale lists (particles changed since the last rebuild) hold indices that may no longer
-  // exist: then every particle gets the reference contact below.
-  const std::size_t npairs = lists_valid_ ? pairs_.size() : 0;
-  // The stiffness contact c gives the step (false: none, an open contact).
-  auto pair_stiffness = [&](std::size_t c, double& kt, double& ks) {
-    const PairStiffness& o = pair_stiffness_[c];
-    const bool releasing = pairs_[c].release_overlap > 0.0 && steps_ < pairs_[c].release_end;
-    if (o.tangent == 0.0 && !releasing) return false;
-    kt = o.tangent;
-    ks = o.shear;
-    if (hertz && releasing) {
-      // An overlap being released stiffens the contact until the next evaluation: take the
-      // stiffness at the full geometric overlap, the most it can reach. (A released pair that
-      // has come apart still counts, at its floor, while the lists hold it: the one way the
-      // skin reaches the step; docs/performance.md.)
-      const std::uint32_t i = pairs_[c].i, j = pairs_[c].j;
-      const double full = p.radius[i] + p.radius[j] - (p.position[j] - p.position[i]).norm();
-      const NormalResponse f = HertzMindlin::respond(pairs_[c].coefficients, std::max(full, 0.0));
-      kt = std::max(kt, f.tangent_stiffness);
-      ks = std::max(ks, f.shear_stiffness);
-    }
-    if (hertz) {
-      kt = std::max(kt, pair_floor_[c].tangent);
-      ks = std::max(ks, pair_floor_[c].shear);
-    }
-    return true;
-  };
-  if (npairs > 0) {
-    // Each particle sums its contacts in the order of the list, as one pass over the list
-    // adding to both particles would: first those where it is j (their i is smaller, so they
-    // come earlier in the list sorted by i), ascending, then its own run as i. The sums are the
-    // same bit for bit, and the particles are independent, so the loop runs on all threads.
-    if (contacts_by_particle_pending_) index_contacts_by_particle();
-#pragma omp parallel for schedule(static) if (n > kParallelThreshold)
-    for (std::size_t i = 0; i < n; ++i) {
-      double kt, ks;
-      for (std::size_t k = as_j_begin_[i]; k < as_j_begin_[i + 1]; ++k)
-        if (pair_stiffness(as_j_pair_[k], kt, ks)) add(i, kt, ks);
-      for (std::size_t c = as_i_begin_[i]; c < as_i_begin_[i + 1]; ++c)
-        if (pair_stiffness(c, kt, ks)) add(i, kt, ks);
-    }
-  }
   for (std::size_t c = 0; c < wall_contacts_.size() && lists_valid_; ++c) {
     const WallContact& wc = wall_contacts_[c];
     if (wc.tangent_stiffness == 0.0) continue;
@@ -915,25 +915,6 @@ std::vector<double> System::critical_steps(std::vector<char>& touching) const {
                      std::sqrt(1.0 / (p.inv_inertial_inertia[i] * kr)));
   }
   return dt;
-}
-
-void System::index_contacts_by_particle() const {
-  const std::size_t n = particles_.size();
-  as_i_begin_.assign(n + 1, 0);
-  as_j_begin_.assign(n + 1, 0);
-  for (const auto& c : pairs_) {
-    ++as_i_begin_[c.i + 1];
-    ++as_j_begin_[c.j + 1];
-  }
-  for (std::size_t i = 0; i < n; ++i) {
-    as_i_begin_[i + 1] += as_i_begin_[i];
-    as_j_begin_[i + 1] += as_j_begin_[i];
-  }
-  // A counting sort by j in list order: each particle's contacts as j stay ascending.
-  as_j_pair_.resize(pairs_.size());
-  std::vector<std::size_t> fill(as_j_begin_.begin(), as_j_begin_.end() - 1);
-  for (std::size_t c = 0; c < pairs_.size(); ++c) as_j_pair_[fill[pairs_[c].j]++] = c;
-  contacts_by_particle_pending_ = false;
 }
 
 double System::pfc_critical_time_step() const {
@@ -1090,7 +1071,8 @@ void System::save(StateWriter& out) const {
   out.put_map(releases_);
   out.put(pairs_);
   out.put(pair_force_);
-  out.put(pair_stiffness_);
+  out.put(contact_step_translational_);
+  out.put(contact_step_rotational_);
   out.put(wall_contacts_);
   out.put(reference_position_);
   out.put(reference_radius_);
@@ -1130,11 +1112,11 @@ void System::load(StateReader& in) {
   in.get_map(releases_);
   in.get(pairs_);
   in.get(pair_force_);
-  in.get(pair_stiffness_);
+  in.get(contact_step_translational_);
+  in.get(contact_step_rotational_);
   pair_floor_.clear();  // recomputed at the next evaluation of the step
   wall_floor_.clear();
   floors_pending_ = true;
-  contacts_by_particle_pending_ = true;
   lists_follow_particle_order_ = false;
   in.get(wall_contacts_);
   in.get(reference_position_);
@@ -1165,6 +1147,8 @@ void System::load(StateReader& in) {
   for (const auto& c : wall_contacts_)
     if (c.particle >= n || c.wall >= walls_.size())
       throw StateError("checkpoint wall contact refers to a particle or wall that does not exist");
-  if (pair_force_.size() != pairs_.size() || pair_stiffness_.size() != pairs_.size()) throw StateError("checkpoint contact outputs do not match the contacts");
+  if (pair_force_.size() != pairs_.size()) throw StateError("checkpoint contact outputs do not match the contacts");
+  for (const auto* sums : {&contact_step_translational_, &contact_step_rotational_})
+    if (!sums->empty() && sums->size() != n) throw StateError("checkpoint step stiffnesses do not match the particles");
 }
 }  // namespace demfe::dem

@@ -121,8 +121,9 @@ class System {
   double time_step() const { return dt_; }
   void set_time_step(double dt);
   // PFC-style estimate: min over particles of sqrt(m/k_tran), sqrt(I/k_rot) from the tangent
-  // stiffnesses of the current contacts (a reference contact when a particle has none; Hertz
-  // stiffnesses taken at least at the reference overlap).
+  // stiffnesses of the contacts of the last compute_forces() (a reference contact when a particle
+  // has none, or when particles have changed since; Hertz stiffnesses taken at least at the
+  // reference overlap).
   double pfc_critical_time_step() const;
   // Per-particle PFC critical steps (same order as the store).
   std::vector<double> particle_critical_steps() const;
@@ -214,13 +215,10 @@ class System {
   void prepare_coefficients(const Law&, const std::vector<char>& carried_pairs, const std::vector<char>& carried_walls);
   void rebuild_lists();
   void sort_particles_spatially();
-  // Per-particle critical steps; touching[i] says whether particle i has a contact.
-  std::vector<double> critical_steps(std::vector<char>& touching) const;
   // Hertz: the least tangent and shear stiffness the step assumes for each contact of the lists
-  // (see critical_steps), which depends only on the radii and materials fixed at the rebuild.
+  // (see particle_critical_steps), which depends only on the radii and materials fixed at the
+  // rebuild.
   void compute_hertz_stiffness_floors() const;
-  // Fills as_i_begin_, as_j_begin_ and as_j_pair_ from pairs_ (critical_steps).
-  void index_contacts_by_particle() const;
 
   struct PairStiffness {
     double tangent = 0.0;  // dF_n/dU [N/m], for the critical time step
@@ -235,13 +233,18 @@ class System {
     std::uint32_t particle = 0;
     Vec3 force = Vec3::Zero();   // [N]
     Vec3 torque = Vec3::Zero();  // [N m]
+    double step_translational = 0.0;  // [N/m], see contact_step_translational_
+    double step_rotational = 0.0;     // [N m/rad]
   };
   // What one contact gives its particles in a step.
   struct PairOutput {
     Vec3 force_on_j = Vec3::Zero();
     Vec3 torque_i = Vec3::Zero();
     Vec3 torque_j = Vec3::Zero();
-    PairStiffness stiffness;
+    // The stiffness the contact gives the critical step, before the Hertz floor: its tangent
+    // stiffness, or while an overlap is being released the most it can reach, at the full
+    // geometric overlap. Zero for a pair that does not overlap.
+    PairStiffness step_stiffness;
     PairEnergy energy;
   };
   template <class Law, bool with_energy>
@@ -266,18 +269,19 @@ class System {
   std::unordered_map<std::uint64_t, OverlapRelease> releases_;  // by pair_key
   std::vector<PairContact> pairs_;
   std::vector<Vec3> pair_force_;               // force on j [N]
-  std::vector<PairStiffness> pair_stiffness_;  // of the last compute_forces(), for the time step
+  // Per particle, from the sphere–sphere contacts of the last compute_forces(), the sums the
+  // critical step takes (particle_critical_steps): Σ max(k_t, k_s) [N/m] and Σ k_s r_i^2
+  // [N m/rad], each contact's stiffness raised to its Hertz floor. Summed in the force loop,
+  // which visits every contact anyway: a separate pass over the contacts for the step cost a
+  // third as much as the force loop itself (docs/performance.md). Empty when the particle order
+  // has changed since.
+  std::vector<double> contact_step_translational_, contact_step_rotational_;
   // Cache of compute_hertz_stiffness_floors() for pairs_ and wall_contacts_ (a sqrt and two cube
   // roots per contact, which made each evaluation of the step cost as much as a force loop).
   // An entry is NaN until computed: a rebuild carries the entries of surviving contacts over
   // (merge) or clears them all; the next evaluation of the step fills the rest.
   mutable std::vector<PairStiffness> pair_floor_, wall_floor_;
   mutable bool floors_pending_ = true;
-  // pairs_ by particle, for the step's per-particle sums: particle i's run as first index is
-  // [as_i_begin_[i], as_i_begin_[i+1]) of pairs_; its contacts as j are
-  // as_j_pair_[as_j_begin_[i] .. as_j_begin_[i+1]), ascending. Rebuilt after a list rebuild.
-  mutable std::vector<std::size_t> as_i_begin_, as_j_begin_, as_j_pair_;
-  mutable bool contacts_by_particle_pending_ = true;
   std::vector<std::size_t> chunk_particle_, chunk_pair_;  // per thread chunk: first particle, pair
   std::vector<std::vector<CrossingShare>> crossing_;       // per chunk
   std::vector<WallContact> wall_contacts_;

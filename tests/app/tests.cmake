@@ -58,11 +58,12 @@ demfe_app_test(oedometer_cemented_short ${_app}/oedometer_cemented_short.prm ${_
   "step=0,0;sigma_target_Pa=0,0;sigma_v_Pa=1e-6,1;K0=1e-6,1e-9;e=1e-9,0;particles=0,0;breakages=0,0;intact_bonds=0,0")
 
 # Physics of the pair (same specimen, same grains): the cemented line lies above the uncemented
-# one before crushing (stiffer bonded skeleton; smallest margin 0.0057 at the first stage), at
-# the last stage (0.13) and on average (0.030); while the grains crush, the stage of an
-# avalanche in a 100-grain specimen is a matter of the realization (at 2.5 MPa the cemented
-# specimen crushes first here), see tests/tools/check_line_above.py. 0.003 leaves room for
-# round-off between machines and fails if the bonds stop carrying load.
+# one before crushing (stiffer bonded skeleton; smallest margin 0.0057 at the first stage), and
+# its first grain breaks at a stage no lower (2.5 against 2 MPa). Once the grains crush, the
+# stage of an avalanche in a 100-grain specimen is a matter of the realization: here the
+# cemented specimen's avalanche at 2.5 MPa takes it 0.11 below, and at 3 MPa the two are level;
+# see tests/tools/check_line_above.py. 0.003 leaves room for round-off between machines and
+# fails if the bonds stop carrying load.
 set_tests_properties(app.oedometer_crushing_short app.oedometer_cemented_short PROPERTIES FIXTURES_SETUP cemented_pair)
 add_test(NAME app.cemented_line_above_uncemented
   COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/tools/check_line_above.py

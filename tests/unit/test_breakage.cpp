@@ -321,6 +321,43 @@ TEST(BreakageModel, StepAfterSplitUsesTheFragmentsStiffness) {
   for (const auto& x : sys.particles().position) EXPECT_TRUE(x.allFinite());
 }
 
+// While an overlap is released, the critical step takes the contact's stiffness at the full
+// geometric overlap, the most it can reach. Once the two grains have come apart the open pair
+// gives the step nothing, however long the lists hold it: the grain then gets the reference
+// contact of a grain without contacts. (Counting it at its Hertz floor, as before, made the
+// step depend on how long the lists' margins held the pair.) Unequal radii, so that the
+// pair's floor, at R~ = 2 r_a r_b/(r_a + r_b), differs from the reference contact, at r_a.
+TEST(OverlapRelease, StepCountsTheFullOverlapWhileThePairOverlapsOnly) {
+  const double r = 1e-3, rb = 0.5e-3, delta0 = 0.3e-3;
+  System lone = two_materials(HertzMindlin{});
+  lone.add_particle(Vec3::Zero(), r, 0);
+  lone.set_time_step(1e-9);
+  lone.compute_forces();
+  const double free_step = lone.particle_critical_steps()[0];
+
+  System sys = two_materials(HertzMindlin{});
+  const std::size_t a = sys.add_particle(Vec3::Zero(), r, 0);
+  const std::size_t b = sys.add_particle(Vec3(r + rb - delta0, 0, 0), rb, 0);
+  sys.particles().flags[a] = sys.particles().flags[b] = ParticleFlags::fixed;
+  sys.set_time_step(1e-9);
+  sys.compute_forces();
+  const double pressing_step = sys.particle_critical_steps()[a];
+  ASSERT_LT(pressing_step, free_step);
+
+  sys.release_overlap(sys.particles().global_id[a], sys.particles().global_id[b], delta0, 100);
+  sys.update_neighbours();
+  sys.compute_forces();
+  ASSERT_EQ(sys.particles().force[a].norm(), 0.0);  // the released contact does not press yet
+  EXPECT_DOUBLE_EQ(sys.particle_critical_steps()[a], pressing_step);
+
+  sys.particles().position[b] = Vec3(r + rb + 1e-6, 0, 0);  // 1 µm apart, within the lists' skin
+  sys.update_neighbours();
+  sys.compute_forces();
+  ASSERT_EQ(sys.pair_list().size(), 1u);
+  ASSERT_GT(sys.pair_list()[0].release_overlap, 0.0);
+  EXPECT_DOUBLE_EQ(sys.particle_critical_steps()[a], free_step);
+}
+
 TEST(OverlapRelease, ForceGrowsFromZeroToTheFullLawOverTheReleaseSteps) {
   // Two fixed spheres overlapping by delta0: the released contact acts on the overlap
   // delta0 k/N after k of N steps, so the Hertz force is F_full (k/N)^1.5, exactly.

@@ -134,6 +134,58 @@ TEST(System, ThreadsChangeRoundOffOnlyAndRunsRepeatBitForBit) {
 #endif
 }
 
+// The critical step's per-particle sums are gathered in the force loop, chunk by chunk, with
+// the shares of contacts crossing between chunks added after. On one and on two threads every
+// particle's step must come from all its contacts: an interior grain (no wall within reach)
+// with n touching neighbours has k_tran = n max(k_n, k_s) and k_rot = n k_s r^2 (linear
+// springs, one material), so dt_i = min(sqrt(m_i/k_tran), sqrt(I_i/k_rot)) in closed form.
+// With k_s = k_n the rotational term binds (I = 0.4 m r^2), with k_s = 0.1 k_n the
+// translational one, so both sums are checked.
+TEST(System, CriticalStepsSumEveryContactOnAnyThreadCount) {
+#ifdef _OPENMP
+  const int saved = omp_get_max_threads();
+  omp_set_num_threads(2);
+  const System start = compressed_lattice(0);
+  ASSERT_GT(start.pair_list().size(), 4096u);  // the force loop runs in two chunks
+  for (const double shear_ratio : {1.0, 0.1}) {
+    std::vector<double> dt[2];
+    for (int t = 0; t < 2; ++t) {
+      omp_set_num_threads(t + 1);
+      System sys = start;
+      sys.set_stiffness(0, 1e7, shear_ratio * 1e7);
+      sys.compute_forces();
+      dt[t] = sys.particle_critical_steps();
+      const ParticleStore& p = sys.particles();
+      const auto k = LinearSpring::pair(sys.materials()[0], sys.materials()[0]);
+      std::vector<int> neighbours(p.size(), 0);
+      for (const auto& c : sys.pair_list())
+        if ((p.position[c.j] - p.position[c.i]).norm() < p.radius[c.i] + p.radius[c.j]) ++neighbours[c.i], ++neighbours[c.j];
+      std::size_t interior = 0;
+      for (std::size_t i = 0; i < p.size(); ++i) {
+        bool near_wall = false;
+        for (const auto& w : sys.walls().planes) near_wall |= w.distance(p.position[i]) < 2.0 * p.radius[i];
+        if (near_wall || neighbours[i] == 0) continue;
+        ++interior;
+        const double n = neighbours[i], r = p.radius[i];
+        const double expected = std::min(std::sqrt(1.0 / (p.inv_inertial_mass[i] * n * std::max(k.kn, k.ks))),
+                                         std::sqrt(1.0 / (p.inv_inertial_inertia[i] * n * k.ks * r * r)));
+        // Sums of n equal terms against n times the term: round-off of a few 1e-16.
+        EXPECT_NEAR(dt[t][i], expected, 1e-13 * expected)
+            << "particle " << i << ", " << t + 1 << " thread(s), k_s/k_n " << shear_ratio;
+      }
+      EXPECT_GT(interior, 1000u);
+    }
+    // Every particle, walls included, gets the same step on both thread counts up to the
+    // round-off of summing its contacts in another order.
+    ASSERT_EQ(dt[0].size(), dt[1].size());
+    for (std::size_t i = 0; i < dt[0].size(); ++i) EXPECT_NEAR(dt[0][i], dt[1][i], 1e-13 * dt[0][i]) << i;
+  }
+  omp_set_num_threads(saved);
+#else
+  GTEST_SKIP() << "built without OpenMP";
+#endif
+}
+
 // The spatial sort only renumbers particles: a sorted copy of a state continues with the same
 // forces up to round-off, keeps every contact history, and puts particles that are close in
 // space close in memory.
