@@ -888,7 +888,9 @@ std::vector<double> System::particle_critical_steps() const {
   }
   // A particle without contacts gets one reference contact with an identical partner (linear:
   // the series stiffness; Hertz: at the reference overlap), so that its first impact is safe.
+  // Each particle's step is independent of the others': the loop runs on all threads.
   std::vector<double> dt(n);
+#pragma omp parallel for schedule(static) if (n > kParallelThreshold)
   for (std::size_t i = 0; i < n; ++i) {
     double kt = k_tran[i], kr = k_rot[i];
     if (kt == 0.0) {
@@ -953,10 +955,15 @@ void System::update_time_step() {
     const double target = settings_.max_time_step > 0.0
                               ? std::min(settings_.density_scaling_step, settings_.max_time_step)
                               : settings_.density_scaling_step;
-    for (std::size_t i = 0; i < p.size(); ++i) p.set_inertia_scale(i, 1.0);
+    // Per particle, on all threads (the maximum is exact in any order). The scale is at least 1
+    // for any ratio, NaN included, so set_inertia_scale does not throw inside the loops.
+    const std::size_t n = p.size();
+#pragma omp parallel for schedule(static) if (n > kParallelThreshold)
+    for (std::size_t i = 0; i < n; ++i) p.set_inertia_scale(i, 1.0);
     const std::vector<double> dti = particle_critical_steps();
     double max_scale = 1.0;
-    for (std::size_t i = 0; i < p.size(); ++i) {
+#pragma omp parallel for reduction(max : max_scale) schedule(static) if (n > kParallelThreshold)
+    for (std::size_t i = 0; i < n; ++i) {
       const double ratio = target / (settings_.time_step_safety * dti[i]);
       const double scale = std::max(1.0, ratio * ratio);
       p.set_inertia_scale(i, scale);
