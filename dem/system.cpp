@@ -380,19 +380,12 @@ template <class Law, bool with_energy>
   k.overlap = touch - dist;
   // Contact point in the middle of the overlap lens.
   const Vec3 xc = p.position[i] + (ri - 0.5 * k.overlap) * k.normal;
-  const bool releasing = pc.release_overlap > 0.0 && steps_ < pc.release_end;
-  if (releasing) {
-    if constexpr (std::is_same_v<Law, HertzMindlin>) {
-      // An overlap being released stiffens the contact until the next evaluation of the step:
-      // the step takes the stiffness at the full geometric overlap, the most it can reach.
-      const NormalResponse full = HertzMindlin::respond(pc.coefficients, k.overlap);
-      out.step_stiffness = {full.tangent_stiffness, full.shear_stiffness};
-    }
-    k.overlap -= pc.release_overlap * static_cast<double>(pc.release_end - steps_) / pc.release_steps;
-    if (k.overlap <= 0.0) {
-      pc.shear_force.setZero();
-      return false;
-    }
+  out.overlap = k.overlap;
+  k.overlap -= released_part(pc);
+  out.pressing_overlap = k.overlap;
+  if (k.overlap <= 0.0) {  // an overlap being released, not yet pressing
+    pc.shear_force.setZero();
+    return false;
   }
   const Vec3 arm_i = xc - p.position[i], arm_j = xc - p.position[j];
   k.relative_velocity = (p.velocity[j] + p.angular_velocity[j].cross(arm_j)) -
@@ -408,14 +401,41 @@ template <class Law, bool with_energy>
   out.force_on_j = r.force_on_b;
   out.torque_i = arm_i.cross(-r.force_on_b);
   out.torque_j = arm_j.cross(r.force_on_b);
-  out.step_stiffness = {std::max(out.step_stiffness.tangent, r.tangent_stiffness),
-                        std::max(out.step_stiffness.shear, r.shear_stiffness)};
   out.energy = {r.strain_energy, r.slip_dissipation, r.viscous_dissipation};
   return true;
 }
 
+// What pair c gives the critical step's sums (particle_critical_steps), {max(k_t, k_s), k_s}, from
+// its geometric overlap and the part of that which presses (less while an overlap is released).
+// Hertz takes the stiffness at the full geometric overlap, the most a released contact reaches
+// before the next evaluation, raised to the pair's floor; a linear spring counts while it presses.
+template <class Law>
+System::PairStiffness System::step_share(std::size_t c, double overlap, double pressing) const {
+  if constexpr (std::is_same_v<Law, HertzMindlin>) {
+    if (!(overlap > 0.0)) return {};
+    const NormalResponse r = HertzMindlin::respond(pairs_[c].coefficients, overlap);
+    const double ks = std::max(r.shear_stiffness, pair_floor_[c].shear);
+    return {std::max(std::max(r.tangent_stiffness, pair_floor_[c].tangent), ks), ks};
+  } else {
+    if (!(pressing > 0.0)) return {};
+    const NormalResponse r = Law::respond(pairs_[c].coefficients, pressing);
+    return {std::max(r.tangent_stiffness, r.shear_stiffness), r.shear_stiffness};
+  }
+}
+
+// The step's sums are gathered in the force loop only when the step is evaluated before the next
+// one: after this loop (particles changed), or at the start of the next step (due, or its
+// interval reached). Otherwise particle_critical_steps() computes them from the geometry.
+bool System::step_sums_due() const {
+  return settings_.fixed_time_step == 0.0 &&
+         (dt_after_forces_ || dt_due_ ||
+          steps_since_dt_ + 1 >= static_cast<std::uint64_t>(settings_.time_step_update_interval));
+}
+
 // Sphere–sphere contacts: particle forces and torques, per-contact outputs; returns the summed
-// energies of the contacts (zero without energy accounting).
+// energies of the contacts (zero without energy accounting). With step_sums, also the critical
+// step's per-particle sums (contact_step_translational_, contact_step_rotational_); without,
+// those are left empty.
 //
 // The pair list is sorted by its first particle i (< j). It is cut into one chunk per thread at
 // particle boundaries, with about equal numbers of pairs: chunk t holds the pairs whose i lies in
@@ -424,7 +444,7 @@ template <class Law, bool with_energy>
 // after all chunks, in chunk and pair order. Every sum thus has a fixed order for a given number
 // of threads (bit-identical runs), and on one thread it is simply the pair order. With spatially
 // sorted particles the chunks are compact regions and few contacts cross.
-template <class Law, bool energy>
+template <class Law, bool energy, bool step_sums>
 System::PairEnergy System::compute_pair_forces() {
   ParticleStore& p = particles_;
   const double dt = dt_;
@@ -451,20 +471,21 @@ System::PairEnergy System::compute_pair_forces() {
   if (crossing_.size() < chunks) crossing_.resize(chunks);
   std::vector<PairEnergy> chunk_energy(chunks);
   std::vector<std::size_t> chunk_active(chunks, 0);
-  constexpr bool hertz = std::is_same_v<Law, HertzMindlin>;
-  if (hertz && floors_pending_) compute_hertz_stiffness_floors();
+  if (std::is_same_v<Law, HertzMindlin> && step_sums && floors_pending_) compute_hertz_stiffness_floors();
   std::vector<double>& step_tran = contact_step_translational_;
   std::vector<double>& step_rot = contact_step_rotational_;
-  step_tran.resize(n);
-  step_rot.resize(n);
+  step_tran.resize(step_sums ? n : 0);
+  step_rot.resize(step_sums ? n : 0);
 
   auto run_chunk = [&](std::size_t t) {
     const std::size_t first = chunk_particle_[t], last = chunk_particle_[t + 1];
     const auto from = static_cast<std::ptrdiff_t>(first), to = static_cast<std::ptrdiff_t>(last);
     std::fill(p.force.begin() + from, p.force.begin() + to, Vec3::Zero());
     std::fill(p.torque.begin() + from, p.torque.begin() + to, Vec3::Zero());
-    std::fill(step_tran.begin() + from, step_tran.begin() + to, 0.0);
-    std::fill(step_rot.begin() + from, step_rot.begin() + to, 0.0);
+    if constexpr (step_sums) {
+      std::fill(step_tran.begin() + from, step_tran.begin() + to, 0.0);
+      std::fill(step_rot.begin() + from, step_rot.begin() + to, 0.0);
+    }
     std::vector<CrossingShare>& crossing = crossing_[t];
     crossing.clear();
     PairEnergy e;
@@ -473,28 +494,22 @@ System::PairEnergy System::compute_pair_forces() {
       PairContact& pc = pairs_[c];
       PairOutput o;
       const bool touching = evaluate_pair<Law, energy>(pc, dt, beta, o);
-      // The critical step's sums (particle_critical_steps): max(k_t, k_s) and k_s r^2 of each
-      // particle, k raised to the contact's Hertz floor.
-      double k_tran = 0.0, k_shear = 0.0;
-      if (o.step_stiffness.tangent > 0.0) {
-        k_tran = o.step_stiffness.tangent;
-        k_shear = o.step_stiffness.shear;
-        if constexpr (hertz) {
-          k_tran = std::max(k_tran, pair_floor_[c].tangent);
-          k_shear = std::max(k_shear, pair_floor_[c].shear);
-        }
-        k_tran = std::max(k_tran, k_shear);
-        step_tran[pc.i] += k_tran;
-        step_rot[pc.i] += k_shear * p.radius[pc.i] * p.radius[pc.i];
+      // The step's shares (zero for a pair that does not overlap): k_tran for both particles,
+      // k_s r^2 for each with its own radius.
+      PairStiffness k;
+      if constexpr (step_sums) {
+        k = step_share<Law>(c, o.overlap, o.pressing_overlap);
+        step_tran[pc.i] += k.tangent;
+        step_rot[pc.i] += k.shear * p.radius[pc.i] * p.radius[pc.i];
       }
       if (!touching) {
         pair_force_[c].setZero();
-        if (k_tran > 0.0) {  // an overlap being released, not yet pressing
+        if (step_sums && k.tangent > 0.0) {  // an overlap being released, not yet pressing
           if (pc.j < last) {
-            step_tran[pc.j] += k_tran;
-            step_rot[pc.j] += k_shear * p.radius[pc.j] * p.radius[pc.j];
+            step_tran[pc.j] += k.tangent;
+            step_rot[pc.j] += k.shear * p.radius[pc.j] * p.radius[pc.j];
           } else {
-            crossing.push_back({pc.j, Vec3::Zero(), Vec3::Zero(), k_tran, k_shear * p.radius[pc.j] * p.radius[pc.j]});
+            crossing.push_back({pc.j, Vec3::Zero(), Vec3::Zero(), k.tangent, k.shear * p.radius[pc.j] * p.radius[pc.j]});
           }
         }
         continue;
@@ -502,14 +517,16 @@ System::PairEnergy System::compute_pair_forces() {
       ++active;
       p.force[pc.i] -= o.force_on_j;
       p.torque[pc.i] += o.torque_i;
-      const double k_rot_j = k_shear * p.radius[pc.j] * p.radius[pc.j];
+      const double k_rot_j = k.shear * p.radius[pc.j] * p.radius[pc.j];
       if (pc.j < last) {
         p.force[pc.j] += o.force_on_j;
         p.torque[pc.j] += o.torque_j;
-        step_tran[pc.j] += k_tran;
-        step_rot[pc.j] += k_rot_j;
+        if constexpr (step_sums) {
+          step_tran[pc.j] += k.tangent;
+          step_rot[pc.j] += k_rot_j;
+        }
       } else {
-        crossing.push_back({pc.j, o.force_on_j, o.torque_j, k_tran, k_rot_j});
+        crossing.push_back({pc.j, o.force_on_j, o.torque_j, k.tangent, k_rot_j});
       }
       pair_force_[c] = o.force_on_j;
       if constexpr (energy) {
@@ -533,8 +550,10 @@ System::PairEnergy System::compute_pair_forces() {
     for (const CrossingShare& x : crossing_[t]) {
       p.force[x.particle] += x.force;
       p.torque[x.particle] += x.torque;
-      step_tran[x.particle] += x.step_translational;
-      step_rot[x.particle] += x.step_rotational;
+      if constexpr (step_sums) {
+        step_tran[x.particle] += x.step_translational;
+        step_rot[x.particle] += x.step_rotational;
+      }
     }
     total.strain += chunk_energy[t].strain;
     total.slip += chunk_energy[t].slip;
@@ -551,8 +570,9 @@ void System::compute_forces_impl(const Law&) {
   const double dt = dt_;
   const double beta = settings_.viscous_damping;
   const bool energy = settings_.track_energy;
-  const PairEnergy pair_energy =
-      energy ? compute_pair_forces<Law, true>() : compute_pair_forces<Law, false>();
+  const bool sums = step_sums_due();
+  const PairEnergy pair_energy = energy ? (sums ? compute_pair_forces<Law, true, true>() : compute_pair_forces<Law, true, false>())
+                                        : (sums ? compute_pair_forces<Law, false, true>() : compute_pair_forces<Law, false, false>());
   double strain = pair_energy.strain, slip = pair_energy.slip, viscous = pair_energy.viscous;
 
   // Sphere–wall contacts: wall = body A (infinite mass), particle = body B.
@@ -844,6 +864,25 @@ void System::compute_hertz_stiffness_floors() const {
   floors_pending_ = false;
 }
 
+// The step's sums from the pairs' current geometry, when the last force loop did not gather
+// them (step_sums_due): the same shares, in pair order.
+template <class Law>
+void System::sum_step_shares(const Law&, std::vector<double>& k_tran, std::vector<double>& k_rot) const {
+  const ParticleStore& p = particles_;
+  for (std::size_t c = 0; c < pairs_.size(); ++c) {
+    const PairContact& pc = pairs_[c];
+    const double touch = p.radius[pc.i] + p.radius[pc.j];
+    const double dist2 = (p.position[pc.j] - p.position[pc.i]).squaredNorm();
+    if (dist2 >= touch * touch || dist2 == 0.0) continue;
+    const double overlap = touch - std::sqrt(dist2);
+    const PairStiffness k = step_share<Law>(c, overlap, overlap - released_part(pc));
+    k_tran[pc.i] += k.tangent;
+    k_tran[pc.j] += k.tangent;
+    k_rot[pc.i] += k.shear * p.radius[pc.i] * p.radius[pc.i];
+    k_rot[pc.j] += k.shear * p.radius[pc.j] * p.radius[pc.j];
+  }
+}
+
 std::vector<double> System::particle_critical_steps() const {
   const ParticleStore& p = particles_;
   const std::size_t n = p.size();
@@ -855,6 +894,8 @@ std::vector<double> System::particle_critical_steps() const {
   const bool sums = lists_valid_ && contact_step_translational_.size() == n;
   std::vector<double> k_tran = sums ? contact_step_translational_ : std::vector<double>(n, 0.0);
   std::vector<double> k_rot = sums ? contact_step_rotational_ : std::vector<double>(n, 0.0);
+  if (lists_valid_ && !sums)
+    std::visit([&](const auto& law) { sum_step_shares(law, k_tran, k_rot); }, law_);
   auto add = [&](std::size_t i, double kt, double ks) {
     k_tran[i] += std::max(kt, ks);
     k_rot[i] += ks * p.radius[i] * p.radius[i];

@@ -241,16 +241,25 @@ class System {
     Vec3 force_on_j = Vec3::Zero();
     Vec3 torque_i = Vec3::Zero();
     Vec3 torque_j = Vec3::Zero();
-    // The stiffness the contact gives the critical step, before the Hertz floor: its tangent
-    // stiffness, or while an overlap is being released the most it can reach, at the full
-    // geometric overlap. Zero for a pair that does not overlap.
-    PairStiffness step_stiffness;
+    double overlap = 0.0;           // geometric overlap [m], zero for a pair that does not overlap
+    double pressing_overlap = 0.0;  // the part of it that presses (less while being released) [m]
     PairEnergy energy;
   };
+  // The part of a pair's geometric overlap still being released at this step, zero otherwise [m].
+  double released_part(const PairContact& pc) const {
+    return pc.release_overlap > 0.0 && steps_ < pc.release_end
+               ? pc.release_overlap * static_cast<double>(pc.release_end - steps_) / pc.release_steps
+               : 0.0;
+  }
   template <class Law, bool with_energy>
   bool evaluate_pair(PairContact& pc, double dt, double beta, PairOutput& out) const;
-  template <class Law, bool energy>
+  template <class Law>
+  PairStiffness step_share(std::size_t c, double overlap, double pressing) const;
+  bool step_sums_due() const;
+  template <class Law, bool energy, bool step_sums>
   PairEnergy compute_pair_forces();
+  template <class Law>
+  void sum_step_shares(const Law&, std::vector<double>& k_tran, std::vector<double>& k_rot) const;
 
   std::vector<Material> materials_;
   ContactLaw law_;
@@ -272,9 +281,10 @@ class System {
   // Per particle, from the sphere–sphere contacts of the last compute_forces(), the sums the
   // critical step takes (particle_critical_steps): Σ max(k_t, k_s) [N/m] and Σ k_s r_i^2
   // [N m/rad], each contact's stiffness raised to its Hertz floor. Summed in the force loop,
-  // which visits every contact anyway: a separate pass over the contacts for the step cost a
-  // third as much as the force loop itself (docs/performance.md). Empty when the particle order
-  // has changed since.
+  // which visits every contact anyway, when the step is evaluated before the next loop
+  // (step_sums_due); a separate pass over the contacts for every evaluation cost a third as
+  // much as the force loop itself (docs/performance.md). Empty when that loop did not gather
+  // them or the particle order has changed since.
   std::vector<double> contact_step_translational_, contact_step_rotational_;
   // Cache of compute_hertz_stiffness_floors() for pairs_ and wall_contacts_ (a sqrt and two cube
   // roots per contact, which made each evaluation of the step cost as much as a force loop).

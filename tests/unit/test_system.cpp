@@ -186,6 +186,59 @@ TEST(System, CriticalStepsSumEveryContactOnAnyThreadCount) {
 #endif
 }
 
+// The force loop gathers the critical step's sums only when the step is evaluated before the
+// next loop; any other evaluation takes them from the pairs' geometry. Both must give the same
+// steps, for pressing contacts and for overlaps being released (Hertz counts a released contact
+// at its full geometric overlap, a linear spring only while it presses). One thread: both add
+// each particle's shares in pair order, so the steps agree to the bit.
+TEST(System, StepSumsFromTheGeometryEqualThoseOfTheForceLoop) {
+#ifdef _OPENMP
+  const int saved = omp_get_max_threads();
+  omp_set_num_threads(1);
+#endif
+  Material g;
+  g.shear_modulus = 28e9;
+  g.poisson_ratio = 0.25;
+  g.friction = 0.5;
+  g.density = 2650.0;
+  for (const bool hertz : {true, false}) {
+    KernelSettings s;
+    System sys({g, g}, hertz ? ContactLaw{HertzMindlin{}} : ContactLaw{LinearSpring{}}, s);
+    add_lattice_in_box(sys, 6, 0.5);
+    sys.update_time_step();
+    for (int k = 0; k < 3000; ++k) sys.step();
+    // Two touching pairs released: one by half its overlap (pressing), one by twice (not yet).
+    System plain = sys;
+    plain.compute_forces();
+    const std::vector<double> plain_steps = plain.particle_critical_steps();
+    const ParticleStore& p = sys.particles();
+    int released = 0;
+    for (const auto& c : sys.pair_list()) {
+      const double overlap = p.radius[c.i] + p.radius[c.j] - (p.position[c.j] - p.position[c.i]).norm();
+      if (overlap <= 0.0) continue;
+      sys.release_overlap(c.gid_i, c.gid_j, (released == 0 ? 0.5 : 2.0) * overlap, 1000);
+      if (++released == 2) break;
+    }
+    ASSERT_EQ(released, 2);
+    sys.update_neighbours();
+    System gathered = sys, from_geometry = sys;
+    gathered.settings().time_step_update_interval = 1;  // evaluated at the next step: gathered
+    from_geometry.settings().time_step_update_interval = 1000000;
+    gathered.compute_forces();
+    from_geometry.compute_forces();
+    const std::vector<double> expected = gathered.particle_critical_steps();
+    const std::vector<double> actual = from_geometry.particle_critical_steps();
+    ASSERT_EQ(expected.size(), actual.size());
+    for (std::size_t i = 0; i < expected.size(); ++i)
+      EXPECT_EQ(actual[i], expected[i]) << "particle " << i << (hertz ? ", Hertz" : ", linear");
+    // A linear contact released beyond its overlap no longer counts: the comparison covers it.
+    if (!hertz) EXPECT_NE(expected, plain_steps);
+  }
+#ifdef _OPENMP
+  omp_set_num_threads(saved);
+#endif
+}
+
 // The spatial sort only renumbers particles: a sorted copy of a state continues with the same
 // forces up to round-off, keeps every contact history, and puts particles that are close in
 // space close in memory.
