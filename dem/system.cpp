@@ -401,6 +401,7 @@ template <class Law, bool with_energy>
   out.force_on_j = r.force_on_b;
   out.torque_i = arm_i.cross(-r.force_on_b);
   out.torque_j = arm_j.cross(r.force_on_b);
+  out.stiffness = {r.tangent_stiffness, r.shear_stiffness};
   out.energy = {r.strain_energy, r.slip_dissipation, r.viscous_dissipation};
   return true;
 }
@@ -409,18 +410,24 @@ template <class Law, bool with_energy>
 // its geometric overlap and the part of that which presses (less while an overlap is released).
 // Hertz takes the stiffness at the full geometric overlap, the most a released contact reaches
 // before the next evaluation, raised to the pair's floor; a linear spring counts while it presses.
+// `pressing_stiffness` is the law's stiffness at the pressing overlap if the caller has it (the
+// force loop), zero otherwise.
 template <class Law>
-System::PairStiffness System::step_share(std::size_t c, double overlap, double pressing) const {
-  if constexpr (std::is_same_v<Law, HertzMindlin>) {
-    if (!(overlap > 0.0)) return {};
-    const NormalResponse r = HertzMindlin::respond(pairs_[c].coefficients, overlap);
-    const double ks = std::max(r.shear_stiffness, pair_floor_[c].shear);
-    return {std::max(std::max(r.tangent_stiffness, pair_floor_[c].tangent), ks), ks};
-  } else {
-    if (!(pressing > 0.0)) return {};
-    const NormalResponse r = Law::respond(pairs_[c].coefficients, pressing);
-    return {std::max(r.tangent_stiffness, r.shear_stiffness), r.shear_stiffness};
+System::PairStiffness System::step_share(std::size_t c, double overlap, double pressing,
+                                         PairStiffness pressing_stiffness) const {
+  constexpr bool hertz = std::is_same_v<Law, HertzMindlin>;
+  const double at = hertz ? overlap : pressing;
+  if (!(at > 0.0)) return {};
+  PairStiffness k = pressing_stiffness;
+  if (!(k.tangent > 0.0) || at != pressing) {
+    const NormalResponse r = Law::respond(pairs_[c].coefficients, at);
+    k = {r.tangent_stiffness, r.shear_stiffness};
   }
+  if constexpr (hertz) {
+    k.tangent = std::max(k.tangent, pair_floor_[c].tangent);
+    k.shear = std::max(k.shear, pair_floor_[c].shear);
+  }
+  return {std::max(k.tangent, k.shear), k.shear};
 }
 
 // The step's sums are gathered in the force loop only when the step is evaluated before the next
@@ -498,7 +505,7 @@ System::PairEnergy System::compute_pair_forces() {
       // k_s r^2 for each with its own radius.
       PairStiffness k;
       if constexpr (step_sums) {
-        k = step_share<Law>(c, o.overlap, o.pressing_overlap);
+        k = step_share<Law>(c, o.overlap, o.pressing_overlap, o.stiffness);
         step_tran[pc.i] += k.tangent;
         step_rot[pc.i] += k.shear * p.radius[pc.i] * p.radius[pc.i];
       }
@@ -875,7 +882,7 @@ void System::sum_step_shares(const Law&, std::vector<double>& k_tran, std::vecto
     const double dist2 = (p.position[pc.j] - p.position[pc.i]).squaredNorm();
     if (dist2 >= touch * touch || dist2 == 0.0) continue;
     const double overlap = touch - std::sqrt(dist2);
-    const PairStiffness k = step_share<Law>(c, overlap, overlap - released_part(pc));
+    const PairStiffness k = step_share<Law>(c, overlap, overlap - released_part(pc), {});
     k_tran[pc.i] += k.tangent;
     k_tran[pc.j] += k.tangent;
     k_rot[pc.i] += k.shear * p.radius[pc.i] * p.radius[pc.i];

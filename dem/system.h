@@ -121,8 +121,9 @@ class System {
   double time_step() const { return dt_; }
   void set_time_step(double dt);
   // PFC-style estimate: min over particles of sqrt(m/k_tran), sqrt(I/k_rot) from the tangent
-  // stiffnesses of the contacts of the last compute_forces() (a reference contact when a particle
-  // has none, or when particles have changed since; Hertz stiffnesses taken at least at the
+  // stiffnesses of the contacts, as the last compute_forces() found them when it gathered them
+  // for the step, else at the pairs' current geometry (a reference contact when a particle has
+  // none, or when particles have changed since; Hertz stiffnesses taken at least at the
   // reference overlap).
   double pfc_critical_time_step() const;
   // Per-particle PFC critical steps (same order as the store).
@@ -243,6 +244,7 @@ class System {
     Vec3 torque_j = Vec3::Zero();
     double overlap = 0.0;           // geometric overlap [m], zero for a pair that does not overlap
     double pressing_overlap = 0.0;  // the part of it that presses (less while being released) [m]
+    PairStiffness stiffness;        // the law's at the pressing overlap, zero when not pressing
     PairEnergy energy;
   };
   // The part of a pair's geometric overlap still being released at this step, zero otherwise [m].
@@ -254,7 +256,7 @@ class System {
   template <class Law, bool with_energy>
   bool evaluate_pair(PairContact& pc, double dt, double beta, PairOutput& out) const;
   template <class Law>
-  PairStiffness step_share(std::size_t c, double overlap, double pressing) const;
+  PairStiffness step_share(std::size_t c, double overlap, double pressing, PairStiffness pressing_stiffness) const;
   bool step_sums_due() const;
   template <class Law, bool energy, bool step_sums>
   PairEnergy compute_pair_forces();

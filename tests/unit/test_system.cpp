@@ -232,7 +232,9 @@ TEST(System, StepSumsFromTheGeometryEqualThoseOfTheForceLoop) {
     for (std::size_t i = 0; i < expected.size(); ++i)
       EXPECT_EQ(actual[i], expected[i]) << "particle " << i << (hertz ? ", Hertz" : ", linear");
     // A linear contact released beyond its overlap no longer counts: the comparison covers it.
-    if (!hertz) EXPECT_NE(expected, plain_steps);
+    if (!hertz) {
+      EXPECT_NE(expected, plain_steps);
+    }
   }
 #ifdef _OPENMP
   omp_set_num_threads(saved);
