@@ -817,6 +817,10 @@ std::vector<std::string> Scene::numerical_checks() const {
   t.push_back(row("neighbour skin", fmt(prm_.numerics.skin_fraction) + " x r_min = " +
                                         fmt(prm_.numerics.skin_fraction * p.min_radius()) + " m; moving particles " +
                                         fmt(prm_.numerics.moving_skin_steps) + " steps of their speed"));
+  t.push_back(row("spatial sort", prm_.numerics.spatial_sort_interval == 0
+                                      ? std::string("off")
+                                      : "Z-order at every " + std::to_string(prm_.numerics.spatial_sort_interval) +
+                                            " list rebuilds"));
   int threads = 1;
 #ifdef _OPENMP
   threads = omp_get_max_threads();
@@ -1200,6 +1204,7 @@ RunStatus Scene::run(const RunOptions& options) {
     ks.viscous_damping = prm_.numerics.viscous_damping;
     ks.time_step_safety = prm_.numerics.time_step_safety;
     ks.time_step_update_interval = static_cast<int>(prm_.numerics.time_step_update_interval);
+    ks.spatial_sort_interval = static_cast<int>(prm_.numerics.spatial_sort_interval);
   }
   if (!checkpoint || !options.resume_overrides.empty()) {
     limit_time_step();
