@@ -215,8 +215,11 @@ void SphereMembraneContact::build_lists(const dem::ParticleStore& p, const Membr
   TriangleGrid& g = grid_;
   l.start.assign(1, 0);
   l.triangles.clear();
+  const std::vector<Vec3>& nodes = *surface.positions;
   for (std::size_t i = 0; i < p.size(); ++i) {
     const Vec3 lo = p.position[i].array() - p.radius[i], hi = p.position[i].array() + p.radius[i];
+    // (r + skin)^2, with a relative margin of 1e-12 for the round-off of the distance.
+    const double reach2 = (p.radius[i] + l.skin) * (p.radius[i] + l.skin) * (1.0 + 1e-12);
     const std::size_t first = l.triangles.size();
     for_each_cell(lo, hi, g.origin, g.cell, [&](std::uint64_t h) {
       const std::uint64_t b = h & g.mask;
@@ -225,6 +228,16 @@ void SphereMembraneContact::build_lists(const dem::ParticleStore& p, const Membr
         if (g.visited[t] == i + 1) continue;
         g.visited[t] = i + 1;
         if ((lo.array() > g.box_max[t].array()).any() || (hi.array() < g.box_min[t].array()).any()) continue;
+        // Only a triangle within r + skin of the centre can come within r before the lists are
+        // rebuilt: the distance of a point to a triangle changes by no more than the point's
+        // displacement plus the largest displacement of the triangle's nodes (each point of the
+        // triangle is a convex combination of them), and lists_hold bounds that sum by the skin.
+        // The box test above lets through triangles up to sqrt(3)(r + skin) + the box diagonal
+        // away; this keeps the narrow phase to the ones that matter.
+        const auto& tri = (*surface.triangles)[t];
+        const Vec3& x = p.position[i];
+        const Vec3 cp = closest_point_on_triangle(x, nodes[tri[0]], nodes[tri[1]], nodes[tri[2]]).point;
+        if ((x - cp).squaredNorm() > reach2) continue;
         l.triangles.push_back(t);
       }
     });

@@ -101,11 +101,11 @@ class SphereMembraneContact {
   // inflation: of the triangle boxes [m]; r_max: the largest particle radius [m].
   void build_grid(const MembraneSurface& surface, double inflation, double r_max);
 
-  // Per particle, the triangles whose box inflated by the skin overlapped the particle's box
-  // when the lists were built (particle k: triangles[start[k] .. start[k+1]), ascending), with
-  // the state they were built at. They hold every triangle within reach of the particle now
-  // while the largest particle displacement plus the largest node displacement since then is at
-  // most the skin (each box has moved by no more than its own points).
+  // Per particle, the triangles that lay within r + skin of its centre when the lists were
+  // built (particle k: triangles[start[k] .. start[k+1]), ascending), with the state they were
+  // built at. They hold every triangle within reach of the particle now while the largest
+  // particle displacement plus the largest node displacement since then is at most the skin
+  // (no point of a triangle has moved farther than its farthest node).
   struct CandidateLists {
     std::vector<std::size_t> start;
     std::vector<unsigned> triangles;
