@@ -76,6 +76,10 @@ Membrane::Membrane(const dealii::Triangulation<2, 3>& reference, const MembraneP
     hinges_ = make_hinges(eigen_positions(mesh_.nodes), mesh_.triangles, parameters_.bending_stiffness());
   built_references_ = references_;
   hoop_growth_.assign(references_.size(), 1.0);
+  if (material_.wrinkling() != Wrinkling::none) {
+    reference_stiffness_bound_.resize(references_.size());
+    for (unsigned int t = 0; t < references_.size(); ++t) reference_stiffness_bound_[t] = reference_stiffness_bound(t);
+  }
   // Edge neighbours of every triangle, for the fold check in compute_forces.
   std::map<std::pair<unsigned int, unsigned int>, unsigned int> first_on_edge;
   triangle_neighbours_.assign(mesh_.triangles.size(), {});
@@ -98,6 +102,15 @@ void Membrane::grow_reference(unsigned int t) {
   const Eigen::Matrix2d g_inverse = Eigen::Matrix2d::Identity() + (1.0 / g - 1.0) * e * e.transpose();
   references_[t].dm_inverse = built_references_[t].dm_inverse * g_inverse;
   references_[t].area = built_references_[t].area * g;
+  if (!reference_stiffness_bound_.empty()) reference_stiffness_bound_[t] = reference_stiffness_bound(t);
+}
+
+double Membrane::reference_stiffness_bound(unsigned int t) const {
+  const NeoHookeanMembrane elastic(material_.shear_modulus(), Wrinkling::none);
+  Eigen::SelfAdjointEigenSolver<TriangleStiffness> eig;
+  eig.compute(internal_stiffness(references_[t], reference_triangle_positions(t), elastic, parameters_.thickness),
+              Eigen::EigenvaluesOnly);
+  return eig.eigenvalues().maxCoeff();
 }
 
 void Membrane::compute_hoop_directions() {
@@ -486,7 +499,7 @@ double Membrane::stable_time_step() const {
   // of its area its C33 = (A0/A)^2 makes it a hundred times stiffer than any state it can carry
   // under tension-field theory, and the step a tenth of what it needs to be (measured in the
   // main job's shear, docs/triaxial.md).
-  const NeoHookeanMembrane elastic(material_.shear_modulus(), Wrinkling::none);
+  // The second bound is cached per triangle (reference_stiffness_bound_).
   double omega_squared_max = 0.0;
   Eigen::SelfAdjointEigenSolver<TriangleStiffness> eig;
   for (unsigned int t = 0; t < references_.size(); ++t) {
@@ -494,11 +507,7 @@ double Membrane::stable_time_step() const {
     eig.compute(internal_stiffness(ref, triangle_positions(t), material_, parameters_.thickness),
                 Eigen::EigenvaluesOnly);
     double lambda_max = eig.eigenvalues().maxCoeff();
-    if (material_.wrinkling() != Wrinkling::none) {
-      eig.compute(internal_stiffness(ref, reference_triangle_positions(t), elastic, parameters_.thickness),
-                  Eigen::EigenvaluesOnly);
-      lambda_max = std::max(lambda_max, eig.eigenvalues().maxCoeff());
-    }
+    if (!reference_stiffness_bound_.empty()) lambda_max = std::max(lambda_max, reference_stiffness_bound_[t]);
     // The lumped masses stay those of the reference as built (hoop relief grows the reference,
     // not the material).
     const double element_node_mass = parameters_.density * parameters_.thickness * built_references_[t].area / 3.0;

@@ -243,6 +243,11 @@ class Membrane {
   // Grows the reference of every triangle of a band marked in `grow`; returns the bands grown.
   unsigned int grow_bands(const std::vector<unsigned int>& band, const std::vector<bool>& grow, double increment);
   void grow_reference(unsigned int triangle);
+  // With wrinkling, per triangle the largest eigenvalue [N/m] of the elastic law's stiffness at
+  // the reference shape: stable_time_step's bound for a slack triangle. It changes only when the
+  // reference grows, so it is computed then (and at construction), not at every step check.
+  std::vector<double> reference_stiffness_bound_;
+  double reference_stiffness_bound(unsigned int triangle) const;
   std::vector<Hinge> hinges_;
   std::vector<std::vector<unsigned int>> triangle_neighbours_;  // across each shared edge
   std::vector<Eigen::Vector3d> current_normals_;              // unit, from the last compute_forces
