@@ -7,9 +7,17 @@
 #include <string>
 #include <tuple>
 
+#include <omp.h>
+
 #include "dem/contact_law.h"
 
 namespace demfe::coupling {
+
+namespace {
+// Below this many candidate triangles in all the narrow phase runs on one thread: a thread team
+// costs a few microseconds, a candidate about 0.1 microsecond.
+constexpr std::size_t kParallelCandidates = 2048;
+}  // namespace
 
 ClosestPoint closest_point_on_triangle(const Vec3& x, const Vec3& a, const Vec3& b, const Vec3& c) {
   // Ericson §5.1.5: test the Voronoi regions of the vertices, then of the edges, else the face.
@@ -254,6 +262,152 @@ void SphereMembraneContact::build_lists(const dem::ParticleStore& p, const Membr
   ++list_builds_;
 }
 
+namespace {
+// The contacts of particle i with the triangles [first, last) of its candidate list, appended to
+// out; returns the penetration message if its centre has crossed the membrane (empty if not).
+std::string narrow_phase(std::size_t i, const dem::ParticleStore& p, const MembraneSurface& surface,
+                         const unsigned* first, const unsigned* last, std::vector<Candidate>& candidates,
+                         std::vector<MembraneContactGeometry>& out) {
+  const auto& xn = *surface.positions;
+  const auto& tris = *surface.triangles;
+  const Vec3& x = p.position[i];
+  const double r = p.radius[i];
+
+  // Narrow phase: of the particle's candidate triangles, those whose box overlaps the sphere
+  // box, and of these the ones closer than r. That reach also serves the penetration check:
+  // a centre that crosses the membrane passes through it, so in the first step beyond it (a
+  // step moves a grain far less than r) its nearest triangle and all that share the nearest
+  // feature are closer than r.
+  candidates.clear();
+  const Vec3 lo = x.array() - r, hi = x.array() + r;
+  for (const unsigned* e = first; e != last; ++e) {
+    const unsigned t = *e;
+    const auto& tri = tris[t];
+    const Vec3& a = xn[tri[0]];
+    const Vec3& b = xn[tri[1]];
+    const Vec3& c = xn[tri[2]];
+    if ((lo.array() > a.cwiseMax(b).cwiseMax(c).array()).any() ||
+        (hi.array() < a.cwiseMin(b).cwiseMin(c).array()).any())
+      continue;
+    const ClosestPoint cp = closest_point_on_triangle(x, a, b, c);
+    const double distance2 = (x - cp.point).squaredNorm();
+    if (!(distance2 < r * r)) continue;
+    candidates.push_back({t, cp, std::sqrt(distance2), feature_of(t, tri, cp)});
+  }
+  if (candidates.empty()) return {};
+
+  // Penetration: the centre is outside if it lies on the outer side of its closest triangle.
+  // Where the closest point is a shared edge or vertex, all triangles around it are equally
+  // close and the side is judged against their angle-weighted pseudo-normal (Baerentzen &
+  // Aanaes 2005: weight = the triangle's angle at the vertex; pi for an edge, i.e. equal
+  // weights), which gives the correct sign at any interior edge or vertex of the mesh.
+  std::size_t nearest = 0;
+  for (std::size_t k = 1; k < candidates.size(); ++k)
+    if (candidates[k].distance < candidates[nearest].distance) nearest = k;
+  const double d_min = candidates[nearest].distance;
+  const double tie = 1e-12 * (d_min + r);  // round-off of |x - cp| for the same point
+  Vec3 pseudo_normal = Vec3::Zero();
+  for (const Candidate& c : candidates) {
+    if (c.distance > d_min + tie) continue;
+    const auto& tri = tris[c.triangle];
+    const Vec3 n = (xn[tri[1]] - xn[tri[0]]).cross(xn[tri[2]] - xn[tri[0]]).normalized();
+    double w = M_PI;
+    if (c.cp.region == ClosestPoint::Region::vertex) {
+      const auto l = static_cast<std::size_t>(c.cp.local[0]);
+      const Vec3 e1 = xn[tri[(l + 1) % 3]] - xn[tri[l]], e2 = xn[tri[(l + 2) % 3]] - xn[tri[l]];
+      w = std::atan2(e1.cross(e2).norm(), e1.dot(e2));
+    }
+    pseudo_normal += w * n;
+  }
+  if ((x - candidates[nearest].cp.point).dot(pseudo_normal) > 0.0) {
+    std::ostringstream msg;
+    msg.precision(9);
+    msg << "sphere-membrane contact: particle " << p.global_id[i] << " at (" << x.x() << ", " << x.y() << ", "
+        << x.z() << ") m has its centre outside the membrane, " << d_min << " m beyond triangle "
+        << candidates[nearest].triangle;
+    return msg.str();
+  }
+
+  // De-duplication, over the contacts in the strict order `precedes`:
+  //  1. an edge or vertex contact is dropped if a triangle containing that feature has a
+  //     preceding contact. A triangle containing the feature is never farther than it, so
+  //     this keeps one contact per feature key, drops an edge or vertex whenever a face around
+  //     it is in contact, and drops the far edges of a flat fan whose own triangles see a
+  //     nearer point;
+  //  2. any contact is dropped if a preceding one has the same closest point (within
+  //     `same_point`). Rule 1 decides by distance, which cannot separate points that are
+  //     closer than sqrt(round-off) d ~ 1e-8 d (|x - y|^2 >= d_T^2 + |y - cp_T|^2 for y on
+  //     T), such as two triangles that both classify a point on their shared edge as "face".
+  // Together a sphere on a flat patch of the mesh has exactly one contact wherever it is.
+  const double same_point = 1e-6 * r;
+  std::size_t deepest = candidates.size(), deepest_contact = 0;
+  for (std::size_t k = 0; k < candidates.size(); ++k) {
+    const Candidate& c = candidates[k];
+    bool keep = true;
+    for (std::size_t o = 0; o < candidates.size() && keep; ++o) {
+      if (o == k || !precedes(candidates, o, k)) continue;
+      const bool shadows =
+          c.feature.region != ClosestPoint::Region::face && contains(tris[candidates[o].triangle], c.feature);
+      keep = !shadows && (candidates[o].cp.point - c.cp.point).norm() > same_point;
+    }
+    if (!keep) continue;
+    if (deepest == candidates.size() || precedes(candidates, k, deepest)) {
+      deepest = k;
+      deepest_contact = out.size();
+    }
+    const auto& tri = tris[c.triangle];
+    // Normal from the membrane (body A) to the sphere (body B); for a centre on the surface
+    // itself, the inward normal of the triangle.
+    const Vec3 normal = c.distance > 0.0
+                            ? Vec3((x - c.cp.point) / c.distance)
+                            : Vec3(-(xn[tri[1]] - xn[tri[0]]).cross(xn[tri[2]] - xn[tri[0]]).normalized());
+    out.push_back({i, c.triangle, c.cp.point, c.cp.weights, normal, c.distance, false});
+  }
+  // With several contacts (the sphere in a concave fold of the membrane) the friction history
+  // belongs to the deepest one and the others are frictionless: one shear history per (sphere,
+  // membrane) pair, as the history key prescribes.
+  if (deepest != candidates.size()) out[deepest_contact].frictional = true;
+  return {};
+}
+}  // namespace
+
+void SphereMembraneContact::find_contacts(const dem::ParticleStore& p, const MembraneSurface& surface) {
+  // The narrow phase is independent per particle: each thread takes a contiguous range of
+  // particles holding an equal share of the candidate triangles, and the ranges are read back
+  // in order, so the contacts come out as a serial sweep would give them.
+  const std::size_t total = lists_.triangles.size();
+  const int threads = total > kParallelCandidates ? std::max(1, omp_get_max_threads()) : 1;
+  found_.resize(static_cast<std::size_t>(threads));
+  for (ThreadContacts& f : found_) {
+    f.contacts.clear();
+    f.penetration.clear();
+  }
+  const auto sweep = [&](std::size_t t) {
+    const auto share = [&](std::size_t k) {
+      // The first particle whose candidates begin at or after k/threads of the total.
+      const std::size_t target = total * k / static_cast<std::size_t>(threads);
+      return static_cast<std::size_t>(std::lower_bound(lists_.start.begin(), lists_.start.end() - 1, target) -
+                                      lists_.start.begin());
+    };
+    const std::size_t begin = t == 0 ? 0 : share(t), end = t + 1 == found_.size() ? p.size() : share(t + 1);
+    std::vector<Candidate> candidates;
+    ThreadContacts& out = found_[t];
+    for (std::size_t i = begin; i < end && out.penetration.empty(); ++i)
+      if (lists_.start[i] != lists_.start[i + 1])
+        out.penetration = narrow_phase(i, p, surface, lists_.triangles.data() + lists_.start[i],
+                                       lists_.triangles.data() + lists_.start[i + 1], candidates, out.contacts);
+  };
+  if (threads == 1) {
+    sweep(0);
+  } else {
+#pragma omp parallel for schedule(static, 1) num_threads(threads)
+    for (int t = 0; t < threads; ++t) sweep(static_cast<std::size_t>(t));
+  }
+  // The first particle, in index order, whose centre has crossed the membrane.
+  for (const ThreadContacts& f : found_)
+    if (!f.penetration.empty()) throw MembranePenetration(f.penetration);
+}
+
 void SphereMembraneContact::compute(dem::ParticleStore& p, const MembraneSurface& surface,
                                     double dt, std::vector<Vec3>& nodal_forces) {
   if (!surface.positions || !surface.velocities || !surface.masses || !surface.triangles)
@@ -286,118 +440,19 @@ void SphereMembraneContact::compute(dem::ParticleStore& p, const MembraneSurface
 
   if (!p.empty() && !tris.empty()) {
     if (!lists_hold(p, surface)) build_lists(p, surface);
+    find_contacts(p, surface);
     const dem::Coefficients friction_coefficients{settings_.normal_stiffness,
                                                   settings_.shear_stiffness};
     const dem::Coefficients normal_only{settings_.normal_stiffness, 0.0};
 
-    std::vector<Candidate> candidates;
-    std::vector<std::size_t> contacts;
-    for (std::size_t i = 0; i < p.size(); ++i) {
-      if (lists_.start[i] == lists_.start[i + 1]) continue;
-      const Vec3& x = p.position[i];
-      const double r = p.radius[i];
-
-      // Narrow phase: of the particle's candidate triangles, those whose box overlaps the sphere
-      // box, and of these the ones closer than r. That reach also serves the penetration check:
-      // a centre that crosses the membrane passes through it, so in the first step beyond it (a
-      // step moves a grain far less than r) its nearest triangle and all that share the nearest
-      // feature are closer than r.
-      candidates.clear();
-      const Vec3 lo = x.array() - r, hi = x.array() + r;
-      for (std::size_t e = lists_.start[i]; e < lists_.start[i + 1]; ++e) {
-        const unsigned t = lists_.triangles[e];
-        const auto& tri = tris[t];
-        const Vec3& a = xn[tri[0]];
-        const Vec3& b = xn[tri[1]];
-        const Vec3& c = xn[tri[2]];
-        if ((lo.array() > a.cwiseMax(b).cwiseMax(c).array()).any() ||
-            (hi.array() < a.cwiseMin(b).cwiseMin(c).array()).any())
-          continue;
-        const ClosestPoint cp = closest_point_on_triangle(x, a, b, c);
-        const double distance2 = (x - cp.point).squaredNorm();
-        if (!(distance2 < r * r)) continue;
-        candidates.push_back({t, cp, std::sqrt(distance2), feature_of(t, tri, cp)});
-      }
-      if (candidates.empty()) continue;
-
-      // Penetration: the centre is outside if it lies on the outer side of its closest triangle.
-      // Where the closest point is a shared edge or vertex, all triangles around it are equally
-      // close and the side is judged against their angle-weighted pseudo-normal (Baerentzen &
-      // Aanaes 2005: weight = the triangle's angle at the vertex; pi for an edge, i.e. equal
-      // weights), which gives the correct sign at any interior edge or vertex of the mesh.
-      std::size_t nearest = 0;
-      for (std::size_t k = 1; k < candidates.size(); ++k)
-        if (candidates[k].distance < candidates[nearest].distance) nearest = k;
-      const double d_min = candidates[nearest].distance;
-      const double tie = 1e-12 * (d_min + r);  // round-off of |x - cp| for the same point
-      Vec3 pseudo_normal = Vec3::Zero();
-      for (const Candidate& c : candidates) {
-        if (c.distance > d_min + tie) continue;
+    // The forces, serially in particle order (the friction histories live in one map, and the
+    // nodal sums then add up in the same order whatever the thread count).
+    for (const ThreadContacts& found : found_)
+      for (const MembraneContactGeometry& c : found.contacts) {
+        const std::size_t i = c.particle;
+        const Vec3& x = p.position[i];
         const auto& tri = tris[c.triangle];
-        const Vec3 n = (xn[tri[1]] - xn[tri[0]]).cross(xn[tri[2]] - xn[tri[0]]).normalized();
-        double w = M_PI;
-        if (c.cp.region == ClosestPoint::Region::vertex) {
-          const auto l = static_cast<std::size_t>(c.cp.local[0]);
-          const Vec3 e1 = xn[tri[(l + 1) % 3]] - xn[tri[l]], e2 = xn[tri[(l + 2) % 3]] - xn[tri[l]];
-          w = std::atan2(e1.cross(e2).norm(), e1.dot(e2));
-        }
-        pseudo_normal += w * n;
-      }
-      if ((x - candidates[nearest].cp.point).dot(pseudo_normal) > 0.0) {
-        std::ostringstream msg;
-        msg.precision(9);
-        msg << "sphere-membrane contact: particle " << p.global_id[i] << " at (" << x.x() << ", "
-            << x.y() << ", " << x.z() << ") m has its centre outside the membrane, " << d_min
-            << " m beyond triangle " << candidates[nearest].triangle;
-        throw MembranePenetration(msg.str());
-      }
-
-      // De-duplication, over the contacts in the strict order `precedes`:
-      //  1. an edge or vertex contact is dropped if a triangle containing that feature has a
-      //     preceding contact. A triangle containing the feature is never farther than it, so
-      //     this keeps one contact per feature key, drops an edge or vertex whenever a face around
-      //     it is in contact, and drops the far edges of a flat fan whose own triangles see a
-      //     nearer point;
-      //  2. any contact is dropped if a preceding one has the same closest point (within
-      //     `same_point`). Rule 1 decides by distance, which cannot separate points that are
-      //     closer than sqrt(round-off) d ~ 1e-8 d (|x - y|^2 >= d_T^2 + |y - cp_T|^2 for y on
-      //     T), such as two triangles that both classify a point on their shared edge as "face".
-      // Together a sphere on a flat patch of the mesh has exactly one contact wherever it is.
-      const double same_point = 1e-6 * r;
-      contacts.clear();
-      for (std::size_t k = 0; k < candidates.size(); ++k) {
-        const Candidate& c = candidates[k];
-        if (!(c.distance < r)) continue;
-        bool keep = true;
-        for (std::size_t o = 0; o < candidates.size() && keep; ++o) {
-          if (o == k || !(candidates[o].distance < r) || !precedes(candidates, o, k)) continue;
-          const bool shadows = c.feature.region != ClosestPoint::Region::face &&
-                               contains(tris[candidates[o].triangle], c.feature);
-          keep = !shadows && (candidates[o].cp.point - c.cp.point).norm() > same_point;
-        }
-        if (keep) contacts.push_back(k);
-      }
-      if (contacts.empty()) continue;
-
-      // With several contacts (the sphere in a concave fold of the membrane) the friction
-      // history belongs to the deepest one and the others are frictionless: one shear history
-      // per (sphere, membrane) pair, as the history key prescribes.
-      std::size_t deepest = contacts[0];
-      for (const std::size_t k : contacts)
-        if (precedes(candidates, k, deepest)) deepest = k;
-      History& history = history_[p.global_id[i]];
-      history.step = step_;
-
-      for (const std::size_t k : contacts) {
-        const Candidate& c = candidates[k];
-        const auto& tri = tris[c.triangle];
-        const auto& lambda = c.cp.weights;
-        // Normal from the membrane (body A) to the sphere (body B); for a centre on the surface
-        // itself, the inward normal of the triangle.
-        const Vec3 normal =
-            c.distance > 0.0
-                ? Vec3((x - c.cp.point) / c.distance)
-                : Vec3(-(xn[tri[1]] - xn[tri[0]]).cross(xn[tri[2]] - xn[tri[0]]).normalized());
+        const auto& lambda = c.weights;
         // Velocity of the membrane's material point under the contact, sum lambda_i v_i. A force
         // F there, shared as lambda_i F, accelerates that point by sum lambda_i (lambda_i F/m_i),
         // so the membrane's effective mass at the point is m_w = 1/sum(lambda_i^2/m_i).
@@ -407,18 +462,22 @@ void SphereMembraneContact::compute(dem::ParticleStore& p, const MembraneSurface
           v_wall += lambda[n] * vn[tri[n]];
           inv_wall_mass += lambda[n] * lambda[n] / mn[tri[n]];
         }
-        const Vec3 arm = c.cp.point - x;
+        const Vec3 arm = c.point - x;
         dem::ContactKinematics kin;
-        kin.normal = normal;
-        kin.overlap = r - c.distance;
+        kin.normal = c.normal;
+        kin.overlap = p.radius[i] - c.distance;
         kin.relative_velocity = p.velocity[i] + p.angular_velocity[i].cross(arm) - v_wall;
         kin.mass_eff = 1.0 / (p.inv_inertial_mass[i] + inv_wall_mass);
-        const bool frictional = k == deepest;
-        kin.friction = frictional ? settings_.friction : 0.0;
+        kin.friction = c.frictional ? settings_.friction : 0.0;
         Vec3 no_history = Vec3::Zero();
+        Vec3* shear_force = &no_history;
+        if (c.frictional) {
+          History& history = history_[p.global_id[i]];
+          history.step = step_;
+          shear_force = &history.shear_force;
+        }
         const dem::ContactResult res = dem::resolve_contact<dem::LinearSpring>(
-            frictional ? friction_coefficients : normal_only, kin, dt, settings_.viscous_ratio,
-            frictional ? history.shear_force : no_history);
+            c.frictional ? friction_coefficients : normal_only, kin, dt, settings_.viscous_ratio, *shear_force);
 
         const Vec3& f = res.force_on_b;
         p.force[i] += f;
@@ -426,7 +485,7 @@ void SphereMembraneContact::compute(dem::ParticleStore& p, const MembraneSurface
         if (settings_.record_contacts) grain_contacts_.push_back({p.global_id[i], arm, f});
         // Force-consistent reactions f_i = -lambda_i F: they sum to -F, and since
         // sum lambda_i x_i = x_c their moment about the contact point vanishes.
-        const double fn = std::abs(f.dot(normal));
+        const double fn = std::abs(f.dot(c.normal));
         for (std::size_t n = 0; n < 3; ++n) {
           nodal_forces[tri[n]] -= lambda[n] * f;
           nodal_normal_forces_[tri[n]] += lambda[n] * fn;
@@ -436,7 +495,6 @@ void SphereMembraneContact::compute(dem::ParticleStore& p, const MembraneSurface
         strain_energy_ += res.strain_energy;
         slip_dissipation_ += res.slip_dissipation;
       }
-    }
   }
 
   // Particles not in contact this step lose their history.

@@ -8,6 +8,7 @@
 #include <array>
 #include <cstdint>
 #include <stdexcept>
+#include <string>
 #include <unordered_map>
 #include <vector>
 
@@ -55,6 +56,17 @@ struct SphereMembraneSettings {
 class MembranePenetration : public std::runtime_error {
  public:
   using std::runtime_error::runtime_error;
+};
+
+// A sphere-triangle contact found by the narrow phase of a compute, before its force.
+struct MembraneContactGeometry {
+  std::size_t particle;             // index in the particle store
+  unsigned triangle;
+  Vec3 point;                       // closest point on the triangle [m]
+  std::array<double, 3> weights;    // its barycentric weights
+  Vec3 normal;                      // unit, from the membrane to the sphere centre
+  double distance;                  // of the centre from the point [m]
+  bool frictional;                  // the particle's deepest contact, which holds its shear history
 };
 
 class SphereMembraneContact {
@@ -117,6 +129,15 @@ class SphereMembraneContact {
   };
   bool lists_hold(const dem::ParticleStore& p, const MembraneSurface& surface) const;
   void build_lists(const dem::ParticleStore& p, const MembraneSurface& surface);
+
+  // The narrow phase on all threads: fills found_, throws MembranePenetration for the first
+  // particle (in index order) whose centre has crossed the membrane.
+  void find_contacts(const dem::ParticleStore& p, const MembraneSurface& surface);
+  struct ThreadContacts {
+    std::vector<MembraneContactGeometry> contacts;  // in particle order
+    std::string penetration;                        // message of the first crossing found, or empty
+  };
+  std::vector<ThreadContacts> found_;
 
   struct History {
     Vec3 shear_force = Vec3::Zero();  // on the sphere [N]
