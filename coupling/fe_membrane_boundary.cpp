@@ -120,8 +120,12 @@ void FeMembraneBoundary::advance(double dt) {
   const auto& v = membrane_->velocities();
   const auto [z_bottom, z_top] = face_heights();
   const double v_bottom = v[membrane_->ring_nodes(0).front()][2], v_top = v[membrane_->ring_nodes(1).front()][2];
+  // Nodes clear of the platens' radius (most of the sleeve) are passed over on their squared
+  // radius; the 1e-12 margin leaves the hypot below to decide the nodes within round-off of it.
+  const double clear_radius2 = radius_ * radius_ * (1.0 + 1e-12);
   for (unsigned n = 0; n < membrane_->n_nodes(); ++n) {
     if (membrane_->is_constrained(n, 0)) continue;  // a ring node, clamped
+    if (x[n][0] * x[n][0] + x[n][1] * x[n][1] > clear_radius2) continue;
     const double depth_side = radius_ - std::hypot(x[n][0], x[n][1]);
     if (depth_side <= 0.0) continue;
     const double depth_top = x[n][2] - z_top, depth_bottom = z_bottom - x[n][2];
