@@ -85,6 +85,7 @@ class SphereMembraneContact {
 
   std::size_t contact_count() const { return contact_count_; }         // contacts of the last compute
   std::uint64_t broad_phase_builds() const { return list_builds_; }    // candidate-list builds so far
+  std::size_t candidate_count() const { return lists_.triangles.size(); }  // in the current lists, all particles
   double normal_force_sum() const { return normal_force_sum_; }        // sum of |F_n| of the last compute [N]
   double strain_energy() const { return strain_energy_; }              // sum 1/2 k U^2 + 1/2 |F_s|^2/k_s [J]
   double slip_dissipation() const { return slip_dissipation_; }        // of the last compute [J]

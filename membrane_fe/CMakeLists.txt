@@ -11,6 +11,6 @@ add_library(membrane_fe
   output.cpp
 )
 target_include_directories(membrane_fe PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(membrane_fe PUBLIC Eigen3::Eigen)
+target_link_libraries(membrane_fe PUBLIC Eigen3::Eigen OpenMP::OpenMP_CXX)
 demfe_target_options(membrane_fe)
 demfe_use_dealii(membrane_fe)

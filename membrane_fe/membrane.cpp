@@ -16,6 +16,9 @@
 namespace demfe::membrane_fe {
 
 namespace {
+// Below this many triangles the element forces are computed on one thread: on two threads the
+// main job's sleeve (1768 triangles) was slower, the reference specimen's (9480) faster.
+constexpr std::size_t kParallelTriangles = 4096;
 
 Eigen::Vector3d to_eigen(const dealii::Tensor<1, 3>& t) { return {t[0], t[1], t[2]}; }
 dealii::Tensor<1, 3> to_tensor(const Eigen::Vector3d& v) {
@@ -82,17 +85,27 @@ Membrane::Membrane(const dealii::Triangulation<2, 3>& reference, const MembraneP
   }
   // Edge neighbours of every triangle, for the fold check in compute_forces.
   std::map<std::pair<unsigned int, unsigned int>, unsigned int> first_on_edge;
-  triangle_neighbours_.assign(mesh_.triangles.size(), {});
+  triangle_neighbours_.assign(mesh_.triangles.size(), {{0, 0, 0}});
+  neighbour_counts_.assign(mesh_.triangles.size(), 0);
   for (unsigned int t = 0; t < mesh_.triangles.size(); ++t)
     for (int e = 0; e < 3; ++e) {
       const unsigned int a = mesh_.triangles[t][e], b = mesh_.triangles[t][(e + 1) % 3];
       const auto [it, inserted] = first_on_edge.emplace(std::minmax(a, b), t);
       if (!inserted) {
-        triangle_neighbours_[t].push_back(it->second);
-        triangle_neighbours_[it->second].push_back(t);
+        triangle_neighbours_[t][neighbour_counts_[t]++] = it->second;
+        triangle_neighbours_[it->second][neighbour_counts_[it->second]++] = t;
       }
     }
   current_normals_.resize(mesh_.triangles.size());
+  // Corners (3 t + a) of every node, in ascending triangle order, for the gather of the forces.
+  node_corner_start_.assign(n_nodes() + 1, 0);
+  for (const auto& tri : mesh_.triangles)
+    for (const unsigned int node : tri) ++node_corner_start_[node + 1];
+  for (unsigned int k = 0; k < n_nodes(); ++k) node_corner_start_[k + 1] += node_corner_start_[k];
+  node_corners_.resize(3 * mesh_.triangles.size());
+  std::vector<std::size_t> next(node_corner_start_.begin(), node_corner_start_.end() - 1);
+  for (std::size_t t = 0; t < mesh_.triangles.size(); ++t)
+    for (std::size_t a = 0; a < 3; ++a) node_corners_[next[mesh_.triangles[t][a]]++] = 3 * t + a;
 }
 
 void Membrane::grow_reference(unsigned int t) {
@@ -376,46 +389,82 @@ TriangleNodes Membrane::reference_triangle_positions(unsigned int t) const {
 
 void Membrane::compute_forces(double time) {
   const double p = pressure(time);
-  for (auto& f : forces_) f = dealii::Tensor<1, 3>();
-  for (auto& f : pressure_forces_) f = dealii::Tensor<1, 3>();
-  double elastic = 0.0, min_ratio = std::numeric_limits<double>::max();
-  unsigned int inverted = 0, first_inverted = 0;
-  TriangleForces fe;
-  for (unsigned int t = 0; t < references_.size(); ++t) {
+  const std::size_t nt = references_.size();
+  element_forces_.resize(nt);
+  element_pressure_forces_.resize(nt);
+  element_energy_.resize(nt);
+  element_area_ratio_.resize(nt);
+  element_loaded_.resize(nt);
+  // Each triangle's corner forces depend on its own nodes only, so the triangles run on all
+  // threads; nothing in here throws (a collapsed triangle is reported below, in order).
+  const auto element = [&](std::size_t t) {
     const TriangleReference& ref = references_[t];
-    const TriangleNodes x = triangle_positions(t);
+    const TriangleNodes x = triangle_positions(static_cast<unsigned int>(t));
     const Eigen::Vector3d twice_area = (x.col(1) - x.col(0)).cross(x.col(2) - x.col(0));
     const double area_ratio = 0.5 * twice_area.norm() / ref.area;
-    min_ratio = std::min(min_ratio, area_ratio);
+    element_area_ratio_[t] = area_ratio;
     current_normals_[t] = twice_area.normalized();
-    if (!(area_ratio > 1e-6))
-      throw std::runtime_error("membrane triangle " + std::to_string(t) + " has collapsed: area ratio " +
-                               format_number(area_ratio) + " at time " + format_number(time));
-    elastic += internal_forces(ref, x, material_, parameters_.thickness, fe);
-    for (int a = 0; a < 3; ++a) forces_[ref.nodes[a]] += to_tensor(fe.col(a));
-    const std::array<double, 3> p_t = {corrected_pressure(t, 0, p), corrected_pressure(t, 1, p), corrected_pressure(t, 2, p)};
+    element_loaded_[t] = 0;
+    if (!(area_ratio > 1e-6)) return;
+    element_energy_[t] = internal_forces(ref, x, material_, parameters_.thickness, element_forces_[t]);
+    const unsigned int tu = static_cast<unsigned int>(t);
+    const std::array<double, 3> p_t = {corrected_pressure(tu, 0, p), corrected_pressure(tu, 1, p),
+                                       corrected_pressure(tu, 2, p)};
     if (p_t[0] != 0.0 || p_t[1] != 0.0 || p_t[2] != 0.0) {
       // Dead load: the pressure on the reference surface, fixed in direction and magnitude.
-      const TriangleNodes& surface = parameters_.pressure_load == PressureLoad::follower ? x : reference_triangle_positions(t);
+      const TriangleNodes surface =
+          parameters_.pressure_load == PressureLoad::follower ? x : reference_triangle_positions(tu);
       // Each corner takes its share of the load at its own corrected pressure.
       const bool uniform = p_t[0] == p_t[1] && p_t[1] == p_t[2];
       const TriangleForces fp = pressure_forces(surface, p_t[0]);
-      for (int a = 0; a < 3; ++a) {
-        const Eigen::Vector3d f = uniform || a == 0 ? Eigen::Vector3d(fp.col(a)) : Eigen::Vector3d(pressure_forces(surface, p_t[a]).col(a));
-        pressure_forces_[ref.nodes[a]] += to_tensor(f);
-      }
+      for (int a = 0; a < 3; ++a)
+        element_pressure_forces_[t].col(a) =
+            uniform || a == 0 ? Eigen::Vector3d(fp.col(a)) : Eigen::Vector3d(pressure_forces(surface, p_t[a]).col(a));
+      element_loaded_[t] = 1;
     }
+  };
+  const bool parallel = nt > kParallelTriangles;
+#pragma omp parallel for schedule(static) if (parallel)
+  for (std::size_t t = 0; t < nt; ++t) element(t);
+
+  double elastic = 0.0, min_ratio = std::numeric_limits<double>::max();
+  for (std::size_t t = 0; t < nt; ++t) {
+    min_ratio = std::min(min_ratio, element_area_ratio_[t]);
+    if (!(element_area_ratio_[t] > 1e-6))
+      throw std::runtime_error("membrane triangle " + std::to_string(t) + " has collapsed: area ratio " +
+                               format_number(element_area_ratio_[t]) + " at time " + format_number(time));
+    elastic += element_energy_[t];
+  }
+  // Each node gathers its corners in ascending triangle order, the order of a serial sweep
+  // over the triangles, so the sums do not depend on the thread count.
+#pragma omp parallel for schedule(static) if (parallel)
+  for (std::size_t n = 0; n < node_corner_start_.size() - 1; ++n) {
+    dealii::Tensor<1, 3> f, fp;
+    for (std::size_t e = node_corner_start_[n]; e < node_corner_start_[n + 1]; ++e) {
+      const std::size_t t = node_corners_[e] / 3;
+      const int a = static_cast<int>(node_corners_[e] % 3);
+      f += to_tensor(element_forces_[t].col(a));
+      if (element_loaded_[t]) fp += to_tensor(element_pressure_forces_[t].col(a));
+    }
+    forces_[n] = f;
+    pressure_forces_[n] = fp;
   }
   // Inverted: the triangle faces against the surface around it, its normal pointing away from
   // the sum of its edge neighbours' normals (a node pushed through the opposite edge, or a sheet
   // folded flat onto itself). Against the reference normal instead, a sleeve lying flat on a
   // platen face (turned by 90 degrees, as next to the end rings at large strain) would count.
-  for (unsigned int t = 0; t < references_.size(); ++t) {
+  unsigned int inverted = 0, first_inverted = static_cast<unsigned int>(nt);
+#pragma omp parallel for schedule(static) reduction(+ : inverted) reduction(min : first_inverted) if (parallel)
+  for (std::size_t t = 0; t < nt; ++t) {
     Eigen::Vector3d around = Eigen::Vector3d::Zero();
-    for (const unsigned int u : triangle_neighbours_[t]) around += current_normals_[u];
-    if (triangle_neighbours_[t].empty()) around = references_[t].normal;
-    if (current_normals_[t].dot(around) <= 0.0 && inverted++ == 0) first_inverted = t;
+    for (unsigned int k = 0; k < neighbour_counts_[t]; ++k) around += current_normals_[triangle_neighbours_[t][k]];
+    if (neighbour_counts_[t] == 0) around = references_[t].normal;
+    if (current_normals_[t].dot(around) <= 0.0) {
+      ++inverted;
+      first_inverted = std::min(first_inverted, static_cast<unsigned int>(t));
+    }
   }
+  if (inverted == 0) first_inverted = 0;
   double bending = 0.0;
   HingeForces fh;
   for (const Hinge& hinge : hinges_) {
@@ -500,11 +549,15 @@ double Membrane::stable_time_step() const {
   // under tension-field theory, and the step a tenth of what it needs to be (measured in the
   // main job's shear, docs/triaxial.md).
   // The second bound is cached per triangle (reference_stiffness_bound_).
+  // The triangles' bounds are independent and their maximum does not depend on the order: on
+  // all threads above kParallelTriangles.
   double omega_squared_max = 0.0;
-  Eigen::SelfAdjointEigenSolver<TriangleStiffness> eig;
-  for (unsigned int t = 0; t < references_.size(); ++t) {
+  const std::size_t nt = references_.size();
+#pragma omp parallel for schedule(static) reduction(max : omega_squared_max) if (nt > kParallelTriangles)
+  for (std::size_t t = 0; t < nt; ++t) {
     const TriangleReference& ref = references_[t];
-    eig.compute(internal_stiffness(ref, triangle_positions(t), material_, parameters_.thickness),
+    Eigen::SelfAdjointEigenSolver<TriangleStiffness> eig;
+    eig.compute(internal_stiffness(ref, triangle_positions(static_cast<unsigned int>(t)), material_, parameters_.thickness),
                 Eigen::EigenvaluesOnly);
     double lambda_max = eig.eigenvalues().maxCoeff();
     if (!reference_stiffness_bound_.empty()) lambda_max = std::max(lambda_max, reference_stiffness_bound_[t]);

@@ -249,8 +249,16 @@ class Membrane {
   std::vector<double> reference_stiffness_bound_;
   double reference_stiffness_bound(unsigned int triangle) const;
   std::vector<Hinge> hinges_;
-  std::vector<std::vector<unsigned int>> triangle_neighbours_;  // across each shared edge
+  std::vector<std::array<unsigned int, 3>> triangle_neighbours_;  // across each shared edge, the first
+  std::vector<unsigned char> neighbour_counts_;                    // neighbour_counts_[t] of them
   std::vector<Eigen::Vector3d> current_normals_;              // unit, from the last compute_forces
+  // Per triangle, from the last compute_forces: corner forces of the elastic law and of the
+  // cell pressure (loaded: the pressure is not zero on it), energy, area ratio.
+  std::vector<TriangleForces> element_forces_, element_pressure_forces_;
+  std::vector<double> element_energy_, element_area_ratio_;
+  std::vector<char> element_loaded_;  // char, not bool: written from several threads
+  // The corners 3 t + a of node n, ascending: node_corners_[node_corner_start_[n] .. [n + 1]).
+  std::vector<std::size_t> node_corner_start_, node_corners_;
   std::vector<double> masses_;
   std::vector<dealii::Point<3>> positions_;
   std::vector<dealii::Tensor<1, 3>> velocities_;

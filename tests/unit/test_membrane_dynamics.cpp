@@ -9,6 +9,8 @@
 #include <cstdio>
 #include <memory>
 
+#include <omp.h>
+
 #include "membrane_fe/membrane.h"
 #include "membrane_fe/sleeve.h"
 #include "tests/unit/sleeve_fixtures.h"
@@ -248,4 +250,43 @@ TEST(MembraneGuard, FoldedTriangleIsCountedAsInverted) {
   fresh->set_state(s);
   EXPECT_EQ(fresh->inverted_triangles(), m->inverted_triangles());
   EXPECT_EQ(fresh->positions()[tri[0]], m->positions()[tri[0]]);
+}
+
+TEST(MembraneThreads, ElementForcesDoNotDependOnTheThreadCount) {
+  // Above 4096 triangles the element forces run on all threads and each node gathers its corners
+  // in triangle order, the order of the serial sweep: the nodal forces, the elastic energy and
+  // the area and fold counts must come out bit for bit the same on one thread and on two.
+  dealii::Triangulation<2, 3> tria;
+  make_sleeve(tria, sleeve_with_segments(R, 4.0 * R, 64));
+  MembraneParameters p;
+  p.young_modulus = 3.0 * mu;
+  p.thickness = H;
+  p.density = rho;
+  p.wrinkling = Wrinkling::tension_field;
+  Membrane m(tria, p);
+  ASSERT_GT(m.triangles().size(), 4096u);
+  m.set_pressure([](double) { return 1.0e4; });
+  // A deformed state, stretched here and crumpled there, so that taut, wrinkled and slack
+  // triangles all occur: each node moved by a smooth field plus a node-dependent jitter.
+  auto x = m.positions();
+  for (unsigned int n = 0; n < x.size(); ++n) {
+    const double jitter = 2e-4 * std::sin(12.9898 * n) * std::cos(78.233 * n);
+    x[n][0] *= 1.0 + 0.05 * std::sin(x[n][2] / R) + jitter / R;
+    x[n][1] *= 1.0 + 0.05 * std::sin(x[n][2] / R) - jitter / R;
+    x[n][2] *= 1.0 - 0.1 * std::cos(3.0 * x[n][0] / R);
+  }
+  m.set_positions(x);
+  const int threads_before = omp_get_max_threads();
+  omp_set_num_threads(1);
+  m.compute_forces(0.0);
+  const auto serial_forces = m.forces();
+  const double serial_elastic = m.energy().elastic, serial_ratio = m.min_area_ratio();
+  omp_set_num_threads(2);
+  m.compute_forces(0.0);
+  omp_set_num_threads(threads_before);
+  for (unsigned int n = 0; n < serial_forces.size(); ++n)
+    for (unsigned int c = 0; c < 3; ++c) ASSERT_EQ(m.forces()[n][c], serial_forces[n][c]) << "node " << n;
+  EXPECT_EQ(m.energy().elastic, serial_elastic);
+  EXPECT_EQ(m.min_area_ratio(), serial_ratio);
+  EXPECT_GT(serial_elastic, 0.0);  // the state is deformed, so the comparison is not of zeros
 }

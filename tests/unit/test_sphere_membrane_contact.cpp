@@ -9,6 +9,9 @@
 #include <cmath>
 #include <cstdio>
 #include <random>
+#include <string>
+
+#include <omp.h>
 
 #include "coupling/sphere_membrane_contact.h"
 #include "dem/breakage.h"
@@ -608,6 +611,65 @@ TEST(SphereMembraneContact, SkinKeepsCandidatesWithoutChangingTheForces) {
   EXPECT_LT(min_contacts + 50, max_contacts);      // contacts did open and close
   std::printf("[ measured ] list builds with the skin: %llu of %d steps; contacts %zu..%zu\n",
               static_cast<unsigned long long>(with_skin.broad_phase_builds()), steps, min_contacts, max_contacts);
+}
+
+// Above 2048 candidate triangles the narrow phase runs on all threads, each on a contiguous range
+// of particles, and the forces are applied serially in particle order: over 40 steps of sliding
+// frictional contact the forces, torques and nodal reactions on two threads must be those of one
+// thread bit for bit, and a sphere outside the membrane must be reported by the same (lowest)
+// particle index.
+TEST(SphereMembraneContact, TwoThreadsGiveTheForcesOfOne) {
+  Mesh mesh;
+  ParticleStore p;
+  cylinder_with_spheres(mesh, p);
+  ParticleStore q = p;
+  SphereMembraneSettings s = stiff(0.3);
+  s.skin_fraction = 8.0;  // long candidate lists: well above the threshold of the parallel sweep
+  SphereMembraneContact one(s), two(s);
+  std::vector<Vec3> nodal_one, nodal_two;
+  const int threads_before = omp_get_max_threads();
+  for (int k = 0; k < 40; ++k) {
+    for (std::size_t i = 0; i < p.size(); ++i) {
+      const double rho = std::hypot(p.position[i].x(), p.position[i].y());
+      const double angle = std::atan2(p.position[i].y(), p.position[i].x()) + 2e-3 * (i % 2 ? 1.0 : -1.0);
+      p.position[i] = q.position[i] = Vec3(rho * std::cos(angle), rho * std::sin(angle), p.position[i].z());
+      p.force[i].setZero();
+      p.torque[i].setZero();
+      q.force[i].setZero();
+      q.torque[i].setZero();
+    }
+    omp_set_num_threads(1);
+    one.compute(p, mesh.surface(), 1e-4, nodal_one);
+    omp_set_num_threads(2);
+    two.compute(q, mesh.surface(), 1e-4, nodal_two);
+    omp_set_num_threads(threads_before);
+    ASSERT_GT(two.candidate_count(), 2048u);
+    ASSERT_EQ(one.contact_count(), two.contact_count());
+    for (std::size_t i = 0; i < p.size(); ++i) {
+      ASSERT_EQ(p.force[i], q.force[i]) << "particle " << i << " at step " << k;
+      ASSERT_EQ(p.torque[i], q.torque[i]) << "particle " << i << " at step " << k;
+    }
+    for (std::size_t n = 0; n < nodal_one.size(); ++n) ASSERT_EQ(nodal_one[n], nodal_two[n]) << "node " << n;
+    ASSERT_EQ(one.strain_energy(), two.strain_energy());
+  }
+  EXPECT_GT(two.contact_count(), 500u);
+  // Two centres pushed just past the wall, one early and one late in the particle order (so in
+  // the ranges of different threads): the error names the first.
+  const std::size_t early = 10, late = p.size() - 10;
+  for (const std::size_t i : {early, late}) {
+    const Vec3 x = q.position[i];
+    const double rho = std::hypot(x.x(), x.y());
+    q.position[i] = Vec3(x.x(), x.y(), 0.0) * ((0.5 + 0.2 * q.radius[i]) / rho) + Vec3(0.0, 0.0, x.z());
+  }
+  omp_set_num_threads(2);
+  try {
+    two.compute(q, mesh.surface(), 1e-4, nodal_two);
+    ADD_FAILURE() << "no MembranePenetration";
+  } catch (const MembranePenetration& e) {
+    EXPECT_NE(std::string(e.what()).find("particle " + std::to_string(q.global_id[early]) + " "), std::string::npos)
+        << e.what();
+  }
+  omp_set_num_threads(threads_before);
 }
 
 // A grain pressed by the membrane onto a platen is loaded diametrically: with the membrane's
