@@ -707,8 +707,9 @@ std::vector<std::string> Scene::effects_table() const {
     t.push_back(row("penetration",
                     "N = sigma3 d_mean/(E t) = " + fmt(n) + ": about (d_mean/8) N^(1/3) = " +
                         fmt(membrane_grain_diameter_ / 8.0 * std::cbrt(n)) + " m into the surface voids" +
-                        (n > 1.0 ? " (warning: above 1 the sleeve wraps the grains and folds; raise "
-                                   "FE membrane/Young modulus or thickness)"
+                        (n > 1.0 ? " (warning: above 1 the sleeve wraps the grains and may fold; it needs elements "
+                                   "of d_mean/4 or less and FE membrane/wrinkling = none, and above about 2 a "
+                                   "stiffer or thicker sleeve: docs/robustness.md)"
                                  : std::string())));
     t.push_back(row("membrane contact", "k_n = " + fmt(membrane_contact_stiffness_) + " N/m" +
                                             (prm_.membrane_contact.normal_stiffness > 0.0 ? "" : " (automatic)") +
@@ -1272,8 +1273,13 @@ RunStatus Scene::run(const RunOptions& options) {
              std::to_string(membrane_->inverted_triangles()) + " triangles folded over, the first at (" + fmt(c.x()) +
              ", " + fmt(c.y()) + ", " + fmt(c.z()) + ") m (platens at z = " + fmt(w[bottom_wall_].point.z()) + " and " +
              fmt(w[top_wall_].point.z()) + " m; smallest area ratio " +
-             fmt(membrane_->min_area_ratio()) + ") (lower FE membrane/element size or Numerics/time step "
-             "safety, raise FE membrane/damping, or use FE membrane/wrinkling = tension field)";
+             fmt(membrane_->min_area_ratio()) + ") " +
+             (membrane_penetration_number_ > 1.0
+                  ? "(the sleeve is soft for its pressure, N = sigma3 d_mean/(E t) = " + fmt(membrane_penetration_number_) +
+                        ": use elements of d_mean/4 or less with FE membrane/wrinkling = none, or raise FE "
+                        "membrane/Young modulus or thickness)"
+                  : std::string("(lower FE membrane/element size or Numerics/time step safety, raise FE "
+                                "membrane/damping, or use FE membrane/wrinkling = tension field)"));
     }
     if (what.empty()) return;
     throw RunFailure("stability guard: " + what + "; " +

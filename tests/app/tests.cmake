@@ -232,6 +232,21 @@ add_test(NAME app.hardcase_membrane_stiff
     --set "FE membrane/pressure correction=membrane tension" --set "Triaxial/tolerance=0.05"
     --set "Numerics/guard interval=1")
 set_tests_properties(app.hardcase_membrane_stiff PROPERTIES LABELS "app;hardcase" TIMEOUT ${DEMFE_APP_TIMEOUT})
+# A very soft sleeve: E = 0.35 MPa, a quarter of latex's stiffness, at 100 kPa (sigma3 d/(E t)
+# = 1.9: the sleeve wraps the grains), every guard at every step. It holds with elements of
+# 0.5 mm (d/4) and the elastic law carrying the compression (wrinkling = none); measured
+# 2026-12-21 (16 s): membrane contacts 101.4 kPa, platens 97.6 kPa, smallest area ratio 0.83.
+# With the scene's 0.75 mm elements it folds at the top platen's corner, and with the tension
+# field a slack triangle on the platen's side collapses and flips (at 0.75 and at 0.4 mm); at
+# E = 0.23 MPa (N = 2.9) 0.4 mm elements fold at the corner too (docs/robustness.md).
+add_test(NAME app.hardcase_membrane_soft
+  COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/tools/check_hard_case.py
+    ${CMAKE_CURRENT_BINARY_DIR}/app_runs/hardcase_membrane_soft --stage-tolerance 0.05 --demfe $<TARGET_FILE:demfe>
+    --scene ${_app}/triaxial_hydrostatic_short.prm --set "FE membrane/Young modulus=3.5e5"
+    --set "FE membrane/element size=0.0005" --set "FE membrane/wrinkling=none"
+    --set "FE membrane/pressure correction=membrane tension" --set "Triaxial/tolerance=0.05"
+    --set "Numerics/guard interval=1")
+set_tests_properties(app.hardcase_membrane_soft PROPERTIES LABELS "app;hardcase" TIMEOUT ${DEMFE_APP_TIMEOUT})
 # Two threads on 4000 grains (the parallel loops run: more than 4096 items): the killed and
 # resumed run equals the uninterrupted one bit for bit, so the result depends neither on the
 # interruption nor on how the threads were scheduled.
@@ -255,15 +270,16 @@ foreach(_case "relaxed;20000;about 0\\.[0-9]+\n$"
       -P ${CMAKE_CURRENT_SOURCE_DIR}/app/expect_input_error.cmake)
   set_tests_properties(app.too_dense_specimen_${_name} PROPERTIES LABELS app TIMEOUT 120)
 endforeach()
-# The inverted-membrane guard end to end: a very soft sleeve (E = 0.1 MPa) at 100 kPa folds in
-# the pressure ramp (docs/robustness.md: above sigma3 d/(E t) of about 0.5 the sleeve creases into
-# the voids and the platen's corner); the run stops there, naming the fold. When the membrane
-# learns to carry this case (elements of the sleeve's thickness), this test must change.
+# The inverted-membrane guard end to end: a very soft sleeve (E = 0.1 MPa) at 100 kPa, with the
+# scene's 0.75 mm tension-field elements (sigma3 d/(E t) = 6.7, docs/robustness.md: the sleeve
+# creases into the voids and at the platen's corner), folds in the pressure ramp; the run stops
+# there, naming the fold and, the sleeve being soft for its pressure, the knobs that hold it.
+# When the membrane learns to carry this case, this test must change.
 add_test(NAME app.guard_inverted_membrane
   COMMAND ${CMAKE_COMMAND} -DDEMFE=$<TARGET_FILE:demfe> -DSCENE=${_app}/triaxial_hydrostatic_short.prm
     -DRUN_DIR=${CMAKE_CURRENT_BINARY_DIR}/app_runs/guard_inverted_membrane
     "-DEXTRA=--set \"FE membrane/Young modulus=1e5\""
-    "-DREGEX=stability guard: inverted membrane at step [0-9]+: [0-9]+ triangles folded over, the first at"
+    "-DREGEX=stability guard: inverted membrane at step [0-9]+: [0-9]+ triangles folded over, the first at .*the sleeve is soft for its pressure, N = sigma3 d_mean/.E t. = 6.6[0-9]*: use elements of d_mean/4 or less"
     -P ${CMAKE_CURRENT_SOURCE_DIR}/app/expect_run_failure.cmake)
 set_tests_properties(app.guard_inverted_membrane PROPERTIES LABELS "app;robustness" TIMEOUT ${DEMFE_APP_TIMEOUT})
 # Interrupted with SIGTERM twice (as by `kill` or a batch system's time limit): each process
