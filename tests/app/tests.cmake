@@ -304,6 +304,17 @@ add_test(NAME app.critical_state
     ${PROJECT_SOURCE_DIR}/scripts/critical_state.py ${CMAKE_CURRENT_BINARY_DIR}/app_runs/critical_state)
 set_tests_properties(app.critical_state PROPERTIES LABELS app TIMEOUT 120)
 
+# Breakage, particle count and surface area of a crushing series (scripts/crushing_series.py) on
+# the short crushable triaxial run: the area followed through the breakage log must equal the
+# final packing's, and logs that disagree with the run must be refused.
+set_tests_properties(app.triaxial_crushing_increments_short PROPERTIES FIXTURES_SETUP crushing_triaxial_run)
+add_test(NAME app.crushing_series
+  COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/tools/check_crushing_series.py
+    ${PROJECT_SOURCE_DIR}/scripts/crushing_series.py
+    ${CMAKE_CURRENT_BINARY_DIR}/app_runs/triaxial_crushing_increments_short
+    ${CMAKE_CURRENT_BINARY_DIR}/app_runs/crushing_series)
+set_tests_properties(app.crushing_series PROPERTIES LABELS app TIMEOUT 120 FIXTURES_REQUIRED crushing_triaxial_run)
+
 # The membrane-property study driver (scripts/membrane_study.py) on the short shear scene.
 add_test(NAME app.membrane_study_driver
   COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/tools/check_membrane_study.py
