@@ -15,7 +15,8 @@ equal fragments (Breakage/fragments) gains n pi (d n^(-1/3))^2 - pi d^2, so A(t)
 of the gains up to t, A_0 from packing_initial.csv. Where the run wrote packing_final.csv (it
 ran to its end) A at the end is checked against that packing's own area, and the particle count
 N_0 + (n - 1) x breakages against the history's; a mismatch is an error (the log and the
-packing disagree). Axial strain of a breakage: the history's eps_a interpolated at its time.
+packing disagree). A run still going may be read: the splits logged after its last history row
+are left out. Axial strain of a breakage: the history's eps_a interpolated at its time.
 Writes OUT_DIR/crushing_series.csv, crushing_series.md, crushing_series_eps_a.png (breakages,
 particles and surface area ratio against eps_a, one line per run) and
 crushing_series_pressure.png (breakages in consolidation and at each --at-strain against sigma3).
@@ -89,7 +90,10 @@ def analyse(label, run_dir, strains):
     if not history or "breakages" not in history[0]:
         raise InputError(f"{run_dir}/history.csv: no breakages column (not a crushing run)")
     stages = read_csv(os.path.join(run_dir, "stages.csv"))
-    log = read_csv(os.path.join(run_dir, "breakages.csv"))
+    # A run still going writes its breakage log ahead of its history: the splits after the last
+    # history row are left for the next call.
+    t_last = float(history[-1]["time_s"])
+    log = [b for b in read_csv(os.path.join(run_dir, "breakages.csv")) if float(b["time_s"]) <= t_last]
     n_frag = int(scene_entry(run_dir, "fragments", "2"))
     area0, count0 = packing_area_and_count(os.path.join(run_dir, "packing_initial.csv"))
     consolidated_step = int(float(stages[0]["step"])) if stages else None
