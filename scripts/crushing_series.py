@@ -96,10 +96,7 @@ def analyse(label, run_dir, strains):
     log = [b for b in read_csv(os.path.join(run_dir, "breakages.csv")) if float(b["time_s"]) <= t_last]
     n_frag = int(scene_entry(run_dir, "fragments", "2"))
     area0, count0 = packing_area_and_count(os.path.join(run_dir, "packing_initial.csv"))
-    consolidated_step = int(float(stages[0]["step"])) if stages else None
-    t_consolidated = None
-    if consolidated_step is not None:
-        t_consolidated = next(float(r["time_s"]) for r in history if int(float(r["step"])) >= consolidated_step)
+    t_consolidated = float(stages[0]["time_s"]) if stages else None
     # Cumulative (eps_a, breakages, area) after each split, in the log's order (time order).
     gain = n_frag * n_frag ** (-2.0 / 3.0) - 1.0  # per pi d^2
     curve, area = [(0.0, 0, area0)], area0

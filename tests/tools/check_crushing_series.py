@@ -6,7 +6,7 @@
 The table's surface area at the end, times the initial packing's area, must equal the area of the
 run's final packing (to 1e-8: the same radii, the log's printed to 10 digits), and its particle
 count that packing's count; the breakages in consolidation must be the log's splits up to the
-consolidation point; the three PNGs must exist. A run whose log lost a split (so that it no longer
+consolidation point (and stages.csv's count there); the three PNGs must exist. A run whose log lost a split (so that it no longer
 matches the history) and a run whose log has a diameter changed (so that the area no longer matches
 the final packing) must be refused with exit code 2 naming the mismatch.
 """
@@ -52,10 +52,11 @@ def main():
     if int(row["particles_end"]) != len(rows(os.path.join(run_dir, "packing_final.csv"))):
         print(f"particles {row['particles_end']} against the final packing's")
         return 1
-    stage_step = int(float(rows(os.path.join(run_dir, "stages.csv"))[0]["step"]))
-    t_stage = next(float(h["time_s"]) for h in rows(os.path.join(run_dir, "history.csv"))
-                   if int(float(h["step"])) >= stage_step)
-    in_consolidation = sum(1 for b in log if float(b["time_s"]) <= t_stage)
+    stage = rows(os.path.join(run_dir, "stages.csv"))[0]
+    in_consolidation = sum(1 for b in log if float(b["time_s"]) <= float(stage["time_s"]))
+    if in_consolidation != int(stage["breakages"]):
+        print(f"{in_consolidation} splits logged up to the consolidation point, stages.csv counts {stage['breakages']}")
+        return 1
     if int(row["consolidation_breakages"]) != in_consolidation:
         print(f"{row['consolidation_breakages']} breakages in consolidation against {in_consolidation}")
         return 1
