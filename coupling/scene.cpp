@@ -31,6 +31,11 @@ namespace {
 
 // Materials of the system: 0 grains, 1 walls, 2 membrane balls (bonded-ball membrane only).
 constexpr int kMembraneBallMaterial = 2;
+// What holds an FE sleeve soft for its pressure, sigma3 d_mean/(E t) > 1 (measured up to about 2,
+// docs/robustness.md): named in the run summary's warning and in the fold guard's message.
+constexpr const char* kSoftSleeveKnobs =
+    "elements of d_mean/4 or less with FE membrane/wrinkling = none, or a stiffer or thicker sleeve "
+    "(FE membrane/Young modulus or thickness)";
 
 std::atomic<int> g_stop_signal{0};
 extern "C" void on_stop_signal(int sig) { g_stop_signal = sig; }
@@ -707,9 +712,9 @@ std::vector<std::string> Scene::effects_table() const {
     t.push_back(row("penetration",
                     "N = sigma3 d_mean/(E t) = " + fmt(n) + ": about (d_mean/8) N^(1/3) = " +
                         fmt(membrane_grain_diameter_ / 8.0 * std::cbrt(n)) + " m into the surface voids" +
-                        (n > 1.0 ? " (warning: above 1 the sleeve wraps the grains and may fold; it needs elements "
-                                   "of d_mean/4 or less and FE membrane/wrinkling = none, and above about 2 a "
-                                   "stiffer or thicker sleeve: docs/robustness.md)"
+                        (n > 1.0 ? std::string(" (warning: above 1 the sleeve wraps the grains and may fold; up "
+                                               "to about 2 it holds with ") +
+                                       kSoftSleeveKnobs + ", docs/robustness.md)"
                                  : std::string())));
     t.push_back(row("membrane contact", "k_n = " + fmt(membrane_contact_stiffness_) + " N/m" +
                                             (prm_.membrane_contact.normal_stiffness > 0.0 ? "" : " (automatic)") +
@@ -1276,8 +1281,7 @@ RunStatus Scene::run(const RunOptions& options) {
              fmt(membrane_->min_area_ratio()) + ") " +
              (membrane_penetration_number_ > 1.0
                   ? "(the sleeve is soft for its pressure, N = sigma3 d_mean/(E t) = " + fmt(membrane_penetration_number_) +
-                        ": use elements of d_mean/4 or less with FE membrane/wrinkling = none, or raise FE "
-                        "membrane/Young modulus or thickness)"
+                        ": use " + kSoftSleeveKnobs + ")"
                   : std::string("(lower FE membrane/element size or Numerics/time step safety, raise FE "
                                 "membrane/damping, or use FE membrane/wrinkling = tension field)"));
     }
