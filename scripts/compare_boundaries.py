@@ -7,7 +7,10 @@ servo cylinder, ...): the same specimen and procedure, one scene parameter chang
 Per run, from history.csv and stages.csv (shear: the rows after the consolidation point):
   status, wall time, e at the end of consolidation, sigma3 error on the boundary (signed mean
   and largest over the shear rows), peak q and its strain, q at 5 %, the last row's eps_a, q and
-  eps_v; and the failure mode from the grains' cumulative rotations in the particle file nearest
+  eps_v, the brittleness index I_B = q_peak / q_res - 1 with q_res the mean q over the last 1 % of
+  axial strain (0 for a specimen that hardens to the end, ductile; growing with the drop after
+  the peak, brittle; the mean keeps one row caught in a breakage cascade from setting it); and
+  the failure mode from the grains' cumulative rotations in the particle file nearest
   to a common axial strain (--at-strain; default the smallest final strain of the runs):
     rotation_top10_share   share of the total rotation carried by the 10 % most rotated grains
                            (0.1 if all rotate alike; towards 1 as rotation localises)
@@ -17,9 +20,10 @@ Per run, from history.csv and stages.csv (shear: the rows after the consolidatio
     band_inclination_deg   angle of that plane to the horizontal (a Mohr-Coulomb band: 45 +
                            phi/2 degrees), given when the thickness ratio is below 0.3
 Writes OUT_DIR/boundaries.csv, boundaries.md, boundaries_q_eps_a.png (q and eps_v against
-eps_a), boundaries_sigma3.png (sigma3 on the boundary over the applied one against eps_a) and
-boundaries_rotation.png (cumulative rotation in a vertical slice through the axis, one panel per
-run). Histories from before the column was renamed (sigma3_membrane_Pa) are read too.
+eps_a), boundaries_eta_D.png (stress ratio eta = q/p' against the dilatancy D = -d eps_v/d eps_q
+of the history rows: stress-dilatancy), boundaries_sigma3.png (sigma3 on the boundary over the
+applied one against eps_a) and boundaries_rotation.png (cumulative rotation in a vertical slice
+through the axis, one panel per run). Histories from before the column was renamed (sigma3_membrane_Pa) are read too.
 """
 import argparse
 import base64
@@ -49,6 +53,8 @@ class InputError(Exception):
 # Below this thickness ratio the most rotated grains lie in a plane (a shear band); above it
 # they fill the specimen or its rim (barrelling) and the fitted plane means nothing.
 PLANAR = 0.3
+# The residual strength of the brittleness index: the mean q over this last span of axial strain.
+RESIDUAL_STRAIN = 0.01
 
 
 def read_csv(path):
@@ -150,9 +156,11 @@ def analyse(label, run_dir):
         k = max(range(len(q)), key=q.__getitem__)
         err = [sigma3_boundary(r) / float(r["sigma3_Pa"]) - 1.0 for r in shear]
         q5 = value_at(shear, "eps_a", "q_Pa", 0.05)
+        eps_end = float(shear[-1]["eps_a"])
+        q_res = [float(r["q_Pa"]) for r in shear if float(r["eps_a"]) >= eps_end - RESIDUAL_STRAIN]
         res.update({"s3_mean": sum(err) / len(err), "s3_max": max(err, key=abs), "q_peak": q[k],
-                    "eps_peak": float(shear[k]["eps_a"]), "q5": q5, "eps_end": float(shear[-1]["eps_a"]),
-                    "q_end": q[-1], "eps_v_end": float(shear[-1]["eps_v"])})
+                    "eps_peak": float(shear[k]["eps_a"]), "q5": q5, "eps_end": eps_end, "q_end": q[-1],
+                    "eps_v_end": float(shear[-1]["eps_v"]), "brittleness": q[k] / (sum(q_res) / len(q_res)) - 1.0})
     return res
 
 
@@ -187,7 +195,7 @@ def main(argv):
         r["share"], r["thickness"], r["inclination"] = rotation_mode(r["points"], r["rotation"], radius)
     os.makedirs(a.out, exist_ok=True)
     keys = ["label", "boundary", "status", "wall_s", "e_consolidated", "s3_mean", "s3_max", "q_peak", "eps_peak",
-            "q5", "eps_end", "q_end", "eps_v_end", "eps_rot", "share", "thickness", "inclination"]
+            "q5", "eps_end", "q_end", "eps_v_end", "brittleness", "eps_rot", "share", "thickness", "inclination"]
     with open(os.path.join(a.out, "boundaries.csv"), "w", newline="") as f:
         w = csv.writer(f)
         w.writerow(keys)
@@ -209,6 +217,7 @@ def main(argv):
                                                             fmt(r.get("q_end"), ".3f", 1e-6) + ", " +
                                                             fmt(r.get("eps_v_end"), "+.2f", 100, " %"))
                   if r.get("eps_end") is not None else ""),
+                 ("brittleness q_peak / q_res − 1 (q_res: last 1 % of ε_a)", lambda r: fmt(r.get("brittleness"), ".2f")),
                  ("rotations at ε_a", lambda r: fmt(r.get("eps_rot"), ".1f", 100, " %")),
                  ("share of rotation in the top 10 % of grains", lambda r: fmt(r.get("share"), ".2f")),
                  ("their thickness / radius, plane's inclination",
@@ -229,6 +238,16 @@ def main(argv):
         axis.grid(True)
         axis.legend(fontsize=8)
     save(fig, os.path.join(a.out, "boundaries_q_eps_a.png"))
+    fig, ax = plt.subplots()
+    for r in sheared:
+        rows = [x for x in r["shear"] if math.isfinite(float(x["dilatancy"])) and math.isfinite(float(x["eta"]))]
+        ax.plot([float(x["dilatancy"]) for x in rows], [float(x["eta"]) for x in rows], marker=".", ms=3,
+                linestyle="none", label=r["label"])
+    ax.set_xlabel("dilatancy D = -d eps_v / d eps_q [-]")
+    ax.set_ylabel("stress ratio eta = q / p' [-]")
+    ax.grid(True)
+    ax.legend(fontsize=8)
+    save(fig, os.path.join(a.out, "boundaries_eta_D.png"))
     fig, ax = plt.subplots()
     for r in sheared:
         ax.plot([100 * float(x["eps_a"]) for x in r["shear"]],

@@ -40,8 +40,10 @@ def main():
                                  ("balls", bonded, "bonded-ball membrane")):
         row, shear = table[label], shear_rows(run)
         err = [float(x["sigma3_boundary_Pa"]) / float(x["sigma3_Pa"]) - 1.0 for x in shear]
-        expected = {"s3_mean": sum(err) / len(err), "s3_max": max(err, key=abs),
-                    "q_peak": max(float(x["q_Pa"]) for x in shear), "eps_v_end": float(shear[-1]["eps_v"])}
+        q_peak = max(float(x["q_Pa"]) for x in shear)
+        q_res = [float(x["q_Pa"]) for x in shear if float(x["eps_a"]) >= float(shear[-1]["eps_a"]) - 0.01]
+        expected = {"s3_mean": sum(err) / len(err), "s3_max": max(err, key=abs), "q_peak": q_peak,
+                    "eps_v_end": float(shear[-1]["eps_v"]), "brittleness": q_peak / (sum(q_res) / len(q_res)) - 1.0}
         for key, want in expected.items():
             if abs(float(row[key]) - want) > 1e-12 * max(1.0, abs(want)):
                 print(f"{label} {key}: {row[key]} against {want}")
@@ -53,7 +55,7 @@ def main():
             print(f"{label}: rotation share {row['share']} at eps_a {row['eps_rot']}")
             return 1
         print(f"{label}: sigma3 error mean {100 * expected['s3_mean']:+.2f} %, rotation share {float(row['share']):.2f}")
-    for png in ("boundaries_q_eps_a.png", "boundaries_sigma3.png", "boundaries_rotation.png"):
+    for png in ("boundaries_q_eps_a.png", "boundaries_eta_D.png", "boundaries_sigma3.png", "boundaries_rotation.png"):
         if not os.path.getsize(os.path.join(work, png)) > 1000:
             print(f"{png} missing")
             return 1
