@@ -23,7 +23,8 @@ Writes OUT_DIR/boundaries.csv, boundaries.md, boundaries_q_eps_a.png (q and eps_
 eps_a), boundaries_eta_D.png (stress ratio eta = q/p' against the dilatancy D = -d eps_v/d eps_q
 of the history rows: stress-dilatancy), boundaries_sigma3.png (sigma3 on the boundary over the
 applied one against eps_a) and boundaries_rotation.png (cumulative rotation in a vertical slice
-through the axis, one panel per run). Histories from before the column was renamed (sigma3_membrane_Pa) are read too.
+through the axis, one panel per run). Histories from before the column was renamed
+(sigma3_membrane_Pa) are read too.
 """
 import argparse
 import base64
