@@ -80,7 +80,8 @@ struct RunProgress {
 
 std::string row(const std::string& key, const std::string& value) {
   std::ostringstream s;
-  s << "  " << std::left << std::setw(20) << key << value;
+  // A key as wide as the column still gets a space before its value.
+  s << "  " << std::left << std::setw(20) << key << (key.size() < 20 ? "" : " ") << value;
   return s.str();
 }
 

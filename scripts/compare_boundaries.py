@@ -7,10 +7,11 @@ servo cylinder, ...): the same specimen and procedure, one scene parameter chang
 Per run, from history.csv and stages.csv (shear: the rows after the consolidation point):
   status, wall time, e at the end of consolidation, sigma3 error on the boundary (signed mean
   and largest over the shear rows), peak q and its strain, q at 5 %, the last row's eps_a, q and
-  eps_v, the brittleness index I_B = q_peak / q_res - 1 with q_res the mean q over the last 1 % of
-  axial strain (0 for a specimen that hardens to the end, ductile; growing with the drop after
-  the peak, brittle; the mean keeps one row caught in a breakage cascade from setting it); and
-  the failure mode from the grains' cumulative rotations in the particle file nearest
+  eps_v, the brittleness index I_B = max(q_w) / q_res - 1 of q_w, the mean q of the rows within
+  0.5 % of axial strain of each row, and q_res, the mean q over the last 1 % (0 for a specimen
+  that hardens to the end, ductile; growing with the drop after the peak, brittle; the means
+  keep the rows caught mid-increment or in a breakage cascade from setting it); and the failure
+  mode from the grains' cumulative rotations in the particle file nearest
   to a common axial strain (--at-strain; default the smallest final strain of the runs):
     rotation_top10_share   share of the total rotation carried by the 10 % most rotated grains
                            (0.1 if all rotate alike; towards 1 as rotation localises)
@@ -19,8 +20,8 @@ Per run, from history.csv and stages.csv (shear: the rows after the consolidatio
                            about 0.5 or more for diffuse barrelling
     band_inclination_deg   angle of that plane to the horizontal (a Mohr-Coulomb band: 45 +
                            phi/2 degrees), given when the thickness ratio is below 0.3
-Writes OUT_DIR/boundaries.csv, boundaries.md, boundaries_q_eps_a.png (q and eps_v against
-eps_a), boundaries_eta_D.png (stress ratio eta = q/p' against the dilatancy D = -d eps_v/d eps_q
+Writes OUT_DIR/boundaries.csv, boundaries.md, boundaries_q_eps_a.png (q, each row's and its
+mean over 1 % of strain, and eps_v against eps_a), boundaries_eta_D.png (stress ratio eta = q/p' against the dilatancy D = -d eps_v/d eps_q
 of the history rows: stress-dilatancy), boundaries_sigma3.png (sigma3 on the boundary over the
 applied one against eps_a) and boundaries_rotation.png (cumulative rotation in a vertical slice
 through the axis, one panel per run). Histories from before the column was renamed
@@ -54,8 +55,9 @@ class InputError(Exception):
 # Below this thickness ratio the most rotated grains lie in a plane (a shear band); above it
 # they fill the specimen or its rim (barrelling) and the fitted plane means nothing.
 PLANAR = 0.3
-# The residual strength of the brittleness index: the mean q over this last span of axial strain.
-RESIDUAL_STRAIN = 0.01
+# The span of axial strain [-] over which the brittleness index averages q, for the peak (centred
+# on each row) and for the residual strength (the last span of the test).
+BRITTLENESS_WINDOW = 0.01
 
 
 def read_csv(path):
@@ -157,11 +159,12 @@ def analyse(label, run_dir):
         k = max(range(len(q)), key=q.__getitem__)
         err = [sigma3_boundary(r) / float(r["sigma3_Pa"]) - 1.0 for r in shear]
         q5 = value_at(shear, "eps_a", "q_Pa", 0.05)
-        eps_end = float(shear[-1]["eps_a"])
-        q_res = [float(r["q_Pa"]) for r in shear if float(r["eps_a"]) >= eps_end - RESIDUAL_STRAIN]
+        eps = [float(r["eps_a"]) for r in shear]
+        q_window = [np.mean([qj for qj, ej in zip(q, eps) if abs(ej - ei) <= 0.5 * BRITTLENESS_WINDOW]) for ei in eps]
+        q_res = np.mean([qj for qj, ej in zip(q, eps) if ej >= eps[-1] - BRITTLENESS_WINDOW])
         res.update({"s3_mean": sum(err) / len(err), "s3_max": max(err, key=abs), "q_peak": q[k],
-                    "eps_peak": float(shear[k]["eps_a"]), "q5": q5, "eps_end": eps_end, "q_end": q[-1],
-                    "eps_v_end": float(shear[-1]["eps_v"]), "brittleness": q[k] / (sum(q_res) / len(q_res)) - 1.0})
+                    "eps_peak": eps[k], "q5": q5, "eps_end": eps[-1], "q_end": q[-1],
+                    "eps_v_end": float(shear[-1]["eps_v"]), "brittleness": float(max(q_window) / q_res - 1.0), "q_window": q_window})
     return res
 
 
@@ -218,7 +221,7 @@ def main(argv):
                                                             fmt(r.get("q_end"), ".3f", 1e-6) + ", " +
                                                             fmt(r.get("eps_v_end"), "+.2f", 100, " %"))
                   if r.get("eps_end") is not None else ""),
-                 ("brittleness q_peak / q_res − 1 (q_res: last 1 % of ε_a)", lambda r: fmt(r.get("brittleness"), ".2f")),
+                 ("brittleness (q over 1 % of ε_a: largest / last − 1)", lambda r: fmt(r.get("brittleness"), ".2f")),
                  ("rotations at ε_a", lambda r: fmt(r.get("eps_rot"), ".1f", 100, " %")),
                  ("share of rotation in the top 10 % of grains", lambda r: fmt(r.get("share"), ".2f")),
                  ("their thickness / radius, plane's inclination",
@@ -230,9 +233,11 @@ def main(argv):
     fig, ax = plt.subplots(1, 2, figsize=(11, 4))
     for r in sheared:
         e = [100 * float(x["eps_a"]) for x in r["shear"]]
-        ax[0].plot(e, [float(x["q_Pa"]) * 1e-6 for x in r["shear"]], label=r["label"])
+        line, = ax[0].plot(e, [q * 1e-6 for q in r["q_window"]], label=r["label"])
+        ax[0].plot(e, [float(x["q_Pa"]) * 1e-6 for x in r["shear"]], color=line.get_color(), lw=0.5, alpha=0.35)
         ax[1].plot(e, [100 * float(x["eps_v"]) for x in r["shear"]], label=r["label"])
     ax[0].set_ylabel("q [MPa]")
+    ax[0].set_title("bold: mean over 1 % of eps_a; faint: each history row", fontsize=8)
     ax[1].set_ylabel("eps_v [%] (compression > 0)")
     for axis in ax:
         axis.set_xlabel("axial strain eps_a [%]")
