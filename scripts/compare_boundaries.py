@@ -21,8 +21,8 @@ Per run, from history.csv and stages.csv (shear: the rows after the consolidatio
     band_inclination_deg   angle of that plane to the horizontal (a Mohr-Coulomb band: 45 +
                            phi/2 degrees), given when the thickness ratio is below 0.3
 Writes OUT_DIR/boundaries.csv, boundaries.md, boundaries_q_eps_a.png (q, each row's and its
-mean over 1 % of strain, and eps_v against eps_a), boundaries_eta_D.png (stress ratio eta = q/p' against the dilatancy D = -d eps_v/d eps_q
-of the history rows: stress-dilatancy), boundaries_sigma3.png (sigma3 on the boundary over the
+mean over 1 % of strain, and eps_v against eps_a), boundaries_eta_D.png (stress-dilatancy: the stress ratio eta = q/p' against the dilatancy
+D = -d eps_v/d eps_q, both over 1 % of axial strain), boundaries_sigma3.png (sigma3 on the boundary over the
 applied one against eps_a) and boundaries_rotation.png (cumulative rotation in a vertical slice
 through the axis, one panel per run). Histories from before the column was renamed
 (sigma3_membrane_Pa) are read too.
@@ -168,6 +168,31 @@ def analyse(label, run_dir):
     return res
 
 
+def stress_dilatancy(shear):
+    """Dilatancy D = -d eps_v / d eps_q and stress ratio eta = q/p' over windows of
+    BRITTLENESS_WINDOW of axial strain, one per row whose window lies inside the shear. Each
+    history row's own D is the ratio of one row's increments: at the rows where a strain
+    increment rests (eps_a fixed, the radial strain still moving) it is exactly 3 whatever the
+    specimen does, so the ratio is taken over a span of strain instead."""
+    eps = [float(x["eps_a"]) for x in shear]
+    d, eta = [], []
+    j0 = j1 = 0
+    for i, e in enumerate(eps):
+        if e - eps[0] < 0.5 * BRITTLENESS_WINDOW or eps[-1] - e < 0.5 * BRITTLENESS_WINDOW:
+            continue
+        while eps[j0] < e - 0.5 * BRITTLENESS_WINDOW:
+            j0 += 1
+        j1 = max(j1, i)
+        while j1 + 1 < len(eps) and eps[j1 + 1] <= e + 0.5 * BRITTLENESS_WINDOW:
+            j1 += 1
+        dq = float(shear[j1]["eps_q"]) - float(shear[j0]["eps_q"])
+        if dq <= 0.0:
+            continue
+        d.append(-(float(shear[j1]["eps_v"]) - float(shear[j0]["eps_v"])) / dq)
+        eta.append(float(np.mean([float(x["eta"]) for x in shear[j0:j1 + 1]])))
+    return d, eta
+
+
 def fmt(v, spec, scale=1.0, unit=""):
     return "" if v is None else format(scale * v, spec) + unit
 
@@ -246,10 +271,10 @@ def main(argv):
     save(fig, os.path.join(a.out, "boundaries_q_eps_a.png"))
     fig, ax = plt.subplots()
     for r in sheared:
-        rows = [x for x in r["shear"] if math.isfinite(float(x["dilatancy"])) and math.isfinite(float(x["eta"]))]
-        ax.plot([float(x["dilatancy"]) for x in rows], [float(x["eta"]) for x in rows], marker=".", ms=3,
-                linestyle="none", label=r["label"])
-    ax.set_xlabel("dilatancy D = -d eps_v / d eps_q [-]")
+        d, eta = stress_dilatancy(r["shear"])
+        ax.plot(d, eta, marker=".", ms=3, lw=0.8, label=r["label"])
+    ax.axvline(0.0, color="grey", lw=0.7)
+    ax.set_xlabel("dilatancy D = -d eps_v / d eps_q over 1 % of eps_a [-]")
     ax.set_ylabel("stress ratio eta = q / p' [-]")
     ax.grid(True)
     ax.legend(fontsize=8)

@@ -65,6 +65,26 @@ def main():
     if r.returncode != 2 or "expected LABEL=RUN_DIR" not in r.stderr:
         print(f"a run without a label was not refused: exit {r.returncode}, {r.stderr.strip()}")
         return 1
+    # Stress-dilatancy on a made-up shear of constant dilatancy D = -d eps_v/d eps_q = 0.4 at
+    # eta = 0.9, sampled as strain increments are: a row moving eps_a by 1e-3, then a row at rest
+    # where only the radial strain moves (that row's own ratio would be 3). Every window must give
+    # D = 0.4 to round-off (1e-9: differences of strains of order 1e-2).
+    sys.path.insert(0, os.path.dirname(os.path.abspath(script)))
+    from compare_boundaries import stress_dilatancy
+    rows, eps_a, eps_r = [], 0.0, 0.0
+    for k in range(60):
+        if k % 2 == 0:
+            eps_a += 1e-3
+        else:
+            eps_r -= 1e-4
+        # eps_v = eps_a + 2 eps_r and eps_q = 2/3 (eps_a - eps_r); eps_v is set by D from eps_q
+        eps_q = 2.0 / 3.0 * (eps_a - eps_r)
+        rows.append({"eps_a": eps_a, "eps_q": eps_q, "eps_v": -0.4 * eps_q, "eta": 0.9})
+    d, eta = stress_dilatancy(rows)
+    if not d or any(abs(x - 0.4) > 1e-9 for x in d) or any(abs(x - 0.9) > 1e-12 for x in eta):
+        print(f"stress-dilatancy of a constant D = 0.4: {d[:5]} ...")
+        return 1
+    print(f"stress-dilatancy: {len(d)} windows, D = 0.4 each")
     print("table matches the histories; bad arguments refused")
     return 0
 
