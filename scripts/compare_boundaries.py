@@ -44,7 +44,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from plot_run import save  # noqa: E402  (atomic PNG write)
+from plot_run import save, stress_dilatancy  # noqa: E402  (atomic PNG write; eta against D)
 from accuracy_study import value_at  # noqa: E402
 
 
@@ -168,31 +168,6 @@ def analyse(label, run_dir):
     return res
 
 
-def stress_dilatancy(shear):
-    """Dilatancy D = -d eps_v / d eps_q and stress ratio eta = q/p' over windows of
-    BRITTLENESS_WINDOW of axial strain, one per row whose window lies inside the shear. Each
-    history row's own D is the ratio of one row's increments: at the rows where a strain
-    increment rests (eps_a fixed, the radial strain still moving) it is exactly 3 whatever the
-    specimen does, so the ratio is taken over a span of strain instead."""
-    eps = [float(x["eps_a"]) for x in shear]
-    d, eta = [], []
-    j0 = j1 = 0
-    for i, e in enumerate(eps):
-        if e - eps[0] < 0.5 * BRITTLENESS_WINDOW or eps[-1] - e < 0.5 * BRITTLENESS_WINDOW:
-            continue
-        while eps[j0] < e - 0.5 * BRITTLENESS_WINDOW:
-            j0 += 1
-        j1 = max(j1, i)
-        while j1 + 1 < len(eps) and eps[j1 + 1] <= e + 0.5 * BRITTLENESS_WINDOW:
-            j1 += 1
-        dq = float(shear[j1]["eps_q"]) - float(shear[j0]["eps_q"])
-        if dq <= 0.0:
-            continue
-        d.append(-(float(shear[j1]["eps_v"]) - float(shear[j0]["eps_v"])) / dq)
-        eta.append(float(np.mean([float(x["eta"]) for x in shear[j0:j1 + 1]])))
-    return d, eta
-
-
 def fmt(v, spec, scale=1.0, unit=""):
     return "" if v is None else format(scale * v, spec) + unit
 
@@ -271,7 +246,7 @@ def main(argv):
     save(fig, os.path.join(a.out, "boundaries_q_eps_a.png"))
     fig, ax = plt.subplots()
     for r in sheared:
-        d, eta = stress_dilatancy(r["shear"])
+        d, eta = stress_dilatancy(r["shear"], BRITTLENESS_WINDOW)
         ax.plot(d, eta, marker=".", ms=3, lw=0.8, label=r["label"])
     ax.axvline(0.0, color="grey", lw=0.7)
     ax.set_xlabel("dilatancy D = -d eps_v / d eps_q over 1 % of eps_a [-]")

@@ -10,12 +10,13 @@ stages.csv with intact_bonds (bonds) -> intact bonds against sigma_v (intact_bon
 packing_*MPa.csv and packing_final.csv (breakage) -> grading curves by mass (grading.png) and
 the number-based N(L>d) against d on log-log axes (fractal.png).
 history.csv of a triaxial run (q_Pa) -> q-eps_a (q_eps_a.png), eps_v-eps_a (eps_v_eps_a.png) and
-stress ratio against dilatancy eta-D (eta_D.png) over the shear (the rows after the consolidation
-stage of stages.csv), and the sigma3 check (sigma3_check.png): the radial stress measured on the
+stress ratio against dilatancy eta-D (eta_D.png, both over 1 % of axial strain) over the shear
+(the rows after the consolidation stage of stages.csv), and the sigma3 check (sigma3_check.png): the radial stress measured on the
 membrane contacts and by the measurement spheres over the applied cell pressure, against the step,
 with the 1 % and 2 % bands. With crushable grains (breakages) also breakages and particle count
 against eps_a (breakage_eps_a.png).
 """
+import bisect
 import glob
 import json
 import csv
@@ -52,6 +53,30 @@ def finite(rows, *names):
     return [r for r in rows if all(math.isfinite(float(r[n])) for n in names)]
 
 
+def stress_dilatancy(shear, window):
+    """Dilatancy D = -d eps_v / d eps_q and stress ratio eta = q/p' over spans of at least
+    `window` of axial strain [-]: for each row, from the last row at or below eps_a - window/2
+    to the first at or above eps_a + window/2 (rows without both are left out), D from the
+    strains at the two ends and eta the mean of the rows between. Each history row's own D is
+    the ratio of one row's increments: at the rows where a strain increment rests (eps_a fixed,
+    the radial strain still moving) it is exactly 3 whatever the specimen does, so the ratio is
+    taken over a span of strain instead."""
+    eps = [float(x["eps_a"]) for x in shear]
+    d, eta = [], []
+    for i, e in enumerate(eps):
+        j0 = bisect.bisect_right(eps, e - 0.5 * window) - 1
+        j1 = bisect.bisect_left(eps, e + 0.5 * window)
+        if j0 < 0 or j1 >= len(eps):
+            continue
+        dq = float(shear[j1]["eps_q"]) - float(shear[j0]["eps_q"])
+        if dq <= 0.0:
+            continue
+        d.append(-(float(shear[j1]["eps_v"]) - float(shear[j0]["eps_v"])) / dq)
+        rows = shear[j0:j1 + 1]
+        eta.append(sum(float(x["eta"]) for x in rows) / len(rows))
+    return d, eta
+
+
 def plot_triaxial(run_dir, history, stages):
     consolidated_step = int(stages[0]["step"]) if stages else None
     shear = [r for r in history if consolidated_step is not None and int(r["step"]) > consolidated_step]
@@ -65,11 +90,13 @@ def plot_triaxial(run_dir, history, stages):
             ax.set_ylabel(label)
             ax.grid(True)
             save(fig, os.path.join(run_dir, png))
-        rows = finite(shear, "dilatancy", "eta")
-        if rows:
+        # Over 1 % of axial strain, or a quarter of a shorter shear.
+        window = min(0.01, 0.25 * (float(shear[-1]["eps_a"]) - float(shear[0]["eps_a"])))
+        d, eta = stress_dilatancy(finite(shear, "eta", "eps_q", "eps_v"), window) if window > 0.0 else ([], [])
+        if d:
             fig, ax = plt.subplots()
-            ax.plot(column(rows, "dilatancy"), column(rows, "eta"), marker=".", linestyle="none")
-            ax.set_xlabel("dilatancy D = -d eps_v / d eps_q [-]")
+            ax.plot(d, eta, marker=".", lw=0.8)
+            ax.set_xlabel(f"dilatancy D = -d eps_v / d eps_q over {100 * window:.2g} % of eps_a [-]")
             ax.set_ylabel("stress ratio eta = q / p' [-]")
             ax.grid(True)
             save(fig, os.path.join(run_dir, "eta_D.png"))

@@ -70,7 +70,7 @@ def main():
     # where only the radial strain moves (that row's own ratio would be 3). Every window must give
     # D = 0.4 to round-off (1e-9: differences of strains of order 1e-2).
     sys.path.insert(0, os.path.dirname(os.path.abspath(script)))
-    from compare_boundaries import stress_dilatancy
+    from plot_run import stress_dilatancy
     rows, eps_a, eps_r = [], 0.0, 0.0
     for k in range(60):
         if k % 2 == 0:
@@ -80,7 +80,7 @@ def main():
         # eps_v = eps_a + 2 eps_r and eps_q = 2/3 (eps_a - eps_r); eps_v is set by D from eps_q
         eps_q = 2.0 / 3.0 * (eps_a - eps_r)
         rows.append({"eps_a": eps_a, "eps_q": eps_q, "eps_v": -0.4 * eps_q, "eta": 0.9})
-    d, eta = stress_dilatancy(rows)
+    d, eta = stress_dilatancy(rows, 0.01)
     if not d or any(abs(x - 0.4) > 1e-9 for x in d) or any(abs(x - 0.9) > 1e-12 for x in eta):
         print(f"stress-dilatancy of a constant D = 0.4: {d[:5]} ...")
         return 1
