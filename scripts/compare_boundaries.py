@@ -21,10 +21,11 @@ Per run, from history.csv and stages.csv (shear: the rows after the consolidatio
     band_inclination_deg   angle of that plane to the horizontal (a Mohr-Coulomb band: 45 +
                            phi/2 degrees), given when the thickness ratio is below 0.3
 Writes OUT_DIR/boundaries.csv, boundaries.md, boundaries_q_eps_a.png (q, each row's and its
-mean over 1 % of strain, and eps_v against eps_a), boundaries_eta_D.png (stress-dilatancy: the stress ratio eta = q/p' against the dilatancy
-D = -d eps_v/d eps_q, both over 1 % of axial strain), boundaries_sigma3.png (sigma3 on the boundary over the
-applied one against eps_a) and boundaries_rotation.png (cumulative rotation in a vertical slice
-through the axis, one panel per run). Histories from before the column was renamed
+mean over 1 % of strain, and eps_v against eps_a), boundaries_eta_D.png (stress-dilatancy: the
+stress ratio eta = q/p' against the dilatancy D = -d eps_v/d eps_q, both over 1 % of axial
+strain), boundaries_sigma3.png (sigma3 on the boundary over the applied one against eps_a) and
+boundaries_rotation.png (cumulative rotation in a vertical slice through the axis, one panel per
+run). Histories from before the column was renamed
 (sigma3_membrane_Pa) are read too.
 """
 import argparse
@@ -160,11 +161,13 @@ def analyse(label, run_dir):
         err = [sigma3_boundary(r) / float(r["sigma3_Pa"]) - 1.0 for r in shear]
         q5 = value_at(shear, "eps_a", "q_Pa", 0.05)
         eps = [float(r["eps_a"]) for r in shear]
-        q_window = [np.mean([qj for qj, ej in zip(q, eps) if abs(ej - ei) <= 0.5 * BRITTLENESS_WINDOW]) for ei in eps]
+        q_window = [np.mean([qj for qj, ej in zip(q, eps) if abs(ej - ei) <= 0.5 * BRITTLENESS_WINDOW])
+                    for ei in eps]
         q_res = np.mean([qj for qj, ej in zip(q, eps) if ej >= eps[-1] - BRITTLENESS_WINDOW])
         res.update({"s3_mean": sum(err) / len(err), "s3_max": max(err, key=abs), "q_peak": q[k],
                     "eps_peak": eps[k], "q5": q5, "eps_end": eps[-1], "q_end": q[-1],
-                    "eps_v_end": float(shear[-1]["eps_v"]), "brittleness": float(max(q_window) / q_res - 1.0), "q_window": q_window})
+                    "eps_v_end": float(shear[-1]["eps_v"]), "brittleness": float(max(q_window) / q_res - 1.0),
+                    "q_window": q_window})
     return res
 
 

@@ -11,10 +11,10 @@ packing_*MPa.csv and packing_final.csv (breakage) -> grading curves by mass (gra
 the number-based N(L>d) against d on log-log axes (fractal.png).
 history.csv of a triaxial run (q_Pa) -> q-eps_a (q_eps_a.png), eps_v-eps_a (eps_v_eps_a.png) and
 stress ratio against dilatancy eta-D (eta_D.png, both over 1 % of axial strain) over the shear
-(the rows after the consolidation stage of stages.csv), and the sigma3 check (sigma3_check.png): the radial stress measured on the
-membrane contacts and by the measurement spheres over the applied cell pressure, against the step,
-with the 1 % and 2 % bands. With crushable grains (breakages) also breakages and particle count
-against eps_a (breakage_eps_a.png).
+(the rows after the consolidation stage of stages.csv), and the sigma3 check (sigma3_check.png):
+the radial stress measured on the membrane contacts and by the measurement spheres over the
+applied cell pressure, against the step, with the 1 % and 2 % bands. With crushable grains
+(breakages) also breakages and particle count against eps_a (breakage_eps_a.png).
 """
 import bisect
 import glob

@@ -45,7 +45,8 @@ def main():
         windows = [[qj for qj, ej in zip(q, eps) if abs(ej - ei) <= 0.005] for ei in eps]
         q_res = [qj for qj, ej in zip(q, eps) if ej >= eps[-1] - 0.01]
         expected = {"s3_mean": sum(err) / len(err), "s3_max": max(err, key=abs), "q_peak": q_peak,
-                    "eps_v_end": float(shear[-1]["eps_v"]), "brittleness": max(sum(w) / len(w) for w in windows) / (sum(q_res) / len(q_res)) - 1.0}
+                    "eps_v_end": float(shear[-1]["eps_v"]),
+                    "brittleness": max(sum(w) / len(w) for w in windows) / (sum(q_res) / len(q_res)) - 1.0}
         for key, want in expected.items():
             if abs(float(row[key]) - want) > 1e-12 * max(1.0, abs(want)):
                 print(f"{label} {key}: {row[key]} against {want}")
