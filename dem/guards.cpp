@@ -77,7 +77,7 @@ std::optional<GuardReport> check_guards(const System& system, const GuardLimits&
     // overlaps with the parent's siblings while they are released: exempt.
     if (origins_known && p.origin[c.i] == p.origin[c.j] && (p.generation[c.i] > 0 || p.generation[c.j] > 0))
       continue;
-    if (c.release_end > system.step_count()) continue;  // an overlap being released on purpose
+    if (system.pair_released_part(k) > 0.0) continue;  // an overlap being released on purpose
     const double r_min = std::min(p.radius[c.i], p.radius[c.j]);
     const double overlap = p.radius[c.i] + p.radius[c.j] - (p.position[c.j] - p.position[c.i]).norm();
     if (!(overlap > limits.max_overlap * r_min)) continue;
@@ -103,7 +103,8 @@ std::optional<GuardReport> check_guards(const System& system, const GuardLimits&
     const double net_force = (p.force[smaller] + p.mass[smaller] * system.settings().gravity).norm();
     if (net_force < kBalancedFraction * contact_force) continue;
     return report("deep overlap", smaller,
-                    "overlaps particle " + std::to_string(p.radius[c.i] <= p.radius[c.j] ? c.gid_j : c.gid_i) +
+                    "overlaps particle " + std::to_string(p.radius[c.i] <= p.radius[c.j] ? system.pair_global_ids(k).second
+                                                                                     : system.pair_global_ids(k).first) +
                         " by " + num(overlap / r_min) + " of the smaller radius (limit " + num(limits.max_overlap) +
                         "; radii " + num(r_min) + " and " + num(std::max(p.radius[c.i], p.radius[c.j])) +
                         " m, contact force " + num(contact_force) + " N, net force on it " + num(net_force) +

@@ -143,8 +143,9 @@ namespace state_file {
 // term; v3: the scene keeps the cell of its specimen envelope; v4: bond sets keep their
 // compression stiffness factor; v5: the FE membrane keeps whether its axial motion is
 // prescribed; v6: and its pressure corrections; v7: per triangle corner; v8: the particles' list
-// margins; v9: the critical step's per-particle contact stiffness sums instead of per contact).
-constexpr std::uint32_t format_version = 9;
+// margins; v9: the critical step's per-particle contact stiffness sums instead of per contact;
+// v10: pair global ids and overlap releases beside the pair list).
+constexpr std::uint32_t format_version = 10;
 // FNV-1a 64-bit hash of `bytes`.
 std::uint64_t checksum(const std::string& bytes);
 // Writes header + payload to `path` through `path`.tmp and a rename (a reader never sees a

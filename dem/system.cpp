@@ -74,8 +74,10 @@ void System::set_time_step(double dt) {
 
 Vec3 System::shear_history(GlobalId a, GlobalId b) const {
   const std::uint64_t key = pair_key(a, b);
-  for (const auto& c : pairs_)
-    if (pair_key(c.gid_i, c.gid_j) == key) return c.gid_j == b ? c.shear_force : Vec3(-c.shear_force);
+  for (std::size_t c = 0; c < pairs_.size(); ++c) {
+    const auto [gid_i, gid_j] = pair_ids_[c];
+    if (pair_key(gid_i, gid_j) == key) return gid_j == b ? pairs_[c].shear_force : Vec3(-pairs_[c].shear_force);
+  }
   return Vec3::Zero();
 }
 
@@ -142,10 +144,12 @@ void System::rebuild_lists() {
     previous_pair_floor_.swap(pair_floor_);
     previous_wall_floor_.swap(wall_floor_);
   } else {
-    auto on_larger_id = [](const PairContact& c) { return c.gid_i < c.gid_j ? c.shear_force : Vec3(-c.shear_force); };
     old_pairs.reserve(pairs_.size());
-    for (const auto& c : pairs_)
-      if (c.shear_force.squaredNorm() > 0.0) old_pairs.emplace(pair_key(c.gid_i, c.gid_j), on_larger_id(c));
+    for (std::size_t c = 0; c < pairs_.size(); ++c) {
+      const Vec3& h = pairs_[c].shear_force;
+      const auto [gid_i, gid_j] = pair_ids_[c];
+      if (h.squaredNorm() > 0.0) old_pairs.emplace(pair_key(gid_i, gid_j), gid_i < gid_j ? h : Vec3(-h));
+    }
     for (const auto& c : wall_contacts_)
       if (c.shear_force.squaredNorm() > 0.0)
         old_walls.emplace((static_cast<std::uint64_t>(c.gid) << 16) | c.wall, c.shear_force);
@@ -189,6 +193,8 @@ void System::rebuild_lists() {
                                             }),
                              candidate_scratch_.end());
   pairs_.resize(candidate_scratch_.size());
+  pair_ids_.resize(pairs_.size());
+  pair_release_.clear();
   const PairStiffness unknown{std::numeric_limits<double>::quiet_NaN(), std::numeric_limits<double>::quiet_NaN()};
   pair_floor_.assign(pairs_.size(), unknown);
   if (merge) carried_pairs_.assign(pairs_.size(), 0);
@@ -198,8 +204,8 @@ void System::rebuild_lists() {
     PairContact& pc = pairs_[c];
     pc.i = candidate_scratch_[c].first;
     pc.j = candidate_scratch_[c].second;
-    pc.gid_i = particles_.global_id[pc.i];
-    pc.gid_j = particles_.global_id[pc.j];
+    const GlobalId gid_i = particles_.global_id[pc.i], gid_j = particles_.global_id[pc.j];
+    pair_ids_[c] = {gid_i, gid_j};
     if (merge) {
       auto before = [&](const PairContact& o) { return o.i < pc.i || (o.i == pc.i && o.j < pc.j); };
       while (old_c < old_pair_list.size() && before(old_pair_list[old_c])) ++old_c;
@@ -211,17 +217,15 @@ void System::rebuild_lists() {
         if (old_pair_floors) pair_floor_[c] = previous_pair_floor_[old_c];
       }
     } else {
-      const auto it = old_pairs.find(pair_key(pc.gid_i, pc.gid_j));
+      const auto it = old_pairs.find(pair_key(gid_i, gid_j));
       pc.shear_force = it == old_pairs.end() ? Vec3::Zero() : it->second;
-      if (pc.gid_i > pc.gid_j) pc.shear_force = -pc.shear_force;  // on j, the smaller id
+      if (gid_i > gid_j) pc.shear_force = -pc.shear_force;  // on j, the smaller id
     }
-    pc.release_overlap = 0.0;
     if (!releases_.empty()) {
-      const auto rel = releases_.find(pair_key(pc.gid_i, pc.gid_j));
-      if (rel != releases_.end()) {
-        pc.release_overlap = rel->second.overlap;
-        pc.release_end = rel->second.end;
-        pc.release_steps = rel->second.steps;
+      const auto rel = releases_.find(pair_key(gid_i, gid_j));
+      if (rel != releases_.end() && rel->second.end > steps_) {
+        pair_release_.resize(pairs_.size());
+        pair_release_[c] = rel->second;
       }
     }
   }
@@ -362,8 +366,9 @@ void System::compute_forces() {
 // One sphere–sphere contact of the pair list: geometry, then the law (resolve_contact). Returns
 // false, with the history cleared, when the pair does not touch. Inlined into both force loops.
 template <class Law, bool with_energy>
-[[gnu::always_inline]] inline bool System::evaluate_pair(PairContact& pc, double dt, double beta,
-                                                         PairOutput& out) const {
+[[gnu::always_inline]] inline bool System::evaluate_pair(std::size_t c, double dt, double beta,
+                                                         PairOutput& out) {
+  PairContact& pc = pairs_[c];
   const ParticleStore& p = particles_;
   const std::uint32_t i = pc.i, j = pc.j;
   const Vec3 d = p.position[j] - p.position[i];
@@ -381,7 +386,7 @@ template <class Law, bool with_energy>
   // Contact point in the middle of the overlap lens.
   const Vec3 xc = p.position[i] + (ri - 0.5 * k.overlap) * k.normal;
   out.overlap = k.overlap;
-  k.overlap -= released_part(pc);
+  k.overlap -= pair_released_part(c);
   out.pressing_overlap = k.overlap;
   if (k.overlap <= 0.0) {  // an overlap being released, not yet pressing
     pc.shear_force.setZero();
@@ -500,7 +505,7 @@ System::PairEnergy System::compute_pair_forces() {
     for (std::size_t c = chunk_pair_[t]; c < chunk_pair_[t + 1]; ++c) {
       PairContact& pc = pairs_[c];
       PairOutput o;
-      const bool touching = evaluate_pair<Law, energy>(pc, dt, beta, o);
+      const bool touching = evaluate_pair<Law, energy>(c, dt, beta, o);
       // The step's shares (zero for a pair that does not overlap): k_tran for both particles,
       // k_s r^2 for each with its own radius.
       PairStiffness k;
@@ -882,7 +887,7 @@ void System::sum_step_shares(const Law&, std::vector<double>& k_tran, std::vecto
     const double dist2 = (p.position[pc.j] - p.position[pc.i]).squaredNorm();
     if (dist2 >= touch * touch || dist2 == 0.0) continue;
     const double overlap = touch - std::sqrt(dist2);
-    const PairStiffness k = step_share<Law>(c, overlap, overlap - released_part(pc), {});
+    const PairStiffness k = step_share<Law>(c, overlap, overlap - pair_released_part(c), {});
     k_tran[pc.i] += k.tangent;
     k_tran[pc.j] += k.tangent;
     k_rot[pc.i] += k.shear * p.radius[pc.i] * p.radius[pc.i];
@@ -1125,6 +1130,8 @@ void System::save(StateWriter& out) const {
   out.section("contacts");
   out.put_map(releases_);
   out.put(pairs_);
+  out.put(pair_ids_);
+  out.put(pair_release_);
   out.put(pair_force_);
   out.put(contact_step_translational_);
   out.put(contact_step_rotational_);
@@ -1166,6 +1173,8 @@ void System::load(StateReader& in) {
   in.section("contacts");
   in.get_map(releases_);
   in.get(pairs_);
+  in.get(pair_ids_);
+  in.get(pair_release_);
   in.get(pair_force_);
   in.get(contact_step_translational_);
   in.get(contact_step_rotational_);

@@ -151,19 +151,32 @@ class System {
   double unbalanced_force_ratio() const;
   const EnergyTally& energy() const { return energy_; }
 
-  // A contact between two particles with its history (local indices valid until rebuild).
+  // An overlap being released (release_overlap): the force acts on the overlap minus
+  // overlap * (end - step) / steps until step `end`.
+  struct OverlapRelease {
+    double overlap = 0.0;  // [m]
+    std::uint64_t end = 0;
+    std::uint32_t steps = 0;
+  };
+  // A contact between two particles with its history (local indices valid until rebuild). Only
+  // what the force loop reads every step is here (48 bytes): the loop streams the whole list,
+  // and its bytes per pair set much of its speed (docs/performance.md). The global ids and the
+  // overlap releases are kept beside it (pair_global_ids, pair_released_part).
   struct PairContact {
     std::uint32_t i = 0, j = 0;
-    GlobalId gid_i = 0, gid_j = 0;
     Vec3 shear_force = Vec3::Zero();  // history: shear force on j [N]
     Coefficients coefficients;        // of the contact law, prepared at the rebuild
-    // Overlap being released (see release_overlap): the force acts on the overlap minus
-    // release_overlap * (release_end - step) / release_steps until step release_end.
-    double release_overlap = 0.0;     // [m]
-    std::uint64_t release_end = 0;
-    std::uint32_t release_steps = 0;
   };
   const std::vector<PairContact>& pair_list() const { return pairs_; }
+  // Global ids of pair-list entry c's particles i and j.
+  std::pair<GlobalId, GlobalId> pair_global_ids(std::size_t c) const { return pair_ids_[c]; }
+  // The part of pair c's geometric overlap still being released at this step, zero otherwise
+  // (release_overlap) [m].
+  double pair_released_part(std::size_t c) const {
+    if (pair_release_.empty()) return 0.0;
+    const OverlapRelease& r = pair_release_[c];
+    return r.overlap > 0.0 && steps_ < r.end ? r.overlap * static_cast<double>(r.end - steps_) / r.steps : 0.0;
+  }
   // True while the pair and wall lists match the particles (false after add/remove until the
   // next neighbour update or force computation).
   bool contact_lists_current() const { return lists_valid_; }
@@ -247,14 +260,8 @@ class System {
     PairStiffness stiffness;        // the law's at the pressing overlap, zero when not pressing
     PairEnergy energy;
   };
-  // The part of a pair's geometric overlap still being released at this step, zero otherwise [m].
-  double released_part(const PairContact& pc) const {
-    return pc.release_overlap > 0.0 && steps_ < pc.release_end
-               ? pc.release_overlap * static_cast<double>(pc.release_end - steps_) / pc.release_steps
-               : 0.0;
-  }
   template <class Law, bool with_energy>
-  bool evaluate_pair(PairContact& pc, double dt, double beta, PairOutput& out) const;
+  bool evaluate_pair(std::size_t c, double dt, double beta, PairOutput& out);
   template <class Law>
   PairStiffness step_share(std::size_t c, double overlap, double pressing, PairStiffness pressing_stiffness) const;
   bool step_sums_due() const;
@@ -272,13 +279,12 @@ class System {
   BondSet bonds_;
   BondSet boundary_bonds_;
 
-  struct OverlapRelease {
-    double overlap = 0.0;
-    std::uint64_t end = 0;
-    std::uint32_t steps = 0;
-  };
   std::unordered_map<std::uint64_t, OverlapRelease> releases_;  // by pair_key
   std::vector<PairContact> pairs_;
+  std::vector<std::pair<GlobalId, GlobalId>> pair_ids_;  // global ids of pairs_[c].i, .j
+  // The release of each pair of pairs_ (zero overlap: none); empty when no pair of the lists
+  // is being released, the common case.
+  std::vector<OverlapRelease> pair_release_;
   std::vector<Vec3> pair_force_;               // force on j [N]
   // Per particle, from the sphere–sphere contacts of the last compute_forces(), the sums the
   // critical step takes (particle_critical_steps): Σ max(k_t, k_s) [N/m] and Σ k_s r_i^2

@@ -354,7 +354,7 @@ TEST(OverlapRelease, StepCountsTheFullOverlapWhileThePairOverlapsOnly) {
   sys.update_neighbours();
   sys.compute_forces();
   ASSERT_EQ(sys.pair_list().size(), 1u);
-  ASSERT_GT(sys.pair_list()[0].release_overlap, 0.0);
+  ASSERT_GT(sys.pair_released_part(0), 0.0);
   EXPECT_DOUBLE_EQ(sys.particle_critical_steps()[a], free_step);
 }
 

@@ -120,7 +120,7 @@ TEST(System, HistoryKeepsItsDirectionWhenAPairsLocalOrderFlips) {
   sys.update_neighbours();
   EXPECT_EQ(sys.shear_history(1, 2), before);
   ASSERT_EQ(sys.pair_list().size(), 1u);
-  EXPECT_EQ(sys.pair_list()[0].gid_j, 1u);
+  EXPECT_EQ(sys.pair_global_ids(0).second, 1u);
   for (int k = 0; k < 20; ++k) {
     sys.step();
     reference.step();

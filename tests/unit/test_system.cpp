@@ -213,10 +213,12 @@ TEST(System, StepSumsFromTheGeometryEqualThoseOfTheForceLoop) {
     const std::vector<double> plain_steps = plain.particle_critical_steps();
     const ParticleStore& p = sys.particles();
     int released = 0;
-    for (const auto& c : sys.pair_list()) {
+    for (std::size_t k = 0; k < sys.pair_list().size(); ++k) {
+      const auto& c = sys.pair_list()[k];
       const double overlap = p.radius[c.i] + p.radius[c.j] - (p.position[c.j] - p.position[c.i]).norm();
       if (overlap <= 0.0) continue;
-      sys.release_overlap(c.gid_i, c.gid_j, (released == 0 ? 0.5 : 2.0) * overlap, 1000);
+      const auto [gid_i, gid_j] = sys.pair_global_ids(k);
+      sys.release_overlap(gid_i, gid_j, (released == 0 ? 0.5 : 2.0) * overlap, 1000);
       if (++released == 2) break;
     }
     ASSERT_EQ(released, 2);
@@ -288,8 +290,9 @@ TEST(System, SpatialSortChangesTheOrderNotThePhysics) {
   for (const auto& [id, v] : fp) EXPECT_LE((v - fs.at(id)).norm(), 1e-14 * scale) << "particle " << id;
   // Every history carried over (keyed by global ids), to round-off.
   std::size_t sliding_or_sheared = 0;
-  for (const auto& c : plain.pair_list()) {
-    const Vec3 h = c.shear_force, hs = sorted.shear_history(c.gid_i, c.gid_j);
+  for (std::size_t k = 0; k < plain.pair_list().size(); ++k) {
+    const auto [gid_i, gid_j] = plain.pair_global_ids(k);
+    const Vec3 h = plain.pair_list()[k].shear_force, hs = sorted.shear_history(gid_i, gid_j);
     sliding_or_sheared += h.squaredNorm() > 0.0;
     EXPECT_LE((h - hs).norm(), 1e-14 * scale);
   }
