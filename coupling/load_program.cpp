@@ -232,6 +232,7 @@ void TriaxialProgram::apply(dem::System& system) {
   } else if (!finished_) {
     ++shear_steps_;
     strain_ = (h_ref_ - height) / h_ref_;
+    check_sigma3_in_shear(height);
     if (settings_.shear_mode == ShearMode::strain_increments) {
       shear_by_increments(system, top, height);
     } else if (strain_ >= settings_.target_strain) {
@@ -245,6 +246,22 @@ void TriaxialProgram::apply(dem::System& system) {
     }
   }
   boundary_.follow_platens(bottom.velocity.z(), top.velocity.z());
+}
+
+void TriaxialProgram::check_sigma3_in_shear(double height) {
+  const double tolerance = settings_.shear_sigma3_tolerance;
+  if (!(tolerance > 0.0) || shear_steps_ % kSigma3CheckInterval != 0) return;
+  const double s3 = boundary_.measured_radial_stress(height);
+  const double off = (s3 - settings_.cell_pressure) / settings_.cell_pressure;
+  sigma3_misses_ = std::abs(off) > tolerance ? sigma3_misses_ + 1 : 0;
+  if (sigma3_misses_ < kSigma3ChecksToFail) return;
+  std::ostringstream m;
+  m << "triaxial shear at axial strain " << strain_ << ": the lateral boundary holds sigma3 = " << s3 << " Pa, "
+    << 100.0 * off << " % off the cell pressure " << settings_.cell_pressure << " Pa, for "
+    << kSigma3ChecksToFail * kSigma3CheckInterval << " steps (Triaxial/shear sigma3 tolerance = " << tolerance
+    << "). A servo cylinder moves at most Oedometer/max platen speed = " << servo_.max_speed
+    << " m/s: raise it or lower Triaxial/shear speed (" << settings_.shear_speed << " m/s)";
+  throw std::runtime_error(m.str());
 }
 
 void TriaxialProgram::shear_by_increments(dem::System& system, dem::PlaneWall& top, double height) {
@@ -350,6 +367,7 @@ void TriaxialProgram::save(dem::StateWriter& out) const {
   out.put(completed_);
   out.put(increments_done_);
   out.put(increment_steps_);
+  out.put(sigma3_misses_);
 }
 
 void TriaxialProgram::load(dem::StateReader& in) {
@@ -367,5 +385,6 @@ void TriaxialProgram::load(dem::StateReader& in) {
   in.get(completed_);
   in.get(increments_done_);
   in.get(increment_steps_);
+  in.get(sigma3_misses_);
 }
 }  // namespace demfe::coupling

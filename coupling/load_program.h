@@ -162,6 +162,9 @@ struct TriaxialSettings {
   double tolerance = 0.02;     // [-]
   unsigned hold_steps = 500;
   unsigned long max_consolidation_steps = 3000000;
+  // In shear, sigma3 on the lateral boundary further than this fraction from the cell pressure
+  // at kSigma3ChecksToFail checks in a row stops the run (0: no check) [-].
+  double shear_sigma3_tolerance = 0.25;
   double shear_speed = 0.05;   // [m/s]
   unsigned shear_ramp_steps = 100000;
   double target_strain = 0.2;  // [-]
@@ -223,6 +226,11 @@ class TriaxialProgram : public LoadProgram {
   TriaxialSettings settings_;
   dem::ServoController servo_;
   LateralBoundary& boundary_;
+  // In shear, every kSigma3CheckInterval steps: stops the run when sigma3 on the boundary has
+  // been outside shear_sigma3_tolerance at kSigma3ChecksToFail checks in a row.
+  void check_sigma3_in_shear(double height);
+  static constexpr unsigned kSigma3CheckInterval = 100, kSigma3ChecksToFail = 5;
+  unsigned sigma3_misses_ = 0;
   // Strain-increment shear: platen-at-rest steps within the ratio, steps in this increment.
   void shear_by_increments(dem::System& system, dem::PlaneWall& top, double height);
   std::uint64_t increments_done_ = 0, increment_steps_ = 0;

@@ -298,6 +298,7 @@ Scene::Scene(const SceneParameters& parameters, const std::string& scene_directo
     ts.tolerance = t.tolerance;
     ts.hold_steps = t.hold_steps;
     ts.max_consolidation_steps = t.max_consolidation_steps;
+    ts.shear_sigma3_tolerance = t.shear_sigma3_tolerance;
     ts.shear_speed = t.shear_speed;
     ts.shear_ramp_steps = t.shear_ramp_steps;
     ts.target_strain = t.target_axial_strain;

@@ -506,6 +506,11 @@ void TriaxialSection::declare(ParameterHandler& prm) {
                     "Consecutive steps within tolerance that end consolidation [-].");
   prm.declare_entry("max consolidation steps", "3000000", Integer(1),
                     "Consolidation that takes longer stops the run with an error [-].");
+  prm.declare_entry("shear sigma3 tolerance", "0.25", Double(0.0),
+                    "During shear, a radial stress on the lateral boundary that stays further than this "
+                    "fraction from sigma3 (at five checks in a row, 100 steps apart) stops the run with "
+                    "an error: the boundary no longer holds the cell pressure, as a servo cylinder "
+                    "capped by Oedometer/max platen speed below the dilation rate. 0 = no check [-].");
   prm.declare_entry("shear mode", "platen speed", Selection("platen speed|strain increments"),
                     "How the top platen shears the specimen: 'platen speed' moves it at the shear speed "
                     "(ramped); 'strain increments' moves it by one strain increment at a time and lets "
@@ -540,6 +545,7 @@ void TriaxialSection::parse(ParameterHandler& prm) {
   tolerance = prm.get_double("tolerance");
   hold_steps = static_cast<unsigned int>(prm.get_integer("hold steps"));
   max_consolidation_steps = static_cast<unsigned int>(prm.get_integer("max consolidation steps"));
+  shear_sigma3_tolerance = prm.get_double("shear sigma3 tolerance");
   shear_speed = prm.get_double("shear speed");
   shear_ramp_steps = static_cast<unsigned int>(prm.get_integer("shear ramp steps"));
   target_axial_strain = prm.get_double("target axial strain");

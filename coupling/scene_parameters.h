@@ -173,6 +173,7 @@ struct TriaxialSection {
   double tolerance = 0.0;             // [-]
   unsigned int hold_steps = 0;
   unsigned int max_consolidation_steps = 0;
+  double shear_sigma3_tolerance = 0.0;  // [-]
   double shear_speed = 0.0;           // [m/s]
   unsigned int shear_ramp_steps = 0;
   double target_axial_strain = 0.0;   // [-]

@@ -282,6 +282,19 @@ add_test(NAME app.guard_inverted_membrane
     "-DREGEX=stability guard: inverted membrane at step [0-9]+: [0-9]+ triangles folded over, the first at .*the sleeve is soft for its pressure, N = sigma3 d_mean/.E t. = 6.6[0-9]*: use elements of d_mean/4 or less"
     -P ${CMAKE_CURRENT_SOURCE_DIR}/app/expect_run_failure.cmake)
 set_tests_properties(app.guard_inverted_membrane PROPERTIES LABELS "app;robustness" TIMEOUT ${DEMFE_APP_TIMEOUT})
+# A servo cylinder capped below the dilation rate: the short servo-cylinder shear at 0.5 m/s (a
+# strain rate of 31 /s on this 16 mm specimen) with the cylinder's speed capped at 2 mm/s. The
+# dilating specimen presses on a cylinder that cannot open fast enough, sigma3 on it climbs past
+# the cell pressure, and the run stops naming the cap instead of shearing on at the wrong sigma3
+# (the quick-look preset on the reference specimen did, to 6.8 times the cell pressure:
+# docs/accuracy_cost.md).
+add_test(NAME app.shear_sigma3_lost
+  COMMAND ${CMAKE_COMMAND} -DDEMFE=$<TARGET_FILE:demfe> -DSCENE=${_app}/triaxial_servo_cylinder_short.prm
+    -DRUN_DIR=${CMAKE_CURRENT_BINARY_DIR}/app_runs/shear_sigma3_lost
+    "-DEXTRA=--set \"Oedometer/max platen speed=0.002\" --set \"Triaxial/shear speed=0.5\""
+    "-DREGEX=triaxial shear at axial strain [0-9.e-]+: the lateral boundary holds sigma3 = [0-9.e+]+ Pa, [0-9.]+ % off the cell pressure 100000 Pa, for 500 steps .Triaxial/shear sigma3 tolerance = 0.25.. A servo cylinder moves at most Oedometer/max platen speed = 0.002 m/s: raise it or lower Triaxial/shear speed .0.5 m/s."
+    -P ${CMAKE_CURRENT_SOURCE_DIR}/app/expect_run_failure.cmake)
+set_tests_properties(app.shear_sigma3_lost PROPERTIES LABELS "app;robustness" TIMEOUT ${DEMFE_APP_TIMEOUT})
 # Interrupted with SIGTERM twice (as by `kill` or a batch system's time limit): each process
 # writes a checkpoint and exits with 130, each resume starts from it, the end is identical.
 demfe_kill_resume_test(sigterm ${_app}/oedometer_cemented_short.prm 5
