@@ -270,31 +270,32 @@ foreach(_case "relaxed;20000;about 0\\.[0-9]+\n$"
       -P ${CMAKE_CURRENT_SOURCE_DIR}/app/expect_input_error.cmake)
   set_tests_properties(app.too_dense_specimen_${_name} PROPERTIES LABELS app TIMEOUT 120)
 endforeach()
+# A run that must fail: `demfe run scene` with the --set entries `extra`, exit code 1, stderr
+# matching `regex` (tests/app/expect_run_failure.cmake).
+function(demfe_run_failure_test name scene extra regex)
+  add_test(NAME app.${name}
+    COMMAND ${CMAKE_COMMAND} -DDEMFE=$<TARGET_FILE:demfe> -DSCENE=${scene}
+      -DRUN_DIR=${CMAKE_CURRENT_BINARY_DIR}/app_runs/${name} "-DEXTRA=${extra}" "-DREGEX=${regex}"
+      -P ${CMAKE_CURRENT_SOURCE_DIR}/app/expect_run_failure.cmake)
+  set_tests_properties(app.${name} PROPERTIES LABELS "app;robustness" TIMEOUT ${DEMFE_APP_TIMEOUT})
+endfunction()
 # The inverted-membrane guard end to end: a very soft sleeve (E = 0.1 MPa) at 100 kPa, with the
 # scene's 0.75 mm tension-field elements (sigma3 d/(E t) = 6.7, docs/robustness.md: the sleeve
 # creases into the voids and at the platen's corner), folds in the pressure ramp; the run stops
 # there, naming the fold and, the sleeve being soft for its pressure, the knobs that hold it.
 # When the membrane learns to carry this case, this test must change.
-add_test(NAME app.guard_inverted_membrane
-  COMMAND ${CMAKE_COMMAND} -DDEMFE=$<TARGET_FILE:demfe> -DSCENE=${_app}/triaxial_hydrostatic_short.prm
-    -DRUN_DIR=${CMAKE_CURRENT_BINARY_DIR}/app_runs/guard_inverted_membrane
-    "-DEXTRA=--set \"FE membrane/Young modulus=1e5\""
-    "-DREGEX=stability guard: inverted membrane at step [0-9]+: [0-9]+ triangles folded over, the first at .*the sleeve is soft for its pressure, N = sigma3 d_mean/.E t. = 6.6[0-9]*: use elements of d_mean/4 or less"
-    -P ${CMAKE_CURRENT_SOURCE_DIR}/app/expect_run_failure.cmake)
-set_tests_properties(app.guard_inverted_membrane PROPERTIES LABELS "app;robustness" TIMEOUT ${DEMFE_APP_TIMEOUT})
+demfe_run_failure_test(guard_inverted_membrane ${_app}/triaxial_hydrostatic_short.prm
+  "--set \"FE membrane/Young modulus=1e5\""
+  "stability guard: inverted membrane at step [0-9]+: [0-9]+ triangles folded over, the first at .*the sleeve is soft for its pressure, N = sigma3 d_mean/.E t. = 6.6[0-9]*: use elements of d_mean/4 or less")
 # A servo cylinder capped below the dilation rate: the short servo-cylinder shear at 0.5 m/s (a
 # strain rate of 31 /s on this 16 mm specimen) with the cylinder's speed capped at 2 mm/s. The
 # dilating specimen presses on a cylinder that cannot open fast enough, sigma3 on it climbs past
 # the cell pressure, and the run stops naming the cap instead of shearing on at the wrong sigma3
 # (the quick-look preset on the reference specimen did, to 6.8 times the cell pressure:
 # docs/accuracy_cost.md).
-add_test(NAME app.shear_sigma3_lost
-  COMMAND ${CMAKE_COMMAND} -DDEMFE=$<TARGET_FILE:demfe> -DSCENE=${_app}/triaxial_servo_cylinder_short.prm
-    -DRUN_DIR=${CMAKE_CURRENT_BINARY_DIR}/app_runs/shear_sigma3_lost
-    "-DEXTRA=--set \"Oedometer/max platen speed=0.002\" --set \"Triaxial/shear speed=0.5\""
-    "-DREGEX=triaxial shear at axial strain [0-9.e-]+: the lateral boundary holds sigma3 = [0-9.e+]+ Pa, [0-9.]+ % off the cell pressure 100000 Pa, for 500 steps .Triaxial/shear sigma3 tolerance = 0.25.. A servo cylinder moves at most Oedometer/max platen speed = 0.002 m/s: raise it or lower Triaxial/shear speed .0.5 m/s."
-    -P ${CMAKE_CURRENT_SOURCE_DIR}/app/expect_run_failure.cmake)
-set_tests_properties(app.shear_sigma3_lost PROPERTIES LABELS "app;robustness" TIMEOUT ${DEMFE_APP_TIMEOUT})
+demfe_run_failure_test(shear_sigma3_lost ${_app}/triaxial_servo_cylinder_short.prm
+  "--set \"Oedometer/max platen speed=0.002\" --set \"Triaxial/shear speed=0.5\""
+  "triaxial shear at axial strain [0-9.e-]+: the lateral boundary holds sigma3 = [0-9.e+]+ Pa, [0-9.]+ % off the cell pressure 100000 Pa, for 500 steps .Triaxial/shear sigma3 tolerance = 0.25.. A servo cylinder moves at most Oedometer/max platen speed = 0.002 m/s: raise it or lower Triaxial/shear speed .0.5 m/s.")
 # Interrupted with SIGTERM twice (as by `kill` or a batch system's time limit): each process
 # writes a checkpoint and exits with 130, each resume starts from it, the end is identical.
 demfe_kill_resume_test(sigterm ${_app}/oedometer_cemented_short.prm 5
