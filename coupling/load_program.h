@@ -227,9 +227,12 @@ class TriaxialProgram : public LoadProgram {
   dem::ServoController servo_;
   LateralBoundary& boundary_;
   // In shear, every kSigma3CheckInterval steps: stops the run when sigma3 on the boundary has
-  // been outside shear_sigma3_tolerance at kSigma3ChecksToFail checks in a row.
+  // been outside shear_sigma3_tolerance at kSigma3ChecksToFail checks in a row. 10000 steps:
+  // a brittle failure in a small cemented specimen swings sigma3 by -45 % and +41 % for about
+  // 5000 steps before the servo cylinder catches it (tests/app/triaxial_cemented_short.prm at
+  // 0.9 % strain); a boundary that no longer holds sigma3 stays off for good.
   void check_sigma3_in_shear(double height);
-  static constexpr unsigned kSigma3CheckInterval = 100, kSigma3ChecksToFail = 5;
+  static constexpr unsigned kSigma3CheckInterval = 100, kSigma3ChecksToFail = 100;
   unsigned sigma3_misses_ = 0;
   // Strain-increment shear: platen-at-rest steps within the ratio, steps in this increment.
   void shear_by_increments(dem::System& system, dem::PlaneWall& top, double height);

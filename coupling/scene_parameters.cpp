@@ -508,7 +508,7 @@ void TriaxialSection::declare(ParameterHandler& prm) {
                     "Consolidation that takes longer stops the run with an error [-].");
   prm.declare_entry("shear sigma3 tolerance", "0.25", Double(0.0),
                     "During shear, a radial stress on the lateral boundary that stays further than this "
-                    "fraction from sigma3 (at five checks in a row, 100 steps apart) stops the run with "
+                    "fraction from sigma3 (at 100 checks in a row, 100 steps apart) stops the run with "
                     "an error: the boundary no longer holds the cell pressure, as a servo cylinder "
                     "capped by Oedometer/max platen speed below the dilation rate. 0 = no check [-].");
   prm.declare_entry("shear mode", "platen speed", Selection("platen speed|strain increments"),

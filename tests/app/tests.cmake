@@ -288,14 +288,15 @@ demfe_run_failure_test(guard_inverted_membrane ${_app}/triaxial_hydrostatic_shor
   "--set \"FE membrane/Young modulus=1e5\""
   "stability guard: inverted membrane at step [0-9]+: [0-9]+ triangles folded over, the first at .*the sleeve is soft for its pressure, N = sigma3 d_mean/.E t. = 6.6[0-9]*: use elements of d_mean/4 or less")
 # A servo cylinder capped below the dilation rate: the short servo-cylinder shear at 0.5 m/s (a
-# strain rate of 31 /s on this 16 mm specimen) with the cylinder's speed capped at 2 mm/s. The
-# dilating specimen presses on a cylinder that cannot open fast enough, sigma3 on it climbs past
-# the cell pressure, and the run stops naming the cap instead of shearing on at the wrong sigma3
-# (the quick-look preset on the reference specimen did, to 6.8 times the cell pressure:
-# docs/accuracy_cost.md).
+# strain rate of 31 /s on this 16 mm specimen) to 20 %, the cylinder's speed capped at 2 mm/s.
+# The dilating specimen presses on a cylinder that cannot open fast enough, sigma3 on it climbs
+# past the cell pressure, and the run stops naming the cap instead of shearing on at the wrong
+# sigma3 (the quick-look preset on the reference specimen did, to 6.8 times the cell pressure:
+# docs/accuracy_cost.md). The cemented short shear's brittle failure, which swings sigma3 by
+# -45 % for a moment, runs through (app.triaxial_cemented_short).
 demfe_run_failure_test(shear_sigma3_lost ${_app}/triaxial_servo_cylinder_short.prm
-  "--set \"Oedometer/max platen speed=0.002\" --set \"Triaxial/shear speed=0.5\""
-  "triaxial shear at axial strain [0-9.e-]+: the lateral boundary holds sigma3 = [0-9.e+]+ Pa, [0-9.]+ % off the cell pressure 100000 Pa, for 500 steps .Triaxial/shear sigma3 tolerance = 0.25.. A servo cylinder moves at most Oedometer/max platen speed = 0.002 m/s: raise it or lower Triaxial/shear speed .0.5 m/s.")
+  "--set \"Oedometer/max platen speed=0.002\" --set \"Triaxial/shear speed=0.5\" --set \"Triaxial/target axial strain=0.2\""
+  "triaxial shear at axial strain [0-9.e-]+: the lateral boundary holds sigma3 = [0-9.e+]+ Pa, [0-9.]+ % off the cell pressure 100000 Pa, for 10000 steps .Triaxial/shear sigma3 tolerance = 0.25.. A servo cylinder moves at most Oedometer/max platen speed = 0.002 m/s: raise it or lower Triaxial/shear speed .0.5 m/s.")
 # Interrupted with SIGTERM twice (as by `kill` or a batch system's time limit): each process
 # writes a checkpoint and exits with 130, each resume starts from it, the end is identical.
 demfe_kill_resume_test(sigterm ${_app}/oedometer_cemented_short.prm 5
