@@ -159,9 +159,9 @@ class System {
     std::uint32_t steps = 0;
   };
   // A contact between two particles with its history (local indices valid until rebuild). Only
-  // what the force loop reads every step is here (48 bytes): the loop streams the whole list,
-  // and its bytes per pair set much of its speed (docs/performance.md). The global ids and the
-  // overlap releases are kept beside it (pair_global_ids, pair_released_part).
+  // what the force loop reads every step is here (48 bytes), since the loop streams the whole
+  // list; the global ids and the overlap releases are kept beside it (pair_global_ids,
+  // pair_released_part).
   struct PairContact {
     std::uint32_t i = 0, j = 0;
     Vec3 shear_force = Vec3::Zero();  // history: shear force on j [N]
