@@ -259,8 +259,7 @@ void TriaxialProgram::check_sigma3_in_shear(double height) {
   m << "triaxial shear at axial strain " << strain_ << ": the lateral boundary holds sigma3 = " << s3 << " Pa, "
     << 100.0 * off << " % off the cell pressure " << settings_.cell_pressure << " Pa, for "
     << kSigma3ChecksToFail * kSigma3CheckInterval << " steps (Triaxial/shear sigma3 tolerance = " << tolerance
-    << "). A servo cylinder moves at most Oedometer/max platen speed = " << servo_.max_speed
-    << " m/s: raise it or lower Triaxial/shear speed (" << settings_.shear_speed << " m/s)";
+    << "): " << boundary_.sigma3_remedy() << " (shear speed " << settings_.shear_speed << " m/s)";
   throw std::runtime_error(m.str());
 }
 

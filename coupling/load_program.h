@@ -195,6 +195,9 @@ class LateralBoundary {
   virtual double volume() const = 0;
   // Radial stress the grains exert on the boundary over its current lateral area [Pa].
   virtual double measured_radial_stress(double height) const = 0;
+  // What lets the boundary hold sigma3 again when it has lost it in shear (the end of the
+  // error message of TriaxialProgram's sigma3 check).
+  virtual std::string sigma3_remedy() const { return "lower Triaxial/shear speed"; }
 };
 
 class TriaxialProgram : public LoadProgram {

@@ -1,6 +1,7 @@
 #include "coupling/servo_cylinder.h"
 
 #include <cmath>
+#include <sstream>
 #include <stdexcept>
 #include <string>
 #include <utility>
@@ -26,6 +27,13 @@ double ServoCylinderBoundary::height() const {
 double ServoCylinderBoundary::radius() const { return system_.walls().cylinders[cylinder_].radius; }
 
 double ServoCylinderBoundary::volume() const { return M_PI * radius() * radius() * height(); }
+
+std::string ServoCylinderBoundary::sigma3_remedy() const {
+  std::ostringstream m;
+  m << "the servo cylinder moves at most Oedometer/max platen speed = " << servo_.max_speed
+    << " m/s: raise it or lower Triaxial/shear speed";
+  return m.str();
+}
 
 double ServoCylinderBoundary::measured_radial_stress(double height) const {
   const auto& c = system_.walls().cylinders[cylinder_];

@@ -30,6 +30,7 @@ class ServoCylinderBoundary : public LateralBoundary {
   void follow_platens(double bottom_velocity_z, double top_velocity_z) override;
   double volume() const override;
   double measured_radial_stress(double height) const override;
+  std::string sigma3_remedy() const override;
   double radius() const;
 
   // Checkpoint of the servo's running state (its speed); the wall itself is in the system's.

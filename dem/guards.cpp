@@ -102,9 +102,9 @@ std::optional<GuardReport> check_guards(const System& system, const GuardLimits&
     const double contact_force = system.pair_force(k).norm();
     const double net_force = (p.force[smaller] + p.mass[smaller] * system.settings().gravity).norm();
     if (net_force < kBalancedFraction * contact_force) continue;
+    const auto [gid_i, gid_j] = system.pair_global_ids(k);
     return report("deep overlap", smaller,
-                    "overlaps particle " + std::to_string(p.radius[c.i] <= p.radius[c.j] ? system.pair_global_ids(k).second
-                                                                                     : system.pair_global_ids(k).first) +
+                    "overlaps particle " + std::to_string(p.radius[c.i] <= p.radius[c.j] ? gid_j : gid_i) +
                         " by " + num(overlap / r_min) + " of the smaller radius (limit " + num(limits.max_overlap) +
                         "; radii " + num(r_min) + " and " + num(std::max(p.radius[c.i], p.radius[c.j])) +
                         " m, contact force " + num(contact_force) + " N, net force on it " + num(net_force) +
