@@ -286,8 +286,10 @@ Scene::Scene(const SceneParameters& parameters, const std::string& scene_directo
       lateral_ = bonded_membrane_.get();
     } else {
       // The cylinder the specimen was made in stays, its radius servo-controlled to sigma3 with
-      // the platen servo's gain, speed and acceleration caps (subsection Oedometer).
+      // the platen servo's gain and acceleration cap (subsection Oedometer) and its own speed
+      // cap: it must follow the dilation of the shear, which the platen servo never sees.
       dem::ServoController servo = platen_servo(t.tolerance);
+      servo.max_speed = prm_.container.servo_cylinder_max_speed;
       servo.integral_steps = prm_.container.servo_integral_steps;
       servo_cylinder_ = std::make_unique<ServoCylinderBoundary>(*system_, 0, bottom_wall_, top_wall_, servo);
       lateral_ = servo_cylinder_.get();
@@ -683,7 +685,7 @@ std::vector<std::string> Scene::effects_table() const {
                                                                  fmt(prm_.oedometer.servo_relaxation) + ", integral " +
                                                                  fmt(prm_.container.servo_integral_steps) +
                                                                  " steps, speed <= " +
-                                                                 fmt(prm_.oedometer.max_speed) + " m/s)"
+                                                                 fmt(prm_.container.servo_cylinder_max_speed) + " m/s)"
                                                            : std::string())));
   if (membrane_) {
     const auto& fm = prm_.fe_membrane;

@@ -137,13 +137,20 @@ void ContainerSection::declare(ParameterHandler& prm) {
                     Selection("none|rigid cylinder|servo cylinder|bonded-ball membrane|fe membrane"),
                     "What confines the specimen laterally: nothing, a rigid cylinder of fixed "
                     "diameter, a rigid cylinder whose radius is servo-controlled to the cell "
-                    "pressure (triaxial; speed and gain of subsection Oedometer), the bonded-ball "
+                    "pressure (triaxial; its speed cap below, its gain and acceleration cap those "
+                    "of subsection Oedometer), the bonded-ball "
                     "membrane of the reference study, or the finite-element membrane (triaxial).");
   prm.declare_entry("servo integral steps", "1000", Double(0.0),
                     "Integral time of the servo cylinder's controller, in steps [-]: the summed "
                     "stress error removes the lag a proportional servo keeps while the specimen "
                     "dilates (dem/servo.h); 0 gives the proportional PFC3D servo. Only with "
                     "lateral boundary = servo cylinder.");
+  prm.declare_entry("servo cylinder max speed", "0.1", Double(1e-9, 100.0),
+                    "Speed cap of the servo cylinder's radius [m/s]. It must exceed the radial "
+                    "speed at which the specimen dilates in shear, about the radius times the "
+                    "axial strain rate; kept apart from Oedometer/max platen speed so that a "
+                    "slow platen servo does not hold the cylinder back. Only with lateral "
+                    "boundary = servo cylinder.");
   prm.leave_subsection();
 }
 
@@ -156,6 +163,7 @@ void ContainerSection::parse(ParameterHandler& prm) {
   wall_shear_stiffness = prm.get_double("wall shear stiffness");
   lateral_boundary = prm.get("lateral boundary");
   servo_integral_steps = prm.get_double("servo integral steps");
+  servo_cylinder_max_speed = prm.get_double("servo cylinder max speed");
   prm.leave_subsection();
 }
 
@@ -510,7 +518,7 @@ void TriaxialSection::declare(ParameterHandler& prm) {
                     "During shear, a radial stress on the lateral boundary that stays further than this "
                     "fraction from sigma3 (at 100 checks in a row, 100 steps apart) stops the run with "
                     "an error: the boundary no longer holds the cell pressure, as a servo cylinder "
-                    "capped by Oedometer/max platen speed below the dilation rate. 0 = no check [-].");
+                    "capped by Container/servo cylinder max speed below the dilation rate. 0 = no check [-].");
   prm.declare_entry("shear mode", "platen speed", Selection("platen speed|strain increments"),
                     "How the top platen shears the specimen: 'platen speed' moves it at the shear speed "
                     "(ramped); 'strain increments' moves it by one strain increment at a time and lets "

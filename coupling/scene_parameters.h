@@ -57,6 +57,7 @@ struct ContainerSection {
   double wall_shear_stiffness = 0.0;   // [N/m]
   std::string lateral_boundary;        // none | rigid cylinder | servo cylinder | bonded-ball membrane | fe membrane
   double servo_integral_steps = 0.0;   // integral time of the servo cylinder's PI servo [steps]
+  double servo_cylinder_max_speed = 0.1;  // speed cap of the servo cylinder's radius [m/s]
   static void declare(ParameterHandler& prm);
   void parse(ParameterHandler& prm);
 };

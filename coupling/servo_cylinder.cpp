@@ -30,7 +30,7 @@ double ServoCylinderBoundary::volume() const { return M_PI * radius() * radius()
 
 std::string ServoCylinderBoundary::sigma3_remedy() const {
   std::ostringstream m;
-  m << "the servo cylinder moves at most Oedometer/max platen speed = " << servo_.max_speed
+  m << "the servo cylinder moves at most Container/servo cylinder max speed = " << servo_.max_speed
     << " m/s: raise it or lower Triaxial/shear speed";
   return m.str();
 }

@@ -295,8 +295,8 @@ demfe_run_failure_test(guard_inverted_membrane ${_app}/triaxial_hydrostatic_shor
 # docs/accuracy_cost.md). The cemented short shear's brittle failure, which swings sigma3 by
 # -45 % for a moment, runs through (app.triaxial_cemented_short).
 demfe_run_failure_test(shear_sigma3_lost ${_app}/triaxial_servo_cylinder_short.prm
-  "--set \"Oedometer/max platen speed=0.002\" --set \"Triaxial/shear speed=0.5\" --set \"Triaxial/target axial strain=0.2\""
-  "triaxial shear at axial strain [0-9.e-]+: the lateral boundary holds sigma3 = [0-9.e+]+ Pa, [0-9.]+ % off the cell pressure 100000 Pa, for 10000 steps .Triaxial/shear sigma3 tolerance = 0.25.: the servo cylinder moves at most Oedometer/max platen speed = 0.002 m/s: raise it or lower Triaxial/shear speed .shear speed 0.5 m/s.")
+  "--set \"Container/servo cylinder max speed=0.002\" --set \"Triaxial/shear speed=0.5\" --set \"Triaxial/target axial strain=0.2\""
+  "triaxial shear at axial strain [0-9.e-]+: the lateral boundary holds sigma3 = [0-9.e+]+ Pa, [0-9.]+ % off the cell pressure 100000 Pa, for 10000 steps .Triaxial/shear sigma3 tolerance = 0.25.: the servo cylinder moves at most Container/servo cylinder max speed = 0.002 m/s: raise it or lower Triaxial/shear speed .shear speed 0.5 m/s.")
 # Interrupted with SIGTERM twice (as by `kill` or a batch system's time limit): each process
 # writes a checkpoint and exits with 130, each resume starts from it, the end is identical.
 demfe_kill_resume_test(sigterm ${_app}/oedometer_cemented_short.prm 5
