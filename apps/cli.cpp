@@ -230,7 +230,7 @@ int with_exit_codes(const std::string& subject, std::ostream& err, Body&& body) 
 // the checkpoint holds (specimen, contact law, load program...) and is refused.
 const std::vector<std::string> kResumableEntries = {
     "Numerics/local damping",     "Numerics/viscous damping",    "Numerics/time step safety",
-    "Numerics/time step update interval", "Numerics/guard interval", "Numerics/guard step travel",
+    "Numerics/time step update interval", "Numerics/density scaling step", "Numerics/guard interval", "Numerics/guard step travel",
     "Numerics/guard overlap",     "Numerics/spatial sort interval", "Output/history interval",     "Output/particle interval",
     "Output/progress interval",   "Output/history flush interval", "Output/checkpoint interval",
     "Output/checkpoint minutes",  "Output/plots"};

@@ -1213,6 +1213,7 @@ RunStatus Scene::run(const RunOptions& options) {
     ks.local_damping = prm_.numerics.local_damping;
     ks.viscous_damping = prm_.numerics.viscous_damping;
     ks.time_step_safety = prm_.numerics.time_step_safety;
+    ks.density_scaling_step = prm_.numerics.density_scaling_step;
     ks.time_step_update_interval = static_cast<int>(prm_.numerics.time_step_update_interval);
     ks.spatial_sort_interval = static_cast<int>(prm_.numerics.spatial_sort_interval);
   }

@@ -1026,6 +1026,14 @@ void System::update_time_step() {
     dt_ = target;
     return;
   }
+  if (max_inertia_scale_ > 1.0) {
+    // Density scaling was switched off (a run resumed without it): the real masses come back
+    // before the critical step is estimated from them. Never-scaled runs skip this pass.
+    const std::size_t n = p.size();
+#pragma omp parallel for schedule(static) if (n > kParallelThreshold)
+    for (std::size_t i = 0; i < n; ++i) p.set_inertia_scale(i, 1.0);
+    max_inertia_scale_ = 1.0;
+  }
   const double est = pfc_critical_time_step();
   if (est > 0.0 && std::isfinite(est)) dt_ = settings_.time_step_safety * est;
   if (settings_.max_time_step > 0.0) dt_ = std::min(dt_, settings_.max_time_step);

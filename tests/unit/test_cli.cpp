@@ -331,12 +331,16 @@ TEST(Cli, ResumeWithAChangedKnobContinuesFromTheLastCheckpoint) {
   const std::string dir = "cli_resume_knob";
   std::filesystem::remove_all(dir);
   ASSERT_EQ(cli({"run", data("tiny.prm"), "--output", dir, "--set", "Output/checkpoint interval=40"}).code, 0);
-  Result r = cli({"resume", dir, "--set", "Numerics/local damping=0.9", "--set", "Numerics/guard overlap=0.4"});
+  Result r = cli({"resume", dir, "--set", "Numerics/local damping=0.9", "--set", "Numerics/guard overlap=0.4",
+                  "--set", "Numerics/density scaling step=1e-6"});
   ASSERT_EQ(r.code, 0) << r.err;
   const std::string log = read_text(std::filesystem::path(dir) / "log.txt");
-  EXPECT_NE(log.find("resumed with changed settings: Numerics/local damping=0.9, Numerics/guard overlap=0.4"),
+  EXPECT_NE(log.find("resumed with changed settings: Numerics/local damping=0.9, Numerics/guard overlap=0.4, "
+                     "Numerics/density scaling step=1e-6"),
             std::string::npos)
       << log;
+  // The step follows the new density scaling target from the resume on.
+  EXPECT_NE(read_text(std::filesystem::path(dir) / "summary.json").find("\"dt_s\": 1e-06"), std::string::npos);
   const std::string prm = read_text(std::filesystem::path(dir) / "scene.prm");
   EXPECT_EQ(prm.rfind("# demfe scene file: ", 0), 0u) << "scene.prm keeps the origin of the scene";
   const auto at = prm.find("set local damping");

@@ -452,6 +452,26 @@ TEST(System, DensityScalingStaysWithinTheMaximumStep) {
   EXPECT_DOUBLE_EQ(sys.time_step(), 5.0 * natural);
 }
 
+// Switching density scaling off (a run resumed with Numerics/density scaling step = 0) gives
+// every particle its real mass back and the step its natural value, as if never scaled.
+TEST(System, DensityScalingSwitchedOffRestoresTheRealMasses) {
+  System sys = settled_box();
+  const double natural = sys.settings().time_step_safety * sys.pfc_critical_time_step();
+  sys.settings().density_scaling_step = 5.0 * natural;
+  sys.update_time_step();
+  ASSERT_GT(sys.max_inertia_scale(), 1.0);
+  sys.settings().density_scaling_step = 0.0;
+  sys.update_time_step();
+  EXPECT_EQ(sys.max_inertia_scale(), 1.0);
+  // 1/(1 m) is the one rounding of the unscaled inverse: exact equality holds.
+  const auto& p = sys.particles();
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    EXPECT_EQ(p.inv_inertial_mass[i], 1.0 / p.mass[i]);
+    EXPECT_EQ(p.inv_inertial_inertia[i], 1.0 / p.inertia[i]);
+  }
+  EXPECT_DOUBLE_EQ(sys.time_step(), natural);
+}
+
 TEST(System, SimpleCubicHertzPackingFollowsTheClosedFormStressStrainCurve) {
   // Columns of N equal Hertz spheres between two frictionless platens, columns apart (simple
   // cubic in plan, no lateral contacts). Each of the N + 1 contacts of a column carries the same
