@@ -991,6 +991,15 @@ double System::rayleigh_time_step() const {
   return std::isfinite(dt) ? dt : 0.0;
 }
 
+namespace {
+// Every particle's inertial mass and inertia back to its real ones (inertia scale 1).
+void restore_real_inertia(ParticleStore& p) {
+  const std::size_t n = p.size();
+#pragma omp parallel for schedule(static) if (n > kParallelThreshold)
+  for (std::size_t i = 0; i < n; ++i) p.set_inertia_scale(i, 1.0);
+}
+}  // namespace
+
 void System::update_time_step() {
   steps_since_dt_ = 0;
   dt_due_ = false;
@@ -1010,9 +1019,8 @@ void System::update_time_step() {
                               : settings_.density_scaling_step;
     // Per particle, on all threads (the maximum is exact in any order). The scale is at least 1
     // for any ratio, NaN included, so set_inertia_scale does not throw inside the loops.
+    restore_real_inertia(p);
     const std::size_t n = p.size();
-#pragma omp parallel for schedule(static) if (n > kParallelThreshold)
-    for (std::size_t i = 0; i < n; ++i) p.set_inertia_scale(i, 1.0);
     const std::vector<double> dti = particle_critical_steps();
     double max_scale = 1.0;
 #pragma omp parallel for reduction(max : max_scale) schedule(static) if (n > kParallelThreshold)
@@ -1029,9 +1037,7 @@ void System::update_time_step() {
   if (max_inertia_scale_ > 1.0) {
     // Density scaling was switched off (a run resumed without it): the real masses come back
     // before the critical step is estimated from them. Never-scaled runs skip this pass.
-    const std::size_t n = p.size();
-#pragma omp parallel for schedule(static) if (n > kParallelThreshold)
-    for (std::size_t i = 0; i < n; ++i) p.set_inertia_scale(i, 1.0);
+    restore_real_inertia(p);
     max_inertia_scale_ = 1.0;
   }
   const double est = pfc_critical_time_step();
