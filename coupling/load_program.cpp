@@ -6,6 +6,8 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "dem/measurements.h"
+
 namespace demfe::coupling {
 
 double LoadProgram::target_stress() const { return std::numeric_limits<double>::quiet_NaN(); }
@@ -182,7 +184,13 @@ std::string TriaxialProgram::description() const {
   else
     s << ", shear at " << settings_.shear_speed << " m/s (ramp " << settings_.shear_ramp_steps
       << " steps) to axial strain " << settings_.target_strain;
+  if (!settings_.consolidation_only && settings_.max_shear_inertial_number > 0.0)
+    s << ", speed lowered to keep the inertial number <= " << settings_.max_shear_inertial_number;
   return s.str();
+}
+
+double TriaxialProgram::quasi_static_speed(double inertial_number, double h, double d, double rho, double p) {
+  return inertial_number * h * std::sqrt(p / rho) / d;
 }
 
 void TriaxialProgram::apply(dem::System& system) {
@@ -217,6 +225,13 @@ void TriaxialProgram::apply(dem::System& system) {
       h_ref_ = height;
       v_ref_ = boundary_.volume();
       top.velocity.setZero();
+      // The cap on the inertial number is taken at the cell pressure, the mean stress as the
+      // shear starts; p grows towards the peak, so I stays below the cap through the shear.
+      shear_speed_ = settings_.shear_speed;
+      const double d = dem::mean_grain_diameter(system.particles()), rho = dem::inertial_density(system.particles());
+      if (settings_.max_shear_inertial_number > 0.0 && d > 0.0 && rho > 0.0)
+        shear_speed_ = std::min(shear_speed_, quasi_static_speed(settings_.max_shear_inertial_number, height, d, rho,
+                                                                 settings_.cell_pressure));
       if (settings_.consolidation_only)
         finished_ = true;
       else
@@ -242,7 +257,7 @@ void TriaxialProgram::apply(dem::System& system) {
       const double ramp = settings_.shear_ramp_steps == 0
                               ? 1.0
                               : std::min(1.0, static_cast<double>(shear_steps_) / settings_.shear_ramp_steps);
-      top.velocity = dem::Vec3(0.0, 0.0, -ramp * settings_.shear_speed);
+      top.velocity = dem::Vec3(0.0, 0.0, -ramp * shear_speed_);
     }
   }
   boundary_.follow_platens(bottom.velocity.z(), top.velocity.z());
@@ -259,7 +274,7 @@ void TriaxialProgram::check_sigma3_in_shear(double height) {
   m << "triaxial shear at axial strain " << strain_ << ": the lateral boundary holds sigma3 = " << s3 << " Pa, "
     << 100.0 * off << " % off the cell pressure " << settings_.cell_pressure << " Pa, for "
     << kSigma3ChecksToFail * kSigma3CheckInterval << " steps (Triaxial/shear sigma3 tolerance = " << tolerance
-    << "): " << boundary_.sigma3_remedy() << " (shear speed " << settings_.shear_speed << " m/s)";
+    << "): " << boundary_.sigma3_remedy() << " (shear speed " << shear_speed_ << " m/s)";
   throw std::runtime_error(m.str());
 }
 
@@ -273,7 +288,7 @@ void TriaxialProgram::shear_by_increments(dem::System& system, dem::PlaneWall& t
   ++increment_steps_;
   // The platen stops within round-off of the goal height (1e-9 of the height: picometres).
   if (remaining > 1e-9 * h_ref_) {
-    const double v = increment_platen_speed(remaining, std::max(0.0, -top.velocity.z()), settings_.shear_speed,
+    const double v = increment_platen_speed(remaining, std::max(0.0, -top.velocity.z()), shear_speed_,
                                             servo_.max_acceleration, dt);
     top.velocity = dem::Vec3(0.0, 0.0, -v);
     hold_ = 0;
@@ -361,6 +376,7 @@ void TriaxialProgram::save(dem::StateWriter& out) const {
   out.put(hold_);
   out.put(pressure_);
   out.put(strain_);
+  out.put(shear_speed_);
   out.put(consolidated_);
   out.put(finished_);
   out.put(completed_);
@@ -379,6 +395,7 @@ void TriaxialProgram::load(dem::StateReader& in) {
   in.get(hold_);
   in.get(pressure_);
   in.get(strain_);
+  in.get(shear_speed_);
   in.get(consolidated_);
   in.get(finished_);
   in.get(completed_);

@@ -166,6 +166,9 @@ struct TriaxialSettings {
   // at kSigma3ChecksToFail checks in a row stops the run (0: no check) [-].
   double shear_sigma3_tolerance = 0.25;
   double shear_speed = 0.05;   // [m/s]
+  // > 0: the shear speed is lowered, where needed, so that the inertial number of the shear at
+  // the cell pressure stays at or below this (TriaxialProgram::quasi_static_speed) [-].
+  double max_shear_inertial_number = 0.0;
   unsigned shear_ramp_steps = 100000;
   double target_strain = 0.2;  // [-]
   bool consolidation_only = false;
@@ -222,6 +225,13 @@ class TriaxialProgram : public LoadProgram {
   std::uint64_t increments_done() const { return increments_done_; }
   // Membrane volume at the end of consolidation (reference of eps_v) [m^3].
   double reference_volume() const { return v_ref_; }
+  // Platen speed of the shear, fixed at the end of consolidation: the shear speed, lowered to
+  // quasi_static_speed where that is smaller [m/s]; 0 before.
+  double shear_speed() const { return shear_speed_; }
+  // Platen speed [m/s] at which a specimen of height h [m] shears at the inertial number
+  // `inertial_number` under the mean stress p [Pa], for grains of mean diameter d [m] and
+  // inertial density rho [kg/m^3]: from I = (v/h) d sqrt(rho/p), v = I h sqrt(p/rho) / d.
+  static double quasi_static_speed(double inertial_number, double h, double d, double rho, double p);
 
  private:
   std::size_t top_, bottom_;
@@ -242,7 +252,7 @@ class TriaxialProgram : public LoadProgram {
   std::uint64_t increments_done_ = 0, increment_steps_ = 0;
   unsigned long steps_ = 0, shear_steps_ = 0;
   unsigned hold_ = 0;
-  double pressure_ = 0.0, strain_ = 0.0;
+  double pressure_ = 0.0, strain_ = 0.0, shear_speed_ = 0.0;
   bool consolidated_ = false, finished_ = false, completed_ = false;
 };
 

@@ -302,6 +302,7 @@ Scene::Scene(const SceneParameters& parameters, const std::string& scene_directo
     ts.max_consolidation_steps = t.max_consolidation_steps;
     ts.shear_sigma3_tolerance = t.shear_sigma3_tolerance;
     ts.shear_speed = t.shear_speed;
+    ts.max_shear_inertial_number = t.max_shear_inertial_number;
     ts.shear_ramp_steps = t.shear_ramp_steps;
     ts.target_strain = t.target_axial_strain;
     ts.consolidation_only = t.consolidation_only;
@@ -954,15 +955,14 @@ Scene::Measurements Scene::measure() const {
       m.sphere_rr += 0.5 * (st(0, 0) + st(1, 1)) / 7.0;
     }
   }
-  // Inertial number I = eps_rate d sqrt(rho/p) (DESIGN §3): below about 1e-3 the loading is
-  // quasi-static. p: mean stress (sigma_v + 2 sigma_h)/3 with a lateral wall, else sigma_v.
-  const double rate = std::abs(w.planes[top_wall_].velocity.z() - w.planes[bottom_wall_].velocity.z()) / m.height;
+  // Inertial number (DESIGN §3): below about 1e-3 the loading is quasi-static. p: mean stress
+  // (sigma_v + 2 sigma_h)/3 with a lateral wall, else sigma_v. rho: the density the dynamics sees,
+  // so that density scaling shows in it (the scaled masses raise I as sqrt of their scale).
+  const double rate = (w.planes[top_wall_].velocity.z() - w.planes[bottom_wall_].velocity.z()) / m.height;
   const double p_mean = has_cylinder_ ? (m.sigma_v + 2.0 * m.sigma_h) / 3.0 : m.sigma_v;
-  double mean_d = 0.0;
-  for (std::size_t i = 0; i < p.size(); ++i)
-    if (p.is_grain(i)) mean_d += 2.0 * p.radius[i];
-  mean_d /= static_cast<double>(std::max<std::size_t>(1, p.grain_count()));
-  m.inertial_number = p_mean > 0.0 ? rate * mean_d * std::sqrt(prm_.grains.density / p_mean) : nan;
+  m.inertial_number = p_mean > 0.0
+                          ? dem::inertial_number(rate, dem::mean_grain_diameter(p), dem::inertial_density(p), p_mean)
+                          : nan;
   const double work = sys.energy().wall_work;
   m.kinetic_to_work = work > 0.0 ? sys.kinetic_energy() / work : nan;
   return m;
@@ -1366,6 +1366,12 @@ RunStatus Scene::run(const RunOptions& options) {
       extra = ", " + std::to_string(sys.particles().grain_count()) + " particles, " +
               std::to_string(breakage_->total_breakages()) + " breakages";
     }
+    if (triaxial_ && !triaxial_->finished())
+      extra += ", shear speed " + fmt(triaxial_->shear_speed()) + " m/s (inertial number " +
+               fmt(dem::inertial_number(triaxial_->shear_speed() / triaxial_->reference_height(),
+                                        dem::mean_grain_diameter(sys.particles()),
+                                        dem::inertial_density(sys.particles()), prm_.triaxial.cell_pressure)) +
+               " at sigma3)";
     if (creep) row_values.push_back(creep_time);
     if (bonded) {
       row_values.push_back(static_cast<double>(sys.bonds().size()));

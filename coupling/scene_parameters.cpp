@@ -530,6 +530,13 @@ void TriaxialSection::declare(ParameterHandler& prm) {
   prm.declare_entry("shear speed", "0.05", Double(1e-9, 100.0),
                     "Speed of the top platen during shear; with strain increments its largest speed "
                     "within an increment (accelerating at Oedometer/max platen acceleration) [m/s].");
+  prm.declare_entry("max shear inertial number", "0", Double(0.0, 1.0),
+                    "Accuracy knob: caps the shear's inertial number I = (v/H) d sqrt(rho/sigma3) -- "
+                    "v the platen speed, H the consolidated height, d the grains' mean diameter, rho "
+                    "the density the dynamics sees (density scaling included) -- by lowering the "
+                    "shear speed to v = I H sqrt(sigma3/rho)/d where that is slower; fixed at the end "
+                    "of consolidation and logged. q within 5 % needed I of about 1e-4 "
+                    "(docs/accuracy_cost.md). 0 = the shear speed as set [-].");
   prm.declare_entry("shear ramp steps", "100000", Integer(0),
                     "Steps over which the shear speed rises from 0 (shear mode 'platen speed') [-].");
   prm.declare_entry("strain increment", "1e-4", Double(1e-8, 0.1),
@@ -558,6 +565,7 @@ void TriaxialSection::parse(ParameterHandler& prm) {
   max_consolidation_steps = static_cast<unsigned int>(prm.get_integer("max consolidation steps"));
   shear_sigma3_tolerance = prm.get_double("shear sigma3 tolerance");
   shear_speed = prm.get_double("shear speed");
+  max_shear_inertial_number = prm.get_double("max shear inertial number");
   shear_ramp_steps = static_cast<unsigned int>(prm.get_integer("shear ramp steps"));
   target_axial_strain = prm.get_double("target axial strain");
   consolidation_only = prm.get_bool("consolidation only");

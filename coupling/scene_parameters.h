@@ -176,6 +176,7 @@ struct TriaxialSection {
   unsigned int max_consolidation_steps = 0;
   double shear_sigma3_tolerance = 0.0;  // [-]
   double shear_speed = 0.0;           // [m/s]
+  double max_shear_inertial_number = 0.0;  // [-]; 0 = no cap
   unsigned int shear_ramp_steps = 0;
   double target_axial_strain = 0.0;   // [-]
   bool consolidation_only = false;

@@ -22,6 +22,29 @@ double total_surface_area(const ParticleStore& p) {
   return a;
 }
 
+double mean_grain_diameter(const ParticleStore& p) {
+  double sum = 0.0;
+  std::size_t n = 0;
+  for (std::size_t i = 0; i < p.size(); ++i)
+    if (p.is_grain(i)) {
+      sum += 2.0 * p.radius[i];
+      ++n;
+    }
+  return n > 0 ? sum / static_cast<double>(n) : 0.0;
+}
+
+double inertial_density(const ParticleStore& p) {
+  double mass = 0.0;
+  for (std::size_t i = 0; i < p.size(); ++i)
+    if (p.is_grain(i)) mass += 1.0 / p.inv_inertial_mass[i];
+  const double v = solid_volume(p);
+  return v > 0.0 ? mass / v : 0.0;
+}
+
+double inertial_number(double strain_rate, double d, double rho, double p) {
+  return std::abs(strain_rate) * d * std::sqrt(rho / p);
+}
+
 double CylinderRegion::volume() const { return M_PI * radius * radius * (z_max - z_min); }
 
 VoxelCount voxel_count(const ParticleStore& p, const CylinderRegion& region, double cell) {

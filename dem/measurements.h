@@ -19,6 +19,19 @@ double solid_volume(const ParticleStore& p);
 // Sum of sphere surface areas 4 pi r^2 [m^2].
 double total_surface_area(const ParticleStore& p);
 
+// Number mean of the grain diameters 2 r [m]; 0 without grains.
+double mean_grain_diameter(const ParticleStore& p);
+
+// Density the dynamics sees [kg/m^3]: the grains' inertial masses (density scaling included)
+// over their volume; the real density when no mass is scaled. 0 without grains.
+double inertial_density(const ParticleStore& p);
+
+// Inertial number I = strain_rate d sqrt(rho / p) [-] (GDR MiDi 2004; DESIGN §3): the ratio of
+// the time a grain needs to fall into a void under the pressure p to the time the shear takes
+// to open it. Below about 1e-3 a shear is quasi-static. strain_rate [1/s], d [m], rho [kg/m^3],
+// p [Pa] > 0.
+double inertial_number(double strain_rate, double d, double rho, double p);
+
 // Region of a cylinder with axis z: x^2 + y^2 <= R^2 (about the axis through the origin),
 // z_min <= z <= z_max.
 struct CylinderRegion {

@@ -127,6 +127,14 @@ demfe_app_test(triaxial_servo_cylinder_short ${_app}/triaxial_servo_cylinder_sho
   ${_app}/triaxial_servo_cylinder_short.expected.csv
   "step=0,0;particles=0,0;sigma_v_Pa=1e-6,1;sigma_h_Pa=1e-6,1;sigma3_boundary_Pa=1e-6,1;q_Pa=1e-6,1;e=1e-9,0;eps_a=1e-6,1e-12;eps_v=1e-6,1e-12;volume_m3=1e-9,0")
 
+# The same shear with its speed capped by the inertial number (Triaxial/max shear inertial
+# number = 3e-4, a third of what 0.05 m/s gives here): the measured I stays under the cap and
+# near it (tests/tools/check_inertial_cap.py). About 3 s.
+add_test(NAME app.triaxial_inertial_number_cap
+  COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/tools/check_inertial_cap.py $<TARGET_FILE:demfe>
+    ${_app}/triaxial_servo_cylinder_short.prm ${CMAKE_CURRENT_BINARY_DIR}/app_runs/triaxial_inertial_number_cap 3e-4)
+set_tests_properties(app.triaxial_inertial_number_cap PROPERTIES LABELS app TIMEOUT ${DEMFE_APP_TIMEOUT})
+
 # The same shear on the second lateral boundary, the bonded-ball membrane: the grain count
 # excludes the membrane's 486 balls; sigma3 read by the grains, q and eps_v (from the rows'
 # polygons) pinned; hoop reliefs exact.

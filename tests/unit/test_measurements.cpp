@@ -205,3 +205,24 @@ TEST(Grading, ByMassAndByNumber) {
   EXPECT_DOUBLE_EQ(m[1].fraction_passing, 1.0);
   EXPECT_NEAR(total_surface_area(p), 4 * M_PI * (0.25e-6 + 1e-6), 1e-18);
 }
+
+TEST(InertialNumber, DensityScalingAndTheQuasiStaticSpeed) {
+  // Two grains of 1 and 3 mm diameter and a boundary ball (left out): mean diameter 2 mm. With
+  // the small grain's inertial mass raised 9 times (density scaling), the inertial density is
+  // rho (9 V_1 + V_3)/(V_1 + V_3) = rho (9 + 27)/(1 + 27) = 9/7 rho: exact sums, so 1e-12.
+  ParticleStore p;
+  const double rho = 2650.0;
+  p.add(Vec3(0, 0, 0), 0.5e-3, rho, 0);
+  p.add(Vec3(1e-2, 0, 0), 1.5e-3, rho, 0);
+  const std::size_t ball = p.add(Vec3(0, 1e-2, 0), 5e-3, 10.0 * rho, 0);
+  p.flags[ball] |= ParticleFlags::boundary;
+  EXPECT_NEAR(mean_grain_diameter(p), 2e-3, 1e-15);
+  EXPECT_NEAR(inertial_density(p), rho, 1e-12 * rho);
+  p.set_inertia_scale(0, 9.0);
+  EXPECT_NEAR(inertial_density(p), 9.0 / 7.0 * rho, 1e-12 * rho);
+  // I = rate d sqrt(rho/p): 1/s, 2 mm, 2650 kg/m^3, 100 kPa gives 2e-3 sqrt(0.0265) = 3.256e-4;
+  // the sign of the rate (loading or unloading) does not enter.
+  EXPECT_NEAR(inertial_number(-1.0, 2e-3, rho, 1e5), 2e-3 * std::sqrt(rho / 1e5), 1e-15);
+  EXPECT_EQ(mean_grain_diameter(ParticleStore()), 0.0);
+  EXPECT_EQ(inertial_density(ParticleStore()), 0.0);
+}
