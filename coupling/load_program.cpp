@@ -184,7 +184,8 @@ std::string TriaxialProgram::description() const {
   else
     s << ", shear at " << settings_.shear_speed << " m/s (ramp " << settings_.shear_ramp_steps
       << " steps) to axial strain " << settings_.target_strain;
-  if (!settings_.consolidation_only && settings_.max_shear_inertial_number > 0.0)
+  if (!settings_.consolidation_only && settings_.shear_mode == ShearMode::platen_speed &&
+      settings_.max_shear_inertial_number > 0.0)
     s << ", speed lowered to keep the inertial number <= " << settings_.max_shear_inertial_number;
   return s.str();
 }
@@ -227,9 +228,12 @@ void TriaxialProgram::apply(dem::System& system) {
       top.velocity.setZero();
       // The cap on the inertial number is taken at the cell pressure, the mean stress as the
       // shear starts; p grows towards the peak, so I stays below the cap through the shear.
+      // Strain increments are left alone: the sample rests after each, and the relaxation
+      // ratio, not the speed of the move, says how quasi-static that shear is.
       shear_speed_ = settings_.shear_speed;
       const double d = dem::mean_grain_diameter(system.particles()), rho = dem::inertial_density(system.particles());
-      if (settings_.max_shear_inertial_number > 0.0 && d > 0.0 && rho > 0.0)
+      if (settings_.shear_mode == ShearMode::platen_speed && settings_.max_shear_inertial_number > 0.0 && d > 0.0 &&
+          rho > 0.0)
         shear_speed_ = std::min(shear_speed_, quasi_static_speed(settings_.max_shear_inertial_number, height, d, rho,
                                                                  settings_.cell_pressure));
       if (settings_.consolidation_only)

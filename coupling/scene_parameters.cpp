@@ -531,12 +531,13 @@ void TriaxialSection::declare(ParameterHandler& prm) {
                     "Speed of the top platen during shear; with strain increments its largest speed "
                     "within an increment (accelerating at Oedometer/max platen acceleration) [m/s].");
   prm.declare_entry("max shear inertial number", "0", Double(0.0, 1.0),
-                    "Accuracy knob: caps the shear's inertial number I = (v/H) d sqrt(rho/sigma3) -- "
-                    "v the platen speed, H the consolidated height, d the grains' mean diameter, rho "
-                    "the density the dynamics sees (density scaling included) -- by lowering the "
-                    "shear speed to v = I H sqrt(sigma3/rho)/d where that is slower; fixed at the end "
-                    "of consolidation and logged. q within 5 % needed I of about 1e-4 "
-                    "(docs/accuracy_cost.md). 0 = the shear speed as set [-].");
+                    "Accuracy knob of shear mode 'platen speed': caps the shear's inertial number "
+                    "I = (v/H) d sqrt(rho/sigma3) -- v the platen speed, H the consolidated height, d "
+                    "the grains' mean diameter, rho the density the dynamics sees (density scaling "
+                    "included) -- by lowering the shear speed to v = I H sqrt(sigma3/rho)/d where that "
+                    "is slower; fixed at the end of consolidation and logged. q within 5 % needed I of "
+                    "about 1e-4 (docs/accuracy_cost.md). Strain increments rest after each move and "
+                    "ignore it. 0 = the shear speed as set [-].");
   prm.declare_entry("shear ramp steps", "100000", Integer(0),
                     "Steps over which the shear speed rises from 0 (shear mode 'platen speed') [-].");
   prm.declare_entry("strain increment", "1e-4", Double(1e-8, 0.1),
