@@ -13,6 +13,10 @@ each run with the reference and writes a table and a plot of error against wall 
 run with its time step safety changed by one part in a million: the chaotic grain dynamics make
 that a different run, and its difference to the reference is the scatter below which no knob's
 error can be resolved.
+--reference-run RUN_DIR takes a completed run of the reference as it is, instead of running it
+again (a long reference measured once serves several studies). Every --set entry must have its
+value in that run's resolved scene.prm, else the driver stops; its wall time is the one it took
+then, so the speed-ups compare with a moment when the machine may have run faster or slower.
 The first value of each knob is its reference value. With --presets the scene runs once with
 each accuracy preset (demfe run --preset: apps/presets/NAME.prm or a parameter file), the first
 being the reference. Errors with --measure oedometer (default),
@@ -239,6 +243,11 @@ MEASURES = {
 
 def resolved_value(scene_prm, section, name):
     """The value of section/name in a run directory's resolved scene.prm (deal.II PRM format)."""
+    return float(resolved_text(scene_prm, section, name))
+
+
+def resolved_text(scene_prm, section, name):
+    """The text of section/name's value in a resolved scene.prm."""
     stack = []
     with open(scene_prm) as f:
         for line in f:
@@ -250,8 +259,36 @@ def resolved_value(scene_prm, section, name):
             elif text.startswith("set ") and "/".join(stack) == section:
                 key, value = text[len("set "):].split("=", 1)
                 if key.strip() == name:
-                    return float(value)
+                    return value.strip()
     raise RunFailed(f"{scene_prm}: no {section}/{name}")
+
+
+def same_value(a, b):
+    """Parameter values equal as numbers where both are numbers, else as text."""
+    try:
+        return float(a) == float(b)
+    except ValueError:
+        return a.strip() == b.strip()
+
+
+def check_reference_run(run, sets):
+    """Stops unless `run` is a completed run whose resolved scene.prm has every --set value."""
+    try:
+        with open(os.path.join(run, "summary.json")) as f:
+            status = json.load(f)["status"]
+    except (OSError, ValueError, KeyError) as e:
+        raise SystemExit(f"--reference-run {run}: no readable summary.json ({e})")
+    if status != "completed":
+        raise SystemExit(f"--reference-run {run}: the run ended {status}, not completed")
+    for s in sets:
+        entry, value = s.split("=", 1)
+        section, name = entry.rsplit("/", 1)
+        try:
+            have = resolved_text(os.path.join(run, "scene.prm"), section, name)
+        except (OSError, RunFailed) as e:
+            raise SystemExit(f"--reference-run {run}: {e}")
+        if not same_value(have, value):
+            raise SystemExit(f"--reference-run {run}: {entry} = {have} there, not {value} as --set asks")
 
 
 def specimen_run(demfe, scene, out, sets, preset=None):
@@ -284,6 +321,7 @@ def main():
     ap.add_argument("--fixed-specimen", action="store_true",
                     help="generate the specimen once (reference settings) and load it in every run, so "
                          "that knobs acting on the generation (time step safety) do not change the specimen")
+    ap.add_argument("--reference-run", help="a completed run of the reference to take instead of running it")
     ap.add_argument("--noise-floor", action="store_true",
                     help="also run the reference with its time step safety changed by 1e-6 (relative): "
                          "the scatter no knob's error can be resolved below")
@@ -305,6 +343,9 @@ def main():
         knobs = [("preset", presets)]
     reference = [] if presets else [f"{name}={values[0]}" for name, values in knobs]
     os.makedirs(a.out, exist_ok=True)
+    if a.reference_run and a.fixed_specimen:
+        raise SystemExit("--reference-run and --fixed-specimen exclude each other: load the reference run's "
+                         "specimen with --set \"Specimen/generation=file\" --set \"Specimen/packing file=...\"")
     if a.fixed_specimen:
         try:
             packing = specimen_run(a.demfe, a.scene, os.path.join(a.out, "specimen"), a.set + reference,
@@ -312,11 +353,17 @@ def main():
         except RunFailed as e:
             raise SystemExit(f"the specimen run failed: {e}")
         a.set = a.set + ["Specimen/generation=file", f"Specimen/packing file={os.path.abspath(packing)}"]
-    ref_dir = os.path.join(a.out, "reference")
-    try:
-        ref_wall = demfe_run(a.demfe, a.scene, ref_dir, a.set + reference, presets[0] if presets else None)
-    except RunFailed as e:
-        raise SystemExit(f"the reference run failed: {e}")
+    if a.reference_run:
+        ref_dir = a.reference_run
+        check_reference_run(ref_dir, a.set + reference)
+        with open(os.path.join(ref_dir, "summary.json")) as f:
+            ref_wall = json.load(f)["wall_s"]
+    else:
+        ref_dir = os.path.join(a.out, "reference")
+        try:
+            ref_wall = demfe_run(a.demfe, a.scene, ref_dir, a.set + reference, presets[0] if presets else None)
+        except RunFailed as e:
+            raise SystemExit(f"the reference run failed: {e}")
     ref = read(ref_dir)
     rows = [("reference", "", ref_wall) + compared(ref, ref)]
     failures = []
@@ -356,7 +403,8 @@ def main():
                        + ["" if x is None else f"{x:.6g}" for _, x in more])
     with open(os.path.join(a.out, "accuracy.md"), "w") as f:
         label = f"preset {presets[0]}" if presets else ", ".join(reference)
-        f.write(f"Reference: {label} ({ref_wall:.1f} s, {describe(ref)})\n\n")
+        taken = f", the run in {a.reference_run}" if a.reference_run else ""
+        f.write(f"Reference: {label}{taken} ({ref_wall:.1f} s, {describe(ref)})\n\n")
         first_name = names[0].replace("_", " ")
         header = ["knob", "value", "wall [s]", "speed-up", first_name, second_name] + [
             column.replace("_", " ") for column in detail_names]

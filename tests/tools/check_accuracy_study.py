@@ -12,7 +12,10 @@ reason. Checks:
 - the detail column e_error_10MPa equals |e - e_ref| at the 10 MPa stage read from the two
   runs' stages.csv (to the 6 digits the table prints), and e_error_20MPa and e_error_30MPa
   are empty (no such stage);
-- the knob's run ran with its value (its resolved scene.prm) and the plot was written.
+- the knob's run ran with its value (its resolved scene.prm) and the plot was written;
+- run again with --reference-run on the first study's reference, the driver runs no reference
+  and gives the knob's run the same errors (the runs are deterministic); with a --set value
+  the reference run did not have, it stops and names the entry.
 """
 import csv
 import os
@@ -74,7 +77,28 @@ def main():
     if not os.path.getsize(os.path.join(work, "accuracy.png")) > 1000:
         print("no plot")
         return 1
-    print("reference, noise floor and knob compared; detail errors match the stages; failed value kept")
+    again = work + "_reused"
+    shutil.rmtree(again, ignore_errors=True)
+    sets = ["--set", "Oedometer/stress increment=5e6", "--set", "Oedometer/maximum stress=10e6"]
+    reuse = ["/usr/bin/python3", script, "--scene", scene, "--out", again, "--demfe", demfe,
+             "--reference-run", os.path.join(work, "reference"), "--knob", "Numerics/time step safety=0.4,0.8"]
+    r = subprocess.run(reuse + sets, capture_output=True, text=True)
+    if r.returncode != 0:
+        print(f"accuracy_study.py --reference-run failed: {r.stderr}")
+        return 1
+    with open(os.path.join(again, "accuracy.csv")) as f:
+        reused = list(csv.DictReader(f))
+    if os.path.exists(os.path.join(again, "reference")) or len(reused) != 2 or any(
+            reused[1][c] != rows[2][c] for c in ("e_error", "slope_error", "e_error_10MPa")):
+        print(f"with --reference-run: {reused} against {rows[2]}")
+        return 1
+    r = subprocess.run(reuse + ["--set", "Oedometer/stress increment=5e6", "--set", "Oedometer/maximum stress=15e6"],
+                       capture_output=True, text=True)
+    if r.returncode == 0 or "Oedometer/maximum stress" not in r.stderr:
+        print(f"a reference run with other settings was taken: exit {r.returncode}, {r.stderr}")
+        return 1
+    print("reference, noise floor and knob compared; detail errors match the stages; failed value kept; "
+          "a reference run reused, and refused with other settings")
     return 0
 
 
