@@ -177,11 +177,6 @@ Vec3 FeMembraneBoundary::inverted_triangle_centroid() const {
 
 double FeMembraneBoundary::stable_time_step() const { return membrane_->stable_time_step(); }
 
-void FeMembraneBoundary::set_inertia_scale(double scale) {
-  membrane_->set_inertia_scale(scale);
-  masses_ = membrane_->nodal_masses();
-}
-
 double FeMembraneBoundary::contact_time_step() const {
   const double m = *std::min_element(masses_.begin(), masses_.end());
   return std::sqrt(m / contact_stiffness_);
@@ -244,7 +239,6 @@ void FeMembraneBoundary::save(dem::StateWriter& out) const {
   out.put(s.inverted_triangles);
   out.put(s.hoop_growth);
   out.put(s.pressure_corrections);
-  out.put(s.inertia_scale);
   out.put(positions_);
   out.put(velocities_);
   out.put(nodal_forces_);
@@ -271,13 +265,11 @@ void FeMembraneBoundary::load(dem::StateReader& in) {
   in.get(s.inverted_triangles);
   s.hoop_growth = in.get<std::vector<double>>();
   s.pressure_corrections = in.get<std::vector<double>>();
-  in.get(s.inertia_scale);
   try {
     membrane_->set_state(s);
   } catch (const std::invalid_argument& e) {
     throw dem::StateError(std::string("checkpoint membrane does not fit the scene's mesh: ") + e.what());
   }
-  masses_ = membrane_->nodal_masses();
   in.get(positions_);
   in.get(velocities_);
   in.get(nodal_forces_);

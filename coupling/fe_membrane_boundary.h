@@ -66,10 +66,6 @@ class FeMembraneBoundary : public LateralBoundary {
   // sqrt(m_node/k) (PFC-style bound for the penalty contact) [s].
   double stable_time_step() const;
   double contact_time_step() const;
-  // Density scaling of the sleeve (FE membrane/density scaling): its nodal masses become
-  // `scale` times their real ones (Membrane::set_inertia_scale), and with them the contact's.
-  void set_inertia_scale(double scale);
-  double inertia_scale() const { return membrane_->inertia_scale(); }
 
   // Volume of the specimen [m^3]: the volume the sleeve encloses between its rings less the two
   // platen ends within it (the ring polygon's area times the overlap, as the sleeve lies on the

@@ -1200,18 +1200,8 @@ RunStatus Scene::run(const RunOptions& options) {
   auto limit_time_step = [&] {
     if (!membrane_) return;
     // The step must also resolve the membrane and the penalty contact (DESIGN §4, §5).
-    double bound = prm_.numerics.time_step_safety * std::min(membrane_->stable_time_step(), membrane_->contact_time_step());
-    const double target = prm_.numerics.density_scaling_step;
-    if (prm_.numerics.membrane_density_scaling && target > 0.0) {
-      // Both steps grow as the square root of the nodal masses: from the bound of the real
-      // masses, bound / sqrt(scale now), the scale (target / real bound)^2, at least 1, brings
-      // the bound up to the target.
-      const double real = bound / std::sqrt(membrane_->inertia_scale());
-      const double scale = std::max(1.0, (target / real) * (target / real));
-      membrane_->set_inertia_scale(scale);
-      bound = scale > 1.0 ? target : real;
-    }
-    sys.settings().max_time_step = bound;
+    sys.settings().max_time_step = prm_.numerics.time_step_safety *
+                                   std::min(membrane_->stable_time_step(), membrane_->contact_time_step());
   };
   if (checkpoint && !options.resume_overrides.empty()) {
     // Knobs changed on resume (the remedy a guard suggested): the checkpoint's kernel settings
@@ -1234,11 +1224,7 @@ RunStatus Scene::run(const RunOptions& options) {
   for (const auto& l : numerical_checks()) log.line(l);
   if (membrane_)
     log.line(row("membrane steps", "stable " + fmt(membrane_->stable_time_step()) + " s, contact " +
-                                       fmt(membrane_->contact_time_step()) + " s (dt = " + fmt(sys.time_step()) + " s" +
-                                       (membrane_->inertia_scale() > 1.0
-                                            ? ", nodal masses scaled by " + fmt(membrane_->inertia_scale())
-                                            : std::string()) +
-                                       ")"));
+                                       fmt(membrane_->contact_time_step()) + " s (dt = " + fmt(sys.time_step()) + " s)"));
   if (prm_.output.export_packing && !checkpoint)
     dem::write_packing((dir / "packing_initial.csv").string(), sys.particles());
   const bool oedometer = oedometer_ != nullptr;

@@ -232,12 +232,6 @@ void NumericsSection::declare(ParameterHandler& prm) {
                     "Target time step of density scaling [s]; 0 = off. Inertial masses are raised "
                     "per particle so that this step is stable (gravity keeps the real mass). "
                     "Accuracy knob: watch inertial_number and kinetic_to_work in history.csv.");
-  prm.declare_entry("membrane density scaling", "false", Bool(),
-                    "With a density scaling step, also raise the FE membrane's nodal masses, all by "
-                    "one factor, so that the membrane and its penalty contact allow the target step "
-                    "(else their stable step bounds it, and the target with it). Re-evaluated with "
-                    "the membrane's step; logged. Accuracy knob: the sleeve's inertia enters the "
-                    "response to the grains (docs/accuracy_cost.md) [-].");
   prm.declare_entry("skin fraction", "0.1", Double(1e-3, 2.0),
                     "Verlet skin of the neighbour lists as a fraction of the smallest radius [-]; "
                     "lists are rebuilt when a particle has moved half the skin. The sphere-membrane contact "
@@ -279,7 +273,6 @@ void NumericsSection::parse(ParameterHandler& prm) {
   time_step_update_interval = static_cast<unsigned int>(prm.get_integer("time step update interval"));
   fixed_time_step = prm.get_double("fixed time step");
   density_scaling_step = prm.get_double("density scaling step");
-  membrane_density_scaling = prm.get_bool("membrane density scaling");
   skin_fraction = prm.get_double("skin fraction");
   moving_skin_steps = prm.get_double("moving skin steps");
   spatial_sort_interval = static_cast<unsigned int>(prm.get_integer("spatial sort interval"));

@@ -86,7 +86,6 @@ struct NumericsSection {
   unsigned int time_step_update_interval = 0;
   double fixed_time_step = 0.0;
   double density_scaling_step = 0.0;  // [s]
-  bool membrane_density_scaling = false;
   double skin_fraction = 0.0;
   double moving_skin_steps = 0.0;
   unsigned int spatial_sort_interval = 0;  // [rebuilds]; 0 = never

@@ -145,8 +145,7 @@ namespace state_file {
 // prescribed; v6: and its pressure corrections; v7: per triangle corner; v8: the particles' list
 // margins; v9: the critical step's per-particle contact stiffness sums instead of per contact;
 // v10: pair global ids and overlap releases beside the pair list; the triaxial shear's sigma3
-// check; v11: the triaxial shear's speed, fixed at the end of consolidation, and the FE membrane's
-// inertia scale).
+// check; v11: the triaxial shear's speed, fixed at the end of consolidation).
 constexpr std::uint32_t format_version = 11;
 // FNV-1a 64-bit hash of `bytes`.
 std::uint64_t checksum(const std::string& bytes);

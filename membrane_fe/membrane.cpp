@@ -75,7 +75,6 @@ Membrane::Membrane(const dealii::Triangulation<2, 3>& reference, const MembraneP
     for (const unsigned int a : mesh_.triangles[t])
       masses_[a] += parameters_.density * parameters_.thickness * references_.back().area / 3.0;
   }
-  real_masses_ = masses_;
   if (parameters_.bending == Bending::discrete_hinge)
     hinges_ = make_hinges(eigen_positions(mesh_.nodes), mesh_.triangles, parameters_.bending_stiffness());
   built_references_ = references_;
@@ -564,8 +563,7 @@ double Membrane::stable_time_step() const {
     if (!reference_stiffness_bound_.empty()) lambda_max = std::max(lambda_max, reference_stiffness_bound_[t]);
     // The lumped masses stay those of the reference as built (hoop relief grows the reference,
     // not the material).
-    const double element_node_mass =
-        inertia_scale_ * parameters_.density * parameters_.thickness * built_references_[t].area / 3.0;
+    const double element_node_mass = parameters_.density * parameters_.thickness * built_references_[t].area / 3.0;
     omega_squared_max = std::max(omega_squared_max, lambda_max / element_node_mass);
   }
   // The hinges add their own bound (the largest eigenvalue of a sum is at most the sum of the
@@ -600,15 +598,7 @@ MembraneRunState Membrane::state() const {
   return {positions_,       velocities_,           forces_,           pressure_forces_,
           external_forces_, prescribed_velocities_, last_pressure_forces_, last_external_forces_,
           last_increment_,  have_last_step_,        energy_,           min_area_ratio_,
-          inverted_triangles_, hoop_growth_,          pressure_corrections_, inertia_scale_};
-}
-
-void Membrane::set_inertia_scale(double scale) {
-  if (!(scale >= 1.0) || !std::isfinite(scale))
-    throw std::invalid_argument("Membrane::set_inertia_scale: scale " + std::to_string(scale) +
-                                " must be finite and at least 1");
-  inertia_scale_ = scale;
-  for (std::size_t n = 0; n < masses_.size(); ++n) masses_[n] = scale * real_masses_[n];
+          inverted_triangles_, hoop_growth_,          pressure_corrections_};
 }
 
 void Membrane::set_state(const MembraneRunState& s) {
@@ -647,7 +637,6 @@ void Membrane::set_state(const MembraneRunState& s) {
     throw std::invalid_argument("Membrane::set_state: state has " + std::to_string(s.pressure_corrections.size()) +
                                 " pressure corrections for " + std::to_string(references_.size()) + " triangles");
   pressure_corrections_ = s.pressure_corrections;
-  set_inertia_scale(s.inertia_scale);
 }
 
 }  // namespace demfe::membrane_fe

@@ -48,7 +48,6 @@ struct MembraneRunState {
   unsigned int inverted_triangles = 0;
   std::vector<double> hoop_growth;  // per triangle (relieve_hoop_tension); empty: none
   std::vector<double> pressure_corrections;  // per triangle corner, 3 t + a (correct_pressure_for_*) [Pa]; empty: none
-  double inertia_scale = 1.0;  // set_inertia_scale [-]
 };
 
 class Membrane {
@@ -79,16 +78,7 @@ class Membrane {
   const std::vector<dealii::Point<3>>& positions() const { return positions_; }
   // Velocities at the half step t + dt/2 after advance(dt) (central difference).
   const std::vector<dealii::Tensor<1, 3>>& velocities() const { return velocities_; }
-  // Lumped nodal masses the dynamics sees [kg]: rho H A0 / 3 per triangle corner, times the
-  // inertia scale.
   const std::vector<double>& nodal_masses() const { return masses_; }
-  // Density scaling of the membrane: every nodal mass becomes `scale` (>= 1) times its real
-  // one. The stable step and every penalty-contact step on the nodes grow as sqrt(scale);
-  // the loads do not change (no gravity acts on the membrane). The mass-proportional damping
-  // force alpha m v grows with the mass, so its decay rate alpha stays while the modes slow
-  // down: each mode's damping ratio alpha/(2 omega) grows as sqrt(scale).
-  void set_inertia_scale(double scale);
-  double inertia_scale() const { return inertia_scale_; }
   // Total nodal forces of the last compute_forces (internal + pressure + external) [N].
   const std::vector<dealii::Tensor<1, 3>>& forces() const { return forces_; }
   // External forces added for the coming step (cleared by each step) [N].
@@ -269,8 +259,7 @@ class Membrane {
   std::vector<char> element_loaded_;  // char, not bool: written from several threads
   // The corners 3 t + a of node n, ascending: node_corners_[node_corner_start_[n] .. [n + 1]).
   std::vector<std::size_t> node_corner_start_, node_corners_;
-  std::vector<double> masses_, real_masses_;
-  double inertia_scale_ = 1.0;
+  std::vector<double> masses_;
   std::vector<dealii::Point<3>> positions_;
   std::vector<dealii::Tensor<1, 3>> velocities_;
   std::vector<dealii::Tensor<1, 3>> forces_;

@@ -127,18 +127,6 @@ demfe_app_test(triaxial_servo_cylinder_short ${_app}/triaxial_servo_cylinder_sho
   ${_app}/triaxial_servo_cylinder_short.expected.csv
   "step=0,0;particles=0,0;sigma_v_Pa=1e-6,1;sigma_h_Pa=1e-6,1;sigma3_boundary_Pa=1e-6,1;q_Pa=1e-6,1;e=1e-9,0;eps_a=1e-6,1e-12;eps_v=1e-6,1e-12;volume_m3=1e-9,0")
 
-# Density scaling of the FE membrane (Numerics/membrane density scaling): the short shear
-# scene's consolidation at a target step of 1.5e-6 s, above the 0.94e-6 s that the sleeve's
-# penalty contact allows at real masses. With the grains scaled only the sleeve bounds the
-# step; with its nodal masses raised too (by 2.55) every step is the target and the
-# consolidation completes with every guard (tests/tools/check_membrane_density_scaling.py).
-# e_0 = 0.9: at 0.85 the radius expansion with scaled masses locks in stress. About 13 s.
-add_test(NAME app.membrane_density_scaling
-  COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/tools/check_membrane_density_scaling.py $<TARGET_FILE:demfe>
-    ${_app}/triaxial_shear_short.prm ${CMAKE_CURRENT_BINARY_DIR}/app_runs/membrane_density_scaling 1.5e-6
-    --set "Triaxial/consolidation only=true" --set "Specimen/voids ratio=0.9")
-set_tests_properties(app.membrane_density_scaling PROPERTIES LABELS app TIMEOUT ${DEMFE_APP_TIMEOUT})
-
 # The same shear with its speed capped by the inertial number (Triaxial/max shear inertial
 # number = 3e-4, a third of what 0.05 m/s gives here): the measured I stays under the cap and
 # near it (tests/tools/check_inertial_cap.py). About 3 s.

@@ -80,35 +80,6 @@ TEST(MembraneDynamics, LumpedMassIsTheSleeveMass) {
   EXPECT_NEAR(total / (rho * H * area), 1.0, 1e-12);
 }
 
-// Density scaling of the membrane: an inertia scale s is a membrane of density s rho, the
-// same masses and stable step to round-off (1e-12), the step sqrt(s) times the real one; a
-// checkpointed state carries it; a scale below 1 or not finite is refused.
-TEST(MembraneDynamics, InertiaScaleIsADenserMembrane) {
-  auto m = make_membrane();
-  const double dt_real = m->stable_time_step();
-  const std::vector<double> real = m->nodal_masses();
-  m->set_inertia_scale(4.0);
-  dealii::Triangulation<2, 3> tria;
-  make_sleeve(tria, small_sleeve());
-  MembraneParameters dense = m->parameters();
-  dense.density = 4.0 * rho;
-  const Membrane denser(tria, dense);
-  EXPECT_NEAR(m->stable_time_step() / dt_real, 2.0, 1e-12);
-  EXPECT_NEAR(m->stable_time_step() / denser.stable_time_step(), 1.0, 1e-12);
-  for (std::size_t n = 0; n < real.size(); ++n) {
-    EXPECT_NEAR(m->nodal_masses()[n] / (4.0 * real[n]), 1.0, 1e-12);
-    EXPECT_NEAR(m->nodal_masses()[n] / denser.nodal_masses()[n], 1.0, 1e-12);
-  }
-  auto restored = make_membrane();
-  restored->set_state(m->state());
-  EXPECT_EQ(restored->inertia_scale(), 4.0);
-  EXPECT_EQ(restored->nodal_masses(), m->nodal_masses());
-  m->set_inertia_scale(1.0);
-  EXPECT_EQ(m->nodal_masses(), real);
-  EXPECT_THROW(m->set_inertia_scale(0.5), std::invalid_argument);
-  EXPECT_THROW(m->set_inertia_scale(std::nan("")), std::invalid_argument);
-}
-
 TEST(MembraneDynamics, ExternalForceAcceleratesAFreeNode) {
   auto m = make_membrane();
   const unsigned int node = m->n_nodes() / 2;
