@@ -384,7 +384,9 @@ def main():
     for k, (name, values) in enumerate(knobs):
         for v in values[1:]:
             sets = [] if presets else [s for s in reference if not s.startswith(name + "=")] + [f"{name}={v}"]
-            out = os.path.join(a.out, f"preset_{v}" if presets else f"knob{k}_{v}")
+            # A preset given as a parameter file runs in a directory named after the file.
+            preset_name = os.path.splitext(os.path.basename(v))[0]
+            out = os.path.join(a.out, f"preset_{preset_name}" if presets else f"knob{k}_{v}")
             try:
                 wall = demfe_run(a.demfe, a.scene, out, a.set + sets, v if presets else None)
             except RunFailed as e:
