@@ -107,6 +107,46 @@ TEST(Envelope, BallRollingOverASleeveOfGrains) {
   EXPECT_LT(envelope_volume(p, z0, z1, a / 6.0, 0.0), v);
 }
 
+TEST(Envelope, SkippingInnerGrainsKeepsEveryRay) {
+  // envelope_volume covers the grains outermost first and skips those that cannot reach past
+  // the envelope found so far. A random packing of 400 grains of two sizes filling a cylinder,
+  // against every ray tested against every grain (the same rays: n_theta from the outermost
+  // reach, n_z from the height). The two must agree to round-off in the final sum (1e-12): a
+  // grain skipped wrongly would lower a ray by up to the cell size.
+  ParticleStore p;
+  std::mt19937_64 rng(7);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  while (p.size() < 400) {
+    const double r = u(rng) < 0.5 ? 0.5e-3 : 1e-3;
+    const double rho = 8e-3 * std::sqrt(u(rng)), phi = 2.0 * M_PI * u(rng);
+    p.add(Vec3(rho * std::cos(phi), rho * std::sin(phi), 20e-3 * u(rng)), r, 2650.0, 0);
+  }
+  const double z0 = 0.0, z1 = 20e-3, cell = 0.25e-3, ball = 2e-3;
+  double r_outer = 0.0;
+  for (std::size_t i = 0; i < p.size(); ++i)
+    r_outer = std::max(r_outer, std::hypot(p.position[i].x(), p.position[i].y()) + p.radius[i] + ball);
+  const long n_theta = static_cast<long>(std::ceil(2.0 * M_PI * r_outer / cell));
+  const long n_z = static_cast<long>(std::ceil((z1 - z0) / cell));
+  const double d_theta = 2.0 * M_PI / n_theta, d_z = (z1 - z0) / n_z;
+  double v = 0.0;
+  for (long k = 0; k < n_z; ++k)
+    for (long m = 0; m < n_theta; ++m) {
+      const double z = z0 + (k + 0.5) * d_z, theta = (m + 0.5) * d_theta;
+      double r_ray = 0.0;
+      for (std::size_t i = 0; i < p.size(); ++i) {
+        const double a = p.radius[i] + ball, dz = z - p.position[i].z();
+        if (dz * dz >= a * a) continue;
+        const double s2 = a * a - dz * dz, rc = std::hypot(p.position[i].x(), p.position[i].y());
+        const double phi = std::atan2(p.position[i].y(), p.position[i].x());
+        const double sn = rc * std::sin(theta - phi), disc = s2 - sn * sn;
+        if (disc >= 0.0) r_ray = std::max(r_ray, rc * std::cos(theta - phi) + std::sqrt(disc));
+      }
+      const double r_ball = std::max(0.0, r_ray - ball);
+      v += 0.5 * r_ball * r_ball * d_theta * d_z;
+    }
+  EXPECT_NEAR(envelope_volume(p, z0, z1, cell, ball) / v, 1.0, 1e-12);
+}
+
 namespace {
 // A vertical column of `count` spheres of radius r on the bottom platen (z = 0), every contact
 // overlapping by 2U: grain–grain and grain–platen contacts share one series stiffness kn.
