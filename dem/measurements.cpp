@@ -178,9 +178,16 @@ double envelope_volume(const ParticleStore& p, double z_min, double z_max, doubl
   if (!(cell > 0.0)) throw std::invalid_argument("envelope_volume: cell size must be positive");
   if (!(z_max > z_min)) throw std::invalid_argument("envelope_volume: empty height range");
   if (!(ball >= 0.0)) throw std::invalid_argument("envelope_volume: ball radius must not be negative");
+  // Each grain's reach: how far from the axis it extends, dilated by the ball.
+  std::vector<std::size_t> order;
+  std::vector<double> reach(p.size(), 0.0);
   double r_outer = 0.0;
   for (std::size_t i = 0; i < p.size(); ++i)
-    if (p.is_grain(i)) r_outer = std::max(r_outer, std::hypot(p.position[i].x(), p.position[i].y()) + p.radius[i] + ball);
+    if (p.is_grain(i)) {
+      reach[i] = std::hypot(p.position[i].x(), p.position[i].y()) + p.radius[i] + ball;
+      r_outer = std::max(r_outer, reach[i]);
+      order.push_back(i);
+    }
   if (r_outer == 0.0) return 0.0;
   const long n_theta = std::max(8L, static_cast<long>(std::ceil(2.0 * M_PI * r_outer / cell)));
   const long n_z = std::max(1L, static_cast<long>(std::ceil((z_max - z_min) / cell)));
@@ -224,13 +231,6 @@ double envelope_volume(const ParticleStore& p, double z_min, double z_max, doubl
   // maximum, so neither the order nor the skipping changes it. In the 7003-grain reference
   // specimen only the outermost grains are covered: 3.5 s to 0.33 s per call, the same volume
   // to the bit (measured 2026-12-24).
-  std::vector<std::size_t> order;
-  std::vector<double> reach(p.size(), 0.0);
-  for (std::size_t i = 0; i < p.size(); ++i)
-    if (p.is_grain(i)) {
-      reach[i] = std::hypot(p.position[i].x(), p.position[i].y()) + p.radius[i] + ball;
-      order.push_back(i);
-    }
   std::sort(order.begin(), order.end(), [&](std::size_t i, std::size_t j) { return reach[i] > reach[j]; });
   std::vector<double> row_min(static_cast<std::size_t>(n_z), 0.0);
   const std::size_t chunk = std::max<std::size_t>(1, order.size() / 20);
