@@ -89,6 +89,10 @@ endfunction()
 # must be traced to the breakage that made it.
 demfe_script_on_run_test(breakage_cascade oedometer_crushing_short cemented_pair 60)
 
+# The size of the grains breaking per stage against sigma and e (scripts/breaking_size.py):
+# exact power laws of a hand-made run recovered, and each breakage of the short run counted once.
+demfe_script_on_run_test(breaking_size oedometer_crushing_short cemented_pair 60)
+
 # Compression lines of several runs on one plot (scripts/plot_compression_lines.py).
 demfe_script_on_run_test(plot_compression_lines oedometer_crushing_short cemented_pair 60)
 
