@@ -15,9 +15,8 @@
 import csv
 import json
 import os
-import shutil
-import subprocess
-import sys
+
+from script_check import arguments, fail, run
 
 PRM = """subsection Breakage
   set check interval = 0.003
@@ -46,24 +45,12 @@ def make_run(path, lines):
         f.write(HEADER + "\n".join(lines) + "\n")
 
 
-def run(script, run_dir, out_json=None):
-    cmd = ["/usr/bin/python3", script, run_dir] + (["--json", out_json] if out_json else [])
-    return subprocess.run(cmd, capture_output=True, text=True)
-
-
-def fail(msg):
-    print("FAIL:", msg)
-    sys.exit(1)
-
-
 def main():
-    script, real_run, work = sys.argv[1:4]
-    shutil.rmtree(work, ignore_errors=True)
-    os.makedirs(work)
+    script, real_run, work = arguments()
 
     good = os.path.join(work, "good")
     make_run(good, GOOD)
-    r = run(script, good, os.path.join(work, "good.json"))
+    r = run(script, good, "--json", os.path.join(work, "good.json"))
     if r.returncode != 0:
         fail("hand-made log refused: " + r.stderr)
     res = json.load(open(os.path.join(work, "good.json")))
@@ -88,7 +75,7 @@ def main():
     if r.returncode == 0 or "origin" not in r.stderr:
         fail("a parent of another original grain was not refused: %s %s" % (r.returncode, r.stderr))
 
-    r = run(script, real_run, os.path.join(work, "real.json"))
+    r = run(script, real_run, "--json", os.path.join(work, "real.json"))
     if r.returncode != 0:
         fail("the short crushing run's log was refused: " + r.stderr)
     res = json.load(open(os.path.join(work, "real.json")))

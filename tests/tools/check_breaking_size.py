@@ -17,9 +17,8 @@ import csv
 import json
 import math
 import os
-import shutil
-import subprocess
-import sys
+
+from script_check import arguments, fail, run
 
 D0 = 2e-3  # [m] breaking diameter at the first fitted stage
 
@@ -62,19 +61,8 @@ def make_run(path, with_analysis=True):
                 "log_e_log_sigma": {"slope": -0.55}}}, f)
 
 
-def run(script, run_dir, *extra):
-    return subprocess.run(["/usr/bin/python3", script, run_dir] + list(extra), capture_output=True, text=True)
-
-
-def fail(msg):
-    print("FAIL:", msg)
-    sys.exit(1)
-
-
 def main():
-    script, real_run, work = sys.argv[1:4]
-    shutil.rmtree(work, ignore_errors=True)
-    os.makedirs(work)
+    script, real_run, work = arguments()
 
     # 1. Exact power laws.
     good = os.path.join(work, "good")

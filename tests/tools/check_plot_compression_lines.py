@@ -10,23 +10,12 @@
 import json
 import os
 import shutil
-import subprocess
-import sys
 
-
-def run(script, out, *pairs):
-    return subprocess.run(["/usr/bin/python3", script, out] + list(pairs), capture_output=True, text=True)
-
-
-def fail(msg):
-    print("FAIL:", msg)
-    sys.exit(1)
+from script_check import arguments, fail, run
 
 
 def main():
-    script, run_dir, work = sys.argv[1:4]
-    shutil.rmtree(work, ignore_errors=True)
-    os.makedirs(work)
+    script, run_dir, work = arguments()
     stopped = os.path.join(work, "stopped")
     os.makedirs(stopped)
     shutil.copy(os.path.join(run_dir, "stages.csv"), stopped)
