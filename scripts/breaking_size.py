@@ -2,7 +2,7 @@
 """The size of the grains that break, stage by stage, against the stage's stress and voids
 ratio, from a crushing oedometer run.
 
-  breaking_size.py RUN_DIR [--min-breakages N] [--json FILE]
+  breaking_size.py RUN_DIR [--min-breakages N] [--json FILE] [--png FILE]
 
 Reads RUN_DIR/stages.csv (the loading stages), RUN_DIR/breakages.csv (every breakage, with its
 time and the diameter of the grain that broke) and RUN_DIR/analysis.json (the post-yield range
@@ -23,6 +23,10 @@ taken; d is their geometric mean diameter [m]. Stages inside the post-yield fit 
 analysis.json with at least N breakages (default 20: the geometric mean of fewer is mostly
 one avalanche's accident) are fitted, log10 sigma_v and log10 e against log10 d, by least
 squares. At least 2 such stages with distinct d are needed.
+
+--png draws both against d on log-log axes: every stage with breakages (filled if fitted), the
+fitted lines (solid) and the theory's exponents through the fitted points' centre (dashed). The
+image is written to a temporary file and renamed, so a failed plot leaves none half-written.
 """
 import argparse
 import csv
@@ -105,12 +109,56 @@ def analyse(run_dir, min_breakages=20):
     }
 
 
+def plot(r, path):
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    from matplotlib.ticker import FormatStrFormatter
+    stages = [s for s in r["stages"] if s["breaking_diameter_m"]]
+    fitted = [s for s in stages if s["fitted"]]
+    fig, axes = plt.subplots(1, 2, figsize=(10, 4.2))
+    panels = (("sigma_v_Pa", 1e-6, "σ_v [MPa]", r["sigma_against_d"], r["theory_sigma_exponent"]),
+              ("e", 1.0, "voids ratio e", r["e_against_d"], r["theory_e_exponent"]))
+    for ax, (key, scale, label, fit, theory) in zip(axes, panels):
+        for group, style in ((stages, dict(mfc="none")), (fitted, dict())):
+            ax.plot([1e3 * s["breaking_diameter_m"] for s in group], [scale * s[key] for s in group], "o",
+                    color="C0", ms=4, **style)
+        x = [math.log10(s["breaking_diameter_m"]) for s in fitted]
+        lo, hi, mid = min(x), max(x), sum(x) / len(x)
+        y_mid = fit["intercept"] + fit["slope"] * mid
+        for slope, style, name in ((fit["slope"], "-", "fit: d^%.2f" % fit["slope"]),
+                                   (theory, "--", "theory: d^%.2f" % theory if theory is not None else None)):
+            if slope is None:
+                continue
+            ax.plot([1e3 * 10 ** lo, 1e3 * 10 ** hi],
+                    [scale * 10 ** (y_mid + slope * (lo - mid)), scale * 10 ** (y_mid + slope * (hi - mid))],
+                    style, color="C1" if style == "-" else "k", lw=1, label=name)
+        ax.set_xscale("log")
+        ax.set_yscale("log")
+        for axis in (ax.xaxis, ax.yaxis):
+            axis.set_major_formatter(FormatStrFormatter("%g"))
+            axis.set_minor_formatter(FormatStrFormatter("%g"))
+        ax.tick_params(which="minor", labelsize=7)
+        ax.set_xlabel("breaking size d [mm] (geometric mean per stage)")
+        ax.set_ylabel(label)
+        ax.grid(True, which="both", alpha=0.3)
+        ax.legend(fontsize=8)
+    fig.suptitle("Stages of the loading branch (filled: fitted, post-yield with >= %d breakages)" %
+                 r["min_breakages"], fontsize=9)
+    fig.tight_layout()
+    tmp = path + ".tmp.png"
+    fig.savefig(tmp, dpi=110)
+    plt.close(fig)
+    os.replace(tmp, path)
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("run_dir")
     ap.add_argument("--min-breakages", type=int, default=20,
                     help="fewest breakages for a stage to be fitted (default 20)")
     ap.add_argument("--json", help="also write the result to this file")
+    ap.add_argument("--png", help="also draw sigma and e against the breaking size into this PNG file")
     args = ap.parse_args()
     if args.min_breakages < 1:
         sys.exit("--min-breakages = %d: expected at least 1" % args.min_breakages)
@@ -137,6 +185,8 @@ def main():
     if args.json:
         with open(args.json, "w") as f:
             json.dump(r, f, indent=1)
+    if args.png:
+        plot(r, args.png)
 
 
 if __name__ == "__main__":

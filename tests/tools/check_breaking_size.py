@@ -8,7 +8,8 @@
    (a least-squares fit of exact power laws; the slack is round-off in log10 of six-digit
    numbers). The stages that must be left out are there too: one before the fit range, one
    with too few breakages, and an unloading stage after the largest stress whose breakages
-   would spoil both fits. A breakage logged at a stage's very end belongs to that stage.
+   would spoil both fits. A breakage logged at a stage's very end belongs to that stage. The
+   --png plot must be written.
 2. Refusals (non-zero exit, naming the cause): too few stages to fit, a missing analysis.json.
 3. The short crushing oedometer of the regression suite (RUN_DIR): every breakage up to the end
    of the loading branch is counted in exactly one stage, and the fits are finite.
@@ -67,8 +68,8 @@ def main():
     # 1. Exact power laws.
     good = os.path.join(work, "good")
     make_run(good)
-    out = os.path.join(work, "good.json")
-    r = run(script, good, "--json", out)
+    out, png = os.path.join(work, "good.json"), os.path.join(work, "good.png")
+    r = run(script, good, "--json", out, "--png", png)
     if r.returncode != 0:
         fail("the hand-made run was refused: " + r.stderr)
     res = json.load(open(out))
@@ -83,6 +84,8 @@ def main():
         got = res[name]["slope"]
         if abs(got - want) > 1e-9:
             fail("%s exponent %.12g, expected %g" % (name, got, want))
+    if not os.path.isfile(png) or os.path.getsize(png) == 0 or os.path.exists(png + ".tmp.png"):
+        fail("--png wrote no image (or left its temporary file)")
     if abs(res["slope_from_exponents"] - 0.5 / -0.9) > 1e-9:
         fail("ratio of the exponents %.12g, expected %.12g" % (res["slope_from_exponents"], -0.5 / 0.9))
 
