@@ -41,9 +41,10 @@ add creep_15MPa_n10  "$creep" ""
 add creep_15MPa_n1   "$creep" "Creep/slow crack exponent=1;Creep/end time=0.01;Creep/steps per decade=4"
 add creep_10MPa_n10  "$creep" "Oedometer/maximum stress=10e6;Breakage/grading stresses=10e6"
 add creep_15MPa_m2   "$creep" "Breakage/weibull modulus=2"
+add creep_15MPa_m4   "$creep" "Breakage/weibull modulus=4"
 order=(reference q0_80MPa m1 m2 m4 hardening_2_m hardening_1_2 single uniform_range uniform_cv
        fragments_3 fragments_4 comminution_05mm graded creep_15MPa_n10 creep_15MPa_n1
-       creep_10MPa_n10 creep_15MPa_m2)
+       creep_10MPa_n10 creep_15MPa_m2 creep_15MPa_m4)
 cases=("${study_cases[@]}")
 [ ${#cases[@]} -gt 0 ] || cases=("${order[@]}")
 for c in "${cases[@]}"; do
