@@ -17,6 +17,9 @@ error can be resolved.
 again (a long reference measured once serves several studies). Every --set entry must have its
 value in that run's resolved scene.prm, else the driver stops; its wall time is the one it took
 then, so the speed-ups compare with a moment when the machine may have run faster or slower.
+Beside the wall time and its speed-up the tables give each run's steps and the step ratio (the
+reference's steps over the run's): a cost that does not drift with the machine's speed, and the
+only one left of a reference that was paused or resumed from a checkpoint.
 The first value of each knob is its reference value. With --presets the scene runs once with
 each accuracy preset (demfe run --preset: apps/presets/NAME.prm or a parameter file), the first
 being the reference. Errors with --measure oedometer (default),
@@ -72,16 +75,23 @@ def demfe_command(demfe, scene, out, sets, preset=None):
     return cmd
 
 
+def run_cost(out):
+    """(wall time [s], steps) of a run from its summary.json. The steps are the cost that does not
+    drift with the machine's speed, and the only one of a run that was paused or resumed."""
+    with open(os.path.join(out, "summary.json")) as f:
+        summary = json.load(f)
+    return summary["wall_s"], summary["steps"]
+
+
 def demfe_run(demfe, scene, out, sets, preset=None):
-    """Runs one scene into `out` (with an accuracy preset, if given); returns its wall time [s].
+    """Runs one scene into `out` (with an accuracy preset, if given); returns its run_cost.
     Raises RunFailed with the last line of demfe's message when the run fails (a knob value that
     breaks the run is a result too)."""
     r = subprocess.run(demfe_command(demfe, scene, out, sets, preset), capture_output=True, text=True)
     if r.returncode != 0:
         lines = r.stderr.strip().splitlines()
         raise RunFailed(lines[-1] if lines else f"exit code {r.returncode}")
-    with open(os.path.join(out, "summary.json")) as f:
-        return json.load(f)["wall_s"]
+    return run_cost(out)
 
 
 def oedometer_result(out):
@@ -356,16 +366,16 @@ def main():
     if a.reference_run:
         ref_dir = a.reference_run
         check_reference_run(ref_dir, a.set + reference)
-        with open(os.path.join(ref_dir, "summary.json")) as f:
-            ref_wall = json.load(f)["wall_s"]
+        ref_wall, ref_steps = run_cost(ref_dir)
     else:
         ref_dir = os.path.join(a.out, "reference")
         try:
-            ref_wall = demfe_run(a.demfe, a.scene, ref_dir, a.set + reference, presets[0] if presets else None)
+            ref_wall, ref_steps = demfe_run(a.demfe, a.scene, ref_dir, a.set + reference,
+                                            presets[0] if presets else None)
         except RunFailed as e:
             raise SystemExit(f"the reference run failed: {e}")
     ref = read(ref_dir)
-    rows = [("reference", "", ref_wall) + compared(ref, ref)]
+    rows = [("reference", "", ref_wall, ref_steps) + compared(ref, ref)]
     failures = []
     if a.noise_floor:
         # The reference with its time step safety changed by one part in a million: a difference
@@ -375,10 +385,10 @@ def main():
         out = os.path.join(a.out, "reference_perturbed")
         label = "noise floor: reference, time step safety x (1 + 1e-6)"
         try:
-            wall = demfe_run(a.demfe, a.scene, out,
+            cost = demfe_run(a.demfe, a.scene, out,
                              a.set + reference + [f"Numerics/time step safety={safety * (1 + 1e-6):.12g}"],
                              presets[0] if presets else None)
-            rows.append((label, "", wall) + compared(read(out), ref))
+            rows.append((label, "") + cost + compared(read(out), ref))
         except RunFailed as e:
             failures.append((label, "", str(e)))
     for k, (name, values) in enumerate(knobs):
@@ -388,35 +398,36 @@ def main():
             preset_name = os.path.splitext(os.path.basename(v))[0]
             out = os.path.join(a.out, f"preset_{preset_name}" if presets else f"knob{k}_{v}")
             try:
-                wall = demfe_run(a.demfe, a.scene, out, a.set + sets, v if presets else None)
+                cost = demfe_run(a.demfe, a.scene, out, a.set + sets, v if presets else None)
             except RunFailed as e:
                 failures.append((name, v, str(e)))
                 print(f"{name} = {v}: failed: {e}", flush=True)
                 continue
-            rows.append((name, v, wall) + compared(read(out), ref))
-            print(f"{name} = {v}: {wall:.1f} s, {names[0]} {rows[-1][3]:.2e}, {second_name} {rows[-1][4]:.2%}",
-                  flush=True)
+            rows.append((name, v) + cost + compared(read(out), ref))
+            print(f"{name} = {v}: {cost[0]:.1f} s, {cost[1]} steps, {names[0]} {rows[-1][4]:.2e}, "
+                  f"{second_name} {rows[-1][5]:.2%}", flush=True)
     with open(os.path.join(a.out, "accuracy.csv"), "w") as f:
         w = csv.writer(f)
-        detail_names = [column for column, _ in rows[0][5]]
-        w.writerow(["knob", "value", "wall_s", "speed_up", names[0], names[1]] + detail_names)
-        for name, v, wall, e1, e2, more in rows:
-            w.writerow([name, v, f"{wall:.3f}", f"{ref_wall / wall:.3f}", f"{e1:.6g}", f"{e2:.6g}"]
-                       + ["" if x is None else f"{x:.6g}" for _, x in more])
+        detail_names = [column for column, _ in rows[0][6]]
+        w.writerow(["knob", "value", "wall_s", "speed_up", "steps", "step_ratio", names[0], names[1]] + detail_names)
+        for name, v, wall, steps, e1, e2, more in rows:
+            w.writerow([name, v, f"{wall:.3f}", f"{ref_wall / wall:.3f}", steps, f"{ref_steps / steps:.3f}",
+                        f"{e1:.6g}", f"{e2:.6g}"] + ["" if x is None else f"{x:.6g}" for _, x in more])
     with open(os.path.join(a.out, "accuracy.md"), "w") as f:
         label = f"preset {presets[0]}" if presets else ", ".join(reference)
         taken = f", the run in {a.reference_run}" if a.reference_run else ""
-        f.write(f"Reference: {label}{taken} ({ref_wall:.1f} s, {describe(ref)})\n\n")
+        f.write(f"Reference: {label}{taken} ({ref_wall:.1f} s, {ref_steps} steps, {describe(ref)})\n\n")
         first_name = names[0].replace("_", " ")
-        header = ["knob", "value", "wall [s]", "speed-up", first_name, second_name] + [
+        header = ["knob", "value", "wall [s]", "speed-up", "steps", "step ratio", first_name, second_name] + [
             column.replace("_", " ") for column in detail_names]
         f.write("| " + " | ".join(header) + " |\n|" + "---|" * len(header) + "\n")
-        for name, v, wall, e1, e2, more in rows[1:]:
-            cells = [name, v, f"{wall:.1f}", f"{ref_wall / wall:.2f}", f"{e1:.2e}", f"{100 * e2:.2f} %"] + [
-                "–" if x is None else f"{x:.3g}" for _, x in more]
+        for name, v, wall, steps, e1, e2, more in rows[1:]:
+            cells = [name, v, f"{wall:.1f}", f"{ref_wall / wall:.2f}", str(steps), f"{ref_steps / steps:.2f}",
+                     f"{e1:.2e}", f"{100 * e2:.2f} %"] + ["–" if x is None else f"{x:.3g}" for _, x in more]
             f.write("| " + " | ".join(cells) + " |\n")
         for name, v, reason in failures:
-            f.write("| " + " | ".join([name, v, "failed", "", "", reason] + [""] * len(detail_names)) + " |\n")
+            f.write("| " + " | ".join([name, v, "failed", "", "", "", "", reason] + [""] * len(detail_names))
+                    + " |\n")
     try:
         import matplotlib
         matplotlib.use("Agg")
@@ -427,7 +438,7 @@ def main():
     fig, ax = plt.subplots(1, 2, figsize=(10, 4))
     for name, _ in knobs:
         pts = [r for r in rows if r[0] == name]
-        for col, axis, label in ((3, ax[0], labels[0]), (4, ax[1], labels[1])):
+        for col, axis, label in ((4, ax[0], labels[0]), (5, ax[1], labels[1])):
             axis.plot([p[2] for p in pts], [max(p[col], 1e-12) for p in pts], "o-", label=name)
             for p in pts:
                 axis.annotate(p[1], (p[2], max(p[col], 1e-12)), fontsize=7)
@@ -438,7 +449,7 @@ def main():
         axis.axvline(ref_wall, color="grey", lw=0.8, ls="--")
     for r in rows:
         if r[0].startswith("noise floor"):
-            for col, axis in ((3, ax[0]), (4, ax[1])):
+            for col, axis in ((4, ax[0]), (5, ax[1])):
                 axis.axhline(max(r[col], 1e-12), color="red", lw=0.8, ls=":", label="noise floor")
     ax[0].legend(fontsize=7)
     fig.suptitle(f"error against wall time: {os.path.basename(a.scene)} (reference dashed)")

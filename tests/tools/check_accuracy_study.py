@@ -13,11 +13,14 @@ reason. Checks:
   runs' stages.csv (to the 6 digits the table prints), and e_error_20MPa and e_error_30MPa
   are empty (no such stage);
 - the knob's run ran with its value (its resolved scene.prm) and the plot was written;
+- each row's steps are its run's steps in summary.json, and its step ratio is the reference's
+  steps over them (the reference's own ratio exactly 1);
 - run again with --reference-run on the first study's reference, the driver runs no reference
   and gives the knob's run the same errors (the runs are deterministic); with a --set value
   the reference run did not have, it stops and names the entry.
 """
 import csv
+import json
 import os
 import shutil
 import subprocess
@@ -62,6 +65,18 @@ def main():
         if row["e_error_20MPa"] != "" or row["e_error_30MPa"] != "":
             print(f"{run}: errors at stages the runs do not have: {row}")
             return 1
+    for row, run in ((rows[0], "reference"), (rows[1], "reference_perturbed"), (rows[2], "knob0_0.8")):
+        with open(os.path.join(work, run, "summary.json")) as f:
+            steps = json.load(f)["steps"]
+        ratio = float(rows[0]["steps"]) / steps
+        # step_ratio prints 4 significant digits or more (3 decimals of a ratio near 1).
+        if int(row["steps"]) != steps or abs(float(row["step_ratio"]) - ratio) > 5e-4 * ratio:
+            print(f"{run}: steps {row['steps']}, step ratio {row['step_ratio']}; summary.json: {steps} steps, "
+                  f"ratio {ratio}")
+            return 1
+    if rows[0]["step_ratio"] != "1.000":
+        print(f"the reference's own step ratio is {rows[0]['step_ratio']}")
+        return 1
     with open(os.path.join(work, "knob0_0.8", "scene.prm")) as f:
         text = f.read()
     section = text[text.index("subsection Numerics"):]
