@@ -78,7 +78,7 @@ def result(out, status, wall):
 
 def run_one(demfe, scene, out, sets):
     try:
-        wall = demfe_run(demfe, scene, out, sets)
+        wall, _ = demfe_run(demfe, scene, out, sets)
         status = "completed"
     except RunFailed as e:
         status, wall = str(e), None
