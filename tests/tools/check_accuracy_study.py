@@ -69,8 +69,8 @@ def main():
         with open(os.path.join(work, run, "summary.json")) as f:
             steps = json.load(f)["steps"]
         ratio = float(rows[0]["steps"]) / steps
-        # step_ratio prints 4 significant digits or more (3 decimals of a ratio near 1).
-        if int(row["steps"]) != steps or abs(float(row["step_ratio"]) - ratio) > 5e-4 * ratio:
+        # step_ratio prints 3 decimals: half a unit of the last one, plus round-off.
+        if int(row["steps"]) != steps or abs(float(row["step_ratio"]) - ratio) > 5e-4 + 1e-12:
             print(f"{run}: steps {row['steps']}, step ratio {row['step_ratio']}; summary.json: {steps} steps, "
                   f"ratio {ratio}")
             return 1
