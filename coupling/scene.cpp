@@ -1271,8 +1271,11 @@ RunStatus Scene::run(const RunOptions& options) {
   // run naming the step, what, where and the knob, and the last checkpoint stays as it was.
   std::uint64_t last_checkpoint_step = checkpoint ? sys.step_count() : 0;
   bool have_checkpoint = checkpoint.has_value();
-  const dem::GuardLimits guard_limits{prm_.numerics.guard_step_travel, prm_.numerics.guard_overlap};
+  dem::GuardLimits guard_limits{prm_.numerics.guard_step_travel, prm_.numerics.guard_overlap};
   auto run_guards = [&] {
+    // Creep lowers every strength as it goes: a grain over its degraded strength breaks at the
+    // next check, as one over its drawn strength does.
+    if (breakage_) guard_limits.strength_factor = breakage_->strength_factor();
     std::string what;
     if (const auto report = dem::check_guards(sys, guard_limits))
       what = report->message(sys.step_count());

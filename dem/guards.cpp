@@ -90,7 +90,7 @@ std::optional<GuardReport> check_guards(const System& system, const GuardLimits&
     // its size. Exempt it.
     const std::size_t smaller = p.radius[c.i] <= p.radius[c.j] ? c.i : c.j;
     if (origins_known && std::isfinite(p.strength[smaller]) &&
-        contact_octahedral_stress(system, smaller) > p.strength[smaller])
+        contact_octahedral_stress(system, smaller) > limits.strength_factor * p.strength[smaller])
       continue;
     // A grain held in balance by its other contacts carries this contact's force statically:
     // the overlap is the law's answer to a load the packing puts on it, U = (F/c)^(2/3) for

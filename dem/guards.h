@@ -12,7 +12,8 @@
 //                    (same origin, a generation above 0) start inside it by design, and pairs
 //                    whose overlap is being released (System::release_overlap) shrink it on
 //                    purpose: both are skipped. So is a grain whose octahedral shear stress
-//                    from its contacts exceeds its strength (breakage): it breaks at the next
+//                    from its contacts exceeds its strength as the breakage model applies it
+//                    (GuardLimits::strength_factor times the drawn one): it breaks at the next
 //                    check, and its overlap until then is the law's answer to its load. So is
 //                    a grain held in balance, |F_net + m g| < 0.5 |F_c| for the contact's force
 //                    F_c: it carries the load statically (dust between large grains), while
@@ -33,6 +34,9 @@ namespace demfe::dem {
 struct GuardLimits {
   double max_step_travel = 0.1;  // |v| dt / r [-]
   double max_overlap = 0.5;      // U / min(r) [-]
+  // The factor the breakage model applies to every drawn strength when it checks a grain
+  // (creep lowers it as (t_0/t)^(1/n)); a grain is over strength when q > factor x strength.
+  double strength_factor = 1.0;  // [-]
 };
 
 struct GuardReport {

@@ -103,6 +103,16 @@ TEST(Guards, GrainLoadedBeyondItsStrengthIsExempt) {
   EXPECT_NE(r.detail.find("contact force"), std::string::npos) << r.detail;
   p.strength[0] = p.strength[1] = std::numeric_limits<double>::infinity();
   expect_guard(sys, "deep overlap");
+  // The breakage model's factor on every strength (creep's (t_0/t)^(1/n)) applies: the same
+  // drawn strengths scaled far below q exempt the grain, scaled far above it they do not.
+  GuardLimits degraded;
+  degraded.strength_factor = 1e-40;
+  p.strength[0] = p.strength[1] = 1e30;
+  EXPECT_FALSE(check_guards(sys, degraded).has_value());
+  GuardLimits raised;
+  raised.strength_factor = 1e40;
+  p.strength[0] = p.strength[1] = 1.0;
+  EXPECT_TRUE(check_guards(sys, raised).has_value());
 }
 
 TEST(Guards, GrainHeldInBalanceIsExempt) {
