@@ -38,13 +38,16 @@ add fragments_4      "$oed"   "Breakage/fragments=4"
 add comminution_05mm "$oed"   "Breakage/comminution limit=0.5e-3"
 add graded           "$oed"   "Specimen/grading=continuous;Specimen/minimum diameter=1.3e-3;Specimen/uniformity coefficient=1.5"
 add creep_15MPa_n10  "$creep" ""
-add creep_15MPa_n1   "$creep" "Creep/slow crack exponent=1;Creep/end time=0.01;Creep/steps per decade=4"
-add creep_10MPa_n10  "$creep" "Oedometer/maximum stress=10e6;Breakage/grading stresses=10e6"
-add creep_15MPa_m2   "$creep" "Breakage/weibull modulus=2"
-add creep_15MPa_m4   "$creep" "Breakage/weibull modulus=4"
+# Each creep case below is held just past its yield and creeps until its strengths have fallen by
+# a factor of 1.6-2.4, as loading to 1.6-2.4 times the held stress would load them
+# (docs/validation/creep.md).
+add creep_10MPa_n10  "$creep" "Oedometer/maximum stress=10e6;Breakage/grading stresses=10e6;Creep/end time=1"
+add creep_10MPa_n1   "$creep" "Oedometer/maximum stress=10e6;Breakage/grading stresses=10e6;Creep/slow crack exponent=1;Creep/end time=0.002371;Creep/steps per decade=8"
+add creep_15MPa_m2   "$creep" "Breakage/weibull modulus=2;Creep/end time=1"
+add creep_12MPa_m4   "$creep" "Breakage/weibull modulus=4;Oedometer/maximum stress=12e6;Breakage/grading stresses=12e6;Creep/end time=0.1"
 order=(reference q0_80MPa m1 m2 m4 hardening_2_m hardening_1_2 single uniform_range uniform_cv
-       fragments_3 fragments_4 comminution_05mm graded creep_15MPa_n10 creep_15MPa_n1
-       creep_10MPa_n10 creep_15MPa_m2 creep_15MPa_m4)
+       fragments_3 fragments_4 comminution_05mm graded creep_15MPa_n10 creep_10MPa_n10
+       creep_10MPa_n1 creep_15MPa_m2 creep_12MPa_m4)
 cases=("${study_cases[@]}")
 [ ${#cases[@]} -gt 0 ] || cases=("${order[@]}")
 for c in "${cases[@]}"; do
