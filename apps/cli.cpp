@@ -226,9 +226,11 @@ int with_exit_codes(const std::string& subject, std::ostream& err, Body&& body) 
 }
 
 // Entries that may change when a run continues from its checkpoint: the knobs of the time
-// integration and of the guards, and what is written how often. Everything else shapes the state
-// the checkpoint holds (specimen, contact law, load program...) and is refused.
+// integration and of the guards, the thread count (it changes only the order of the sums, so the
+// run differs from an unchanged one by round-off), and what is written how often. Everything else
+// shapes the state the checkpoint holds (specimen, contact law, load program...) and is refused.
 const std::vector<std::string> kResumableEntries = {
+    "Scene/threads",
     "Numerics/local damping",         "Numerics/viscous damping",
     "Numerics/time step safety",      "Numerics/time step update interval",
     "Numerics/density scaling step",  "Numerics/guard interval",

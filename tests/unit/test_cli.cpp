@@ -326,17 +326,18 @@ TEST(Cli, FullDiskForCheckpointsIsAWarningNotALostRun) {
 
 TEST(Cli, ResumeWithAChangedKnobContinuesFromTheLastCheckpoint) {
   // The remedy a guard suggests is applied to the kept checkpoint: here a run is resumed from its
-  // last checkpoint with more damping and a tighter guard; the new values are logged and stored
+  // last checkpoint with more damping, a tighter guard and a thread count (a run may move to
+  // another machine); the new values are logged and stored
   // in scene.prm, and entries that shape the saved state are refused.
   const std::string dir = "cli_resume_knob";
   std::filesystem::remove_all(dir);
   ASSERT_EQ(cli({"run", data("tiny.prm"), "--output", dir, "--set", "Output/checkpoint interval=40"}).code, 0);
   Result r = cli({"resume", dir, "--set", "Numerics/local damping=0.9", "--set", "Numerics/guard overlap=0.4",
-                  "--set", "Numerics/density scaling step=1e-6"});
+                  "--set", "Numerics/density scaling step=1e-6", "--set", "Scene/threads=1"});
   ASSERT_EQ(r.code, 0) << r.err;
   const std::string log = read_text(std::filesystem::path(dir) / "log.txt");
   EXPECT_NE(log.find("resumed with changed settings: Numerics/local damping=0.9, Numerics/guard overlap=0.4, "
-                     "Numerics/density scaling step=1e-6"),
+                     "Numerics/density scaling step=1e-6, Scene/threads=1"),
             std::string::npos)
       << log;
   // The step follows the new density scaling target from the resume on.
