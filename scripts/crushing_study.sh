@@ -44,7 +44,9 @@ add creep_15MPa_n10  "$creep" ""
 add creep_10MPa_n10  "$creep" "Oedometer/maximum stress=10e6;Breakage/grading stresses=10e6;Creep/end time=1"
 add creep_10MPa_n1   "$creep" "Oedometer/maximum stress=10e6;Breakage/grading stresses=10e6;Creep/slow crack exponent=1;Creep/end time=0.002371;Creep/steps per decade=8"
 add creep_15MPa_m2   "$creep" "Breakage/weibull modulus=2;Creep/end time=1"
-add creep_12MPa_m4   "$creep" "Breakage/weibull modulus=4;Oedometer/maximum stress=12e6;Breakage/grading stresses=12e6;Creep/end time=0.1"
+# m = 4 grinds fragments to micrometre dust in its avalanches, which stops the run on its guards:
+# it runs with a 20 um comminution limit and a step travel guard of 0.6 (creep.md).
+add creep_12MPa_m4   "$creep" "Breakage/weibull modulus=4;Oedometer/maximum stress=12e6;Breakage/grading stresses=12e6;Creep/end time=0.1;Breakage/comminution limit=20e-6;Numerics/guard step travel=0.6"
 order=(reference q0_80MPa m1 m2 m4 hardening_2_m hardening_1_2 single uniform_range uniform_cv
        fragments_3 fragments_4 comminution_05mm graded creep_15MPa_n10 creep_10MPa_n10
        creep_10MPa_n1 creep_15MPa_m2 creep_12MPa_m4)
