@@ -37,19 +37,20 @@ add fragments_3      "$oed"   "Breakage/fragments=3"
 add fragments_4      "$oed"   "Breakage/fragments=4"
 add comminution_05mm "$oed"   "Breakage/comminution limit=0.5e-3"
 add graded           "$oed"   "Specimen/grading=continuous;Specimen/minimum diameter=1.3e-3;Specimen/uniformity coefficient=1.5"
+# Each creep case creeps until its strengths have fallen by a factor of 1.6-2.4, as loading to
+# 1.6-2.4 times the held stress would load them; those at 10 and 12 MPa are held just past their
+# yield, those at 15 MPa on the compression line (docs/validation/creep.md).
 add creep_15MPa_n10  "$creep" ""
-# Each creep case below is held just past its yield and creeps until its strengths have fallen by
-# a factor of 1.6-2.4, as loading to 1.6-2.4 times the held stress would load them
-# (docs/validation/creep.md).
 add creep_10MPa_n10  "$creep" "Oedometer/maximum stress=10e6;Breakage/grading stresses=10e6;Creep/end time=1"
 add creep_10MPa_n1   "$creep" "Oedometer/maximum stress=10e6;Breakage/grading stresses=10e6;Creep/slow crack exponent=1;Creep/end time=0.002371;Creep/steps per decade=8"
+add creep_15MPa_n1   "$creep" "Creep/slow crack exponent=1;Creep/end time=0.001778;Creep/steps per decade=16"
 add creep_15MPa_m2   "$creep" "Breakage/weibull modulus=2;Creep/end time=1"
 # m = 4 grinds fragments to micrometre dust in its avalanches, which stops the run on its guards:
 # it runs with a 20 um comminution limit and a step travel guard of 0.6 (creep.md).
 add creep_12MPa_m4   "$creep" "Breakage/weibull modulus=4;Oedometer/maximum stress=12e6;Breakage/grading stresses=12e6;Creep/end time=0.1;Breakage/comminution limit=20e-6;Numerics/guard step travel=0.6"
 order=(reference q0_80MPa m1 m2 m4 hardening_2_m hardening_1_2 single uniform_range uniform_cv
        fragments_3 fragments_4 comminution_05mm graded creep_15MPa_n10 creep_10MPa_n10
-       creep_10MPa_n1 creep_15MPa_m2 creep_12MPa_m4)
+       creep_10MPa_n1 creep_15MPa_n1 creep_15MPa_m2 creep_12MPa_m4)
 cases=("${study_cases[@]}")
 [ ${#cases[@]} -gt 0 ] || cases=("${order[@]}")
 for c in "${cases[@]}"; do
