@@ -29,8 +29,7 @@ void add_lattice_in_box(System& sys, int n, double top_speed) {
 }
 
 // Particles on a jittered cubic lattice in a box of six plane walls; the top wall moves down.
-System compressed_box(double alpha, double viscous, int threads_hint = 0) {
-  (void)threads_hint;
+System compressed_box(double alpha, double viscous) {
   Material g;
   g.friction = 0.5;
   Material w = g;
