@@ -327,8 +327,8 @@ TEST(Cli, FullDiskForCheckpointsIsAWarningNotALostRun) {
 TEST(Cli, ResumeWithAChangedKnobContinuesFromTheLastCheckpoint) {
   // The remedy a guard suggests is applied to the kept checkpoint: here a run is resumed from its
   // last checkpoint with more damping, a tighter guard and a thread count (a run may move to
-  // another machine); the new values are logged and stored
-  // in scene.prm, and entries that shape the saved state are refused.
+  // another machine); the new values are logged and stored in scene.prm, and entries that shape
+  // the saved state are refused.
   const std::string dir = "cli_resume_knob";
   std::filesystem::remove_all(dir);
   ASSERT_EQ(cli({"run", data("tiny.prm"), "--output", dir, "--set", "Output/checkpoint interval=40"}).code, 0);
