@@ -125,10 +125,12 @@ void OedometerProgram::apply(dem::System& system) {
   top.velocity = v * top.normal;
   const double band = settings_.tolerance * std::max(target, settings_.stress_increment);
   const bool within = std::abs(sigma_top - target) <= band && std::abs(sigma_bottom - target) <= band;
+  check_overshoot(target, sigma_top, sigma_bottom);
   if (equilibrium_reached(hold_, within, settings_.hold_steps)) {
     completed_ = true;
     ++stage_;
     steps_in_stage_ = 0;
+    overshoot_steps_ = 0;
     return;
   }
   if (++steps_in_stage_ > settings_.max_steps_per_stage) {
@@ -138,6 +140,23 @@ void OedometerProgram::apply(dem::System& system) {
       << sigma_bottom << " Pa); raise Oedometer/max steps per stage or Oedometer/stress tolerance";
     throw std::runtime_error(s.str());
   }
+}
+
+void OedometerProgram::check_overshoot(double target, double sigma_top, double sigma_bottom) {
+  const double limit = settings_.overshoot_limit;
+  if (!(limit > 0.0)) return;
+  const double reference = std::max(target, settings_.stress_increment);
+  overshoot_steps_ = std::max(sigma_top, sigma_bottom) > limit * reference ? overshoot_steps_ + 1 : 0;
+  if (overshoot_steps_ < settings_.hold_steps) return;
+  std::ostringstream s;
+  s << "oedometer stage " << stage_ + 1 << " (target " << target << " Pa): the platen stress has stayed above "
+    << limit << " times " << reference << " Pa (Oedometer/stress overshoot limit) for " << overshoot_steps_
+    << " steps (sigma_top " << sigma_top << " Pa, sigma_bottom " << sigma_bottom
+    << " Pa): the stage is not quasi-static -- a platen too fast to stop on a stiff specimen, or a specimen "
+       "pushing by itself (a breakage cascade: fragments released against jammed neighbours break them in turn); "
+       "lower Oedometer/max platen speed or raise Oedometer/max platen acceleration, lower Numerics/density "
+       "scaling step or Breakage/fragment release steps";
+  throw std::runtime_error(s.str());
 }
 
 double OedometerProgram::progress() const {

@@ -87,6 +87,14 @@ class PlatenCompression : public LoadProgram {
 // then optionally the same increments down to the unloading stress. A stage is complete when
 // the top and bottom platen stresses have both stayed within tolerance * max(target, increment)
 // of the target for `hold_steps` consecutive steps (equilibrium).
+//
+// A platen stress above overshoot_limit * max(target, increment) for `hold_steps` consecutive
+// steps stops the run: such a stage is not quasi-static. Two causes are known (docs/robustness.md):
+// a platen that cannot stop in time on a stiff specimen (0.1 m/s braked at 100 m/s^2 travels
+// 50 um, 0.7 % of a 7 mm specimen), and a specimen pushing by itself while the platen stands or
+// retreats -- fragments released against jammed neighbours that break them in turn, until the
+// sample grinds itself to dust without compacting. The servo's own overshoot after a breakage
+// avalanche on oedometer_silica.prm stays below 1.9 times the target (28 runs, history rows).
 struct OedometerSettings {
   double stress_increment = 1e6;  // [Pa]
   double maximum_stress = 30e6;   // [Pa]
@@ -97,6 +105,7 @@ struct OedometerSettings {
   double tolerance = 0.01;        // [-]
   unsigned hold_steps = 200;
   unsigned long max_steps_per_stage = 2000000;
+  double overshoot_limit = 3.0;   // [-], 0: no limit
 };
 
 class OedometerProgram : public LoadProgram {
@@ -127,7 +136,10 @@ class OedometerProgram : public LoadProgram {
   std::size_t stage_ = 0;
   unsigned hold_ = 0;
   unsigned long steps_in_stage_ = 0;
+  // Consecutive steps above the overshoot limit; not checkpointed: a resume counts afresh.
+  unsigned overshoot_steps_ = 0;
   bool completed_ = false;
+  void check_overshoot(double target, double sigma_top, double sigma_bottom);
 };
 
 // Triaxial test (DESIGN §6): isotropic consolidation to the cell pressure sigma3 -- the lateral

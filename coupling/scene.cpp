@@ -333,6 +333,11 @@ Scene::Scene(const SceneParameters& parameters, const std::string& scene_directo
     os.tolerance = o.stress_tolerance;
     os.hold_steps = o.hold_steps;
     os.max_steps_per_stage = o.max_steps_per_stage;
+    if (o.overshoot_limit > 0.0 && o.overshoot_limit <= 1.0 + o.stress_tolerance)
+      throw SceneError("Oedometer/stress overshoot limit = " + fmt(o.overshoot_limit) +
+                       " would stop a stage on its target: use 0 (no limit) or a value above 1 + "
+                       "Oedometer/stress tolerance = " + fmt(1.0 + o.stress_tolerance));
+    os.overshoot_limit = o.overshoot_limit;
     if (creep) {
       const auto& c = prm_.creep;
       if (o.unloading_stress >= 0.0)

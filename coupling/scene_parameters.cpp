@@ -487,6 +487,12 @@ void OedometerSection::declare(ParameterHandler& prm) {
   prm.declare_entry("max steps per stage", "2000000", Integer(1),
                     "A stage that does not reach equilibrium within this many steps stops the run "
                     "with an error [-].");
+  prm.declare_entry("stress overshoot limit", "3", Double(0.0),
+                    "A top or bottom platen stress above this many times the stage's target (or the "
+                    "stress increment, if larger) for 'hold steps' consecutive steps stops the run "
+                    "with an error: the stage is not quasi-static (a platen too fast to stop, or a "
+                    "breakage cascade pushing by itself) [-]; 0 = no limit, otherwise above 1 + "
+                    "stress tolerance.");
   prm.leave_subsection();
 }
 
@@ -501,6 +507,7 @@ void OedometerSection::parse(ParameterHandler& prm) {
   servo_relaxation = prm.get_double("servo relaxation");
   hold_steps = static_cast<unsigned int>(prm.get_integer("hold steps"));
   max_steps_per_stage = static_cast<unsigned int>(prm.get_integer("max steps per stage"));
+  overshoot_limit = prm.get_double("stress overshoot limit");
   prm.leave_subsection();
 }
 

@@ -164,6 +164,7 @@ struct OedometerSection {
   double servo_relaxation = 0.0;  // [-]
   unsigned int hold_steps = 0;
   unsigned int max_steps_per_stage = 0;
+  double overshoot_limit = 0.0;   // [-], 0 = no limit
   static void declare(ParameterHandler& prm);
   void parse(ParameterHandler& prm);
 };

@@ -71,7 +71,7 @@ gtest_discover_tests(cli_unit_tests PROPERTIES LABELS unit TIMEOUT ${DEMFE_UNIT_
                      DISCOVERY_TIMEOUT 60 WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
 
 add_executable(coupling_unit_tests unit/test_sphere_membrane_contact.cpp unit/test_fe_membrane_boundary.cpp
-  unit/test_servo_cylinder.cpp unit/test_bonded_ball_membrane.cpp)
+  unit/test_servo_cylinder.cpp unit/test_bonded_ball_membrane.cpp unit/test_oedometer_program.cpp)
 target_link_libraries(coupling_unit_tests PRIVATE coupling GTest::gtest_main)
 demfe_target_options(coupling_unit_tests)
 demfe_use_dealii(coupling_unit_tests)

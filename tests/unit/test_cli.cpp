@@ -113,6 +113,26 @@ TEST(Cli, CrushingAndCreepCombinationsAreChecked) {
   EXPECT_NE(fractions.err.find("fragments"), std::string::npos) << fractions.err;
 }
 
+TEST(Cli, OedometerOvershootLimitInsideTheStageBandIsRefused) {
+  // A limit at or below 1 + stress tolerance would stop every stage on its target.
+  const std::vector<std::string> oedometer = {"check", data("tiny.prm"), "--set", "Scene/procedure=oedometer",
+                                              "--set", "Container/lateral boundary=rigid cylinder"};
+  auto with = [&](const std::string& limit) {
+    std::vector<std::string> args = oedometer;
+    args.insert(args.end(), {"--set", "Oedometer/stress overshoot limit=" + limit});
+    return cli(args);
+  };
+  EXPECT_EQ(with("0").code, 0);
+  EXPECT_EQ(with("1.02").code, 0);
+  const Result inside = with("1.005");
+  EXPECT_EQ(inside.code, 2);
+  EXPECT_NE(inside.err.find("Oedometer/stress overshoot limit = 1.005 would stop a stage on its target: use 0 (no "
+                            "limit) or a value above 1 + Oedometer/stress tolerance = 1.01"),
+            std::string::npos)
+      << inside.err;
+  EXPECT_EQ(lines(inside.err), 1) << inside.err;
+}
+
 TEST(Cli, SetOverridesAreValidatedLikeTheFile) {
   EXPECT_EQ(cli({"check", data("tiny.prm"), "--set", "Specimen/particle count=30"}).code, 0);
   const Result bad = cli({"check", data("tiny.prm"), "--set", "Specimen/particle count=-3"});
