@@ -235,10 +235,11 @@ const std::vector<std::string> kResumableEntries = {
     "Numerics/time step safety",      "Numerics/time step update interval",
     "Numerics/density scaling step",  "Numerics/guard interval",
     "Numerics/guard step travel",     "Numerics/guard overlap",
-    "Numerics/spatial sort interval", "Output/history interval",
-    "Output/particle interval",       "Output/progress interval",
-    "Output/history flush interval",  "Output/checkpoint interval",
-    "Output/checkpoint minutes",      "Output/plots"};
+    "Numerics/spatial sort interval", "Oedometer/stress overshoot limit",
+    "Output/history interval",        "Output/particle interval",
+    "Output/progress interval",       "Output/history flush interval",
+    "Output/checkpoint interval",     "Output/checkpoint minutes",
+    "Output/plots"};
 
 // Continues the run in `run_dir` from its checkpoint, with the resolved parameters of its
 // first run (scene.prm, whose first line names the original scene file) and the allowed
