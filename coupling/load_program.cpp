@@ -152,10 +152,10 @@ void OedometerProgram::check_overshoot(double target, double sigma_top, double s
   s << "oedometer stage " << stage_ + 1 << " (target " << target << " Pa): the platen stress has stayed above "
     << limit << " times " << reference << " Pa (Oedometer/stress overshoot limit) for " << overshoot_steps_
     << " steps (sigma_top " << sigma_top << " Pa, sigma_bottom " << sigma_bottom
-    << " Pa): the stage is not quasi-static -- a platen too fast to stop on a stiff specimen, or a specimen "
-       "pushing by itself (a breakage cascade: fragments released against jammed neighbours break them in turn); "
-       "lower Oedometer/max platen speed or raise Oedometer/max platen acceleration, lower Numerics/density "
-       "scaling step or Breakage/fragment release steps";
+    << " Pa): the stage is not quasi-static -- either a platen too fast to stop on a stiff specimen (lower "
+       "Oedometer/max platen speed or raise Oedometer/max platen acceleration), or a specimen swelling faster than "
+       "the platen may retreat while released fragments break their neighbours, a breakage cascade (raise "
+       "Oedometer/max platen speed, lower Numerics/density scaling step)";
   throw std::runtime_error(s.str());
 }
 

@@ -91,10 +91,11 @@ class PlatenCompression : public LoadProgram {
 // A platen stress above overshoot_limit * max(target, increment) for `hold_steps` consecutive
 // steps stops the run: such a stage is not quasi-static. Two causes are known (docs/robustness.md):
 // a platen that cannot stop in time on a stiff specimen (0.1 m/s braked at 100 m/s^2 travels
-// 50 um, 0.7 % of a 7 mm specimen), and a specimen pushing by itself while the platen stands or
-// retreats -- fragments released against jammed neighbours that break them in turn, until the
-// sample grinds itself to dust without compacting. The servo's own overshoot after a breakage
-// avalanche on oedometer_silica.prm stays below 1.9 times the target (28 runs, history rows).
+// 50 um, 0.7 % of a 7 mm specimen), and a crushing specimen whose fragments, released after a
+// check, swell it faster than the platen may retreat at its speed cap: the stress this builds
+// breaks more grains at the next check, until the sample grinds itself to dust without
+// compacting. The servo's own overshoot after a breakage avalanche on oedometer_silica.prm stays
+// below 1.9 times the target (28 runs, history rows).
 struct OedometerSettings {
   double stress_increment = 1e6;  // [Pa]
   double maximum_stress = 30e6;   // [Pa]

@@ -491,8 +491,8 @@ void OedometerSection::declare(ParameterHandler& prm) {
                     "A top or bottom platen stress above this many times the stage's target (or the "
                     "stress increment, if larger) for 'hold steps' consecutive steps stops the run "
                     "with an error: the stage is not quasi-static (a platen too fast to stop, or a "
-                    "breakage cascade pushing by itself) [-]; 0 = no limit, otherwise above 1 + "
-                    "stress tolerance.");
+                    "breakage cascade swelling the specimen faster than the platen may retreat) "
+                    "[-]; 0 = no limit, otherwise above 1 + stress tolerance.");
   prm.leave_subsection();
 }
 

@@ -335,7 +335,7 @@ demfe_run_failure_test(shear_sigma3_lost ${_app}/triaxial_servo_cylinder_short.p
 # hold steps (about 0.59 MPa at step 25222), and the run stops naming the stage, the limit and the knobs.
 demfe_run_failure_test(oedometer_stress_overshoot ${_app}/oedometer_crushing_short.prm
   "--set \"Oedometer/stress overshoot limit=1.05\""
-  "oedometer stage 1 .target 500000 Pa.: the platen stress has stayed above 1.05 times 500000 Pa .Oedometer/stress overshoot limit. for 100 steps .sigma_top [0-9.e+]+ Pa, sigma_bottom [0-9.e+]+ Pa.: the stage is not quasi-static.*lower Oedometer/max platen speed or raise Oedometer/max platen acceleration, lower Numerics/density scaling step or Breakage/fragment release steps")
+  "oedometer stage 1 .target 500000 Pa.: the platen stress has stayed above 1.05 times 500000 Pa .Oedometer/stress overshoot limit. for 100 steps .sigma_top [0-9.e+]+ Pa, sigma_bottom [0-9.e+]+ Pa.: the stage is not quasi-static -- either a platen too fast to stop on a stiff specimen .lower Oedometer/max platen speed or raise Oedometer/max platen acceleration., or a specimen swelling faster than the platen may retreat.*raise Oedometer/max platen speed, lower Numerics/density scaling step.")
 # Interrupted with SIGTERM twice (as by `kill` or a batch system's time limit): each process
 # writes a checkpoint and exits with 130, each resume starts from it, the end is identical.
 demfe_kill_resume_test(sigterm ${_app}/oedometer_cemented_short.prm 5

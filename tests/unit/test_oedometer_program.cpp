@@ -67,7 +67,11 @@ TEST(OedometerOvershoot, SustainedOvershootStopsTheRunNamingStageStressAndKnobs)
   EXPECT_NE(what.find("above 3 times 1e+06 Pa (Oedometer/stress overshoot limit) for 50 steps"), std::string::npos)
       << what;
   EXPECT_NE(what.find("sigma_top 3.5e+06 Pa"), std::string::npos) << what;
-  EXPECT_NE(what.find("Numerics/density scaling step"), std::string::npos) << what;
+  // Both causes with their remedies: a platen too fast to stop, a cascade it cannot retreat from.
+  EXPECT_NE(what.find("(lower Oedometer/max platen speed or raise Oedometer/max platen acceleration)"),
+            std::string::npos) << what;
+  EXPECT_NE(what.find("(raise Oedometer/max platen speed, lower Numerics/density scaling step)"), std::string::npos)
+      << what;
 }
 
 TEST(OedometerOvershoot, ShortExcursionsAndStressesBelowTheLimitRunOn) {
