@@ -123,9 +123,12 @@ void OedometerProgram::apply(dem::System& system) {
   servo_.target_stress = target;
   const double v = servo_.update(sigma_top, area_, top.stiffness, system.time_step());
   top.velocity = v * top.normal;
-  const double band = settings_.tolerance * std::max(target, settings_.stress_increment);
+  // The stage band and the overshoot limit are fractions of the target, or of the increment
+  // when the target is smaller (unloading towards zero).
+  const double scale = std::max(target, settings_.stress_increment);
+  const double band = settings_.tolerance * scale;
   const bool within = std::abs(sigma_top - target) <= band && std::abs(sigma_bottom - target) <= band;
-  check_overshoot(target, sigma_top, sigma_bottom);
+  check_overshoot(target, scale, sigma_top, sigma_bottom);
   if (equilibrium_reached(hold_, within, settings_.hold_steps)) {
     completed_ = true;
     ++stage_;
@@ -142,15 +145,14 @@ void OedometerProgram::apply(dem::System& system) {
   }
 }
 
-void OedometerProgram::check_overshoot(double target, double sigma_top, double sigma_bottom) {
+void OedometerProgram::check_overshoot(double target, double scale, double sigma_top, double sigma_bottom) {
   const double limit = settings_.overshoot_limit;
   if (!(limit > 0.0)) return;
-  const double reference = std::max(target, settings_.stress_increment);
-  overshoot_steps_ = std::max(sigma_top, sigma_bottom) > limit * reference ? overshoot_steps_ + 1 : 0;
+  overshoot_steps_ = std::max(sigma_top, sigma_bottom) > limit * scale ? overshoot_steps_ + 1 : 0;
   if (overshoot_steps_ < settings_.hold_steps) return;
   std::ostringstream s;
   s << "oedometer stage " << stage_ + 1 << " (target " << target << " Pa): the platen stress has stayed above "
-    << limit << " times " << reference << " Pa (Oedometer/stress overshoot limit) for " << overshoot_steps_
+    << limit << " times " << scale << " Pa (Oedometer/stress overshoot limit) for " << overshoot_steps_
     << " steps (sigma_top " << sigma_top << " Pa, sigma_bottom " << sigma_bottom
     << " Pa): the stage is not quasi-static -- either a platen too fast to stop on a stiff specimen (lower "
        "Oedometer/max platen speed or raise Oedometer/max platen acceleration), or a specimen swelling faster than "

@@ -140,7 +140,8 @@ class OedometerProgram : public LoadProgram {
   // Consecutive steps above the overshoot limit; not checkpointed: a resume counts afresh.
   unsigned overshoot_steps_ = 0;
   bool completed_ = false;
-  void check_overshoot(double target, double sigma_top, double sigma_bottom);
+  // Stops the run when a platen stress has stayed above overshoot_limit * scale for hold_steps.
+  void check_overshoot(double target, double scale, double sigma_top, double sigma_bottom);
 };
 
 // Triaxial test (DESIGN §6): isotropic consolidation to the cell pressure sigma3 -- the lateral

@@ -330,7 +330,7 @@ demfe_run_failure_test(shear_sigma3_lost ${_app}/triaxial_servo_cylinder_short.p
   "--set \"Container/servo cylinder max speed=0.002\" --set \"Triaxial/shear speed=0.5\" --set \"Triaxial/target axial strain=0.2\""
   "triaxial shear at axial strain [0-9.e-]+: the lateral boundary holds sigma3 = [0-9.e+]+ Pa, [0-9.]+ % off the cell pressure 100000 Pa, for 10000 steps .Triaxial/shear sigma3 tolerance = 0.25.: the servo cylinder moves at most Container/servo cylinder max speed = 0.002 m/s: raise it or lower Triaxial/shear speed .shear speed 0.5 m/s.")
 # The oedometer's stress-overshoot limit end to end: the short crushing oedometer with the limit
-# lowered to 1.05 (the default, 3, is for a specimen pushing by itself: docs/robustness.md). The
+# lowered to 1.05 from its default of 3 (docs/robustness.md). The
 # servo's approach overshoots stage 1's 0.5 MPa by more than 5 % for longer than the scene's 100
 # hold steps (about 0.59 MPa at step 25222), and the run stops naming the stage, the limit and the knobs.
 demfe_run_failure_test(oedometer_stress_overshoot ${_app}/oedometer_crushing_short.prm

@@ -1,6 +1,6 @@
 // The oedometer program's stress-overshoot limit (coupling/load_program.h): a platen stress above
 // overshoot_limit * max(target, increment) for hold_steps consecutive steps stops the run, naming
-// the stage, the stresses and the knobs; a shorter excursion, or one at the limit, does not. The
+// the stage, the stresses and the knobs; a shorter excursion, or one just below it, does not. The
 // platen forces are set by hand each step (no grains), so the stress the program reads is exact.
 #include <gtest/gtest.h>
 
