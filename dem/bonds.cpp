@@ -1,10 +1,12 @@
 #include "dem/bonds.h"
 
+#include "dem/parallel_loops.h"
 #include "dem/state_archive.h"
 
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <functional>
 #include <stdexcept>
 #include <unordered_set>
 
@@ -23,8 +25,6 @@ double bilinear_normal_force(double force, double k_du, double beta) {
   const double next = stretch + k_du;
   return next > 0.0 ? next : beta * next;
 }
-// Below this many bonds the force loop runs on one thread (a parallel region costs more).
-constexpr std::size_t kParallelThreshold = 4096;
 
 // Rotates v about the unit axis u by the angle with cosine c and sine s (Rodrigues' formula).
 inline Vec3 rotate(const Vec3& v, const Vec3& u, double c, double s) {
@@ -291,12 +291,11 @@ std::size_t BondSet::compute(ParticleStore& p, double dt, double time) {
   if (bonds_.empty()) return 0;
   resolve_indices(p, time);
   const std::size_t nb = bonds_.size();
-  std::size_t failed = 0;
   marks_.assign(nb, BondFailure::intact);
   const bool real_time = real_time_checks;
   const double beta = compression_stiffness_factor;
-#pragma omp parallel for reduction(+ : failed) schedule(static) if (nb > kParallelThreshold)
-  for (std::size_t k = 0; k < nb; ++k) {
+  // Each bond's forces, on its own record (gathered below); 1 when it fails in this step.
+  auto update_bond = [&](std::size_t k) -> std::size_t {
     Bond& b = bonds_[k];
     const BondProperties& pr = b.properties;
     const std::uint32_t ia = b.ia, ib = b.ib;
@@ -354,18 +353,19 @@ std::size_t BondSet::compute(ParticleStore& p, double dt, double time) {
     }
     if (real_time && over_strength(b)) {
       marks_[k] = b.sigma_max >= pr.normal_strength ? BondFailure::tension : BondFailure::shear;
-      ++failed;
       force_out_[k].setZero();
       torque_a_[k].setZero();
       torque_b_[k].setZero();
-      continue;
+      return 1;
     }
     const Vec3 f = -b.normal_force * n + b.shear_force;  // on b
     const Vec3 moment = b.twist_moment * n + b.bending_moment;
     force_out_[k] = f;
     torque_b_[k] = moment + (xc - p.position[ib]).cross(f);
     torque_a_[k] = -moment + (xc - p.position[ia]).cross(-f);
-  }
+    return 0;
+  };
+  const std::size_t failed = reduce_indices(nb, std::size_t{0}, update_bond, std::plus<std::size_t>());
   // Gather in bond order (thread-independent sums).
   for (std::size_t k = 0; k < nb; ++k) {
     if (marks_[k] != BondFailure::intact) continue;

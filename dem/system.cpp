@@ -1,9 +1,11 @@
 #include "dem/system.h"
 
+#include "dem/parallel_loops.h"
 #include "dem/state_archive.h"
 
 #include <algorithm>
 #include <cmath>
+#include <functional>
 #include <limits>
 #include <stdexcept>
 #include <string>
@@ -18,9 +20,6 @@ namespace demfe::dem {
 
 namespace {
 inline double sign(double x) { return (x > 0.0) - (x < 0.0); }
-// Below this many items a loop runs on one thread: starting a parallel region costs more than
-// the work it would share.
-constexpr std::size_t kParallelThreshold = 4096;
 }  // namespace
 
 System::System(std::vector<Material> materials, ContactLaw law, KernelSettings settings)
@@ -108,13 +107,13 @@ void System::update_neighbours() {
     // every pair with a gap below a_i + a_j, so two particles approaching each other close at
     // most that gap, and no contact is missed. Moved |dx| plus growth g below a_i <=>
     // |dx|^2 < (a_i - g)^2 with a_i - g > 0.
-    int stale = 0;
-#pragma omp parallel for reduction(max : stale) schedule(static) if (n > kParallelThreshold)
-    for (std::size_t i = 0; i < n; ++i) {
-      const double room = skin_margin_[i] - std::max(0.0, particles_.radius[i] - reference_radius_[i]);
-      if (!(room > 0.0) || (particles_.position[i] - reference_position_[i]).squaredNorm() >= room * room)
-        stale = 1;
-    }
+    const bool stale = reduce_indices(
+        n, false,
+        [&](std::size_t i) {
+          const double room = skin_margin_[i] - std::max(0.0, particles_.radius[i] - reference_radius_[i]);
+          return !(room > 0.0) || (particles_.position[i] - reference_position_[i]).squaredNorm() >= room * room;
+        },
+        [](bool a, bool b) { return a || b; });
     if (!stale) return;
   }
   rebuild_lists();
@@ -590,9 +589,9 @@ void System::compute_forces_impl(const Law&) {
   // Sphere–wall contacts: wall = body A (infinite mass), particle = body B.
   const std::size_t nplanes = walls_.planes.size();
   const std::size_t nwc = wall_contacts_.size();
-  std::size_t wall_active = 0;
-#pragma omp parallel for reduction(+ : wall_active) schedule(static) if (nwc > kParallelThreshold)
-  for (std::size_t c = 0; c < nwc; ++c) {
+  // Each wall contact's force, on its own record (summed into particles and walls below); 1 when
+  // the contact is active.
+  auto resolve_wall_contact = [&](std::size_t c) -> std::size_t {
     WallContact& wc = wall_contacts_[c];
     const std::uint32_t i = wc.particle;
     const Vec3& x = p.position[i];
@@ -626,9 +625,8 @@ void System::compute_forces_impl(const Law&) {
       wc.torque.setZero();
       wc.arm.setZero();
       wc.tangent_stiffness = wc.shear_stiffness = wc.strain = wc.slip = wc.viscous = 0.0;
-      continue;
+      return 0;
     }
-    ++wall_active;
     ContactKinematics k;
     k.normal = normal;
     k.overlap = overlap;
@@ -649,8 +647,9 @@ void System::compute_forces_impl(const Law&) {
     wc.strain = res.strain_energy;
     wc.slip = res.slip_dissipation;
     wc.viscous = res.viscous_dissipation;
-  }
-  active_wall_contacts_ = wall_active;
+    return 1;
+  };
+  active_wall_contacts_ = reduce_indices(nwc, std::size_t{0}, resolve_wall_contact, std::plus<std::size_t>());
 
   // Serial pass (few contacts): particle loads, wall loads.
   for (auto& w : walls_.planes) {
@@ -722,17 +721,18 @@ void System::integrate() {
   const Vec3 g = settings_.gravity;
   const bool rot_track = p.has_cumulative_rotation();
   const bool energy = settings_.track_energy;
-  double damp = 0.0, body = 0.0;
 
   // Leapfrog: v(t+dt/2) = v(t-dt/2) + dt (F + F_d)/m, x(t+dt) = x(t) + dt v(t+dt/2).
   // Local damping (Cundall): F_d,k = -alpha |F_k| sign(v_k), per component, with v at t-dt/2.
-#pragma omp parallel for reduction(+ : damp, body) schedule(static) if (n > kParallelThreshold)
-  for (std::size_t i = 0; i < n; ++i) {
+  // Returns the particle's work of the damping forces and of gravity over the step (energy
+  // accounting only).
+  auto advance_particle = [&](std::size_t i) -> Eigen::Vector2d {
+    double damp = 0.0, body = 0.0;
     if (p.flags[i] & (ParticleFlags::fixed | ParticleFlags::driven)) {
       if (p.flags[i] & ParticleFlags::fixed) p.velocity[i].setZero();
       p.angular_velocity[i].setZero();
       p.position[i] += dt * p.velocity[i];
-      continue;
+      return {damp, body};
     }
     Vec3 f = p.force[i] + p.mass[i] * g;
     Vec3 t = p.torque[i];
@@ -757,13 +757,17 @@ void System::integrate() {
     p.position[i] += dt * v;
     if (energy) body += p.mass[i] * g.dot(v) * dt;
     if (rot_track) p.cumulative_rotation[i] += dt * w;
-  }
+    return {damp, body};
+  };
+  const Eigen::Vector2d work =
+      reduce_indices(n, Eigen::Vector2d(0.0, 0.0), advance_particle,
+                     [](const Eigen::Vector2d& a, const Eigen::Vector2d& b) -> Eigen::Vector2d { return a + b; });
   time_ += dt;
   ++steps_;
   ++steps_since_dt_;
   if (energy) {
-    energy_.damping_dissipated += damp;
-    energy_.body_work += body;
+    energy_.damping_dissipated += work[0];
+    energy_.body_work += work[1];
     energy_.kinetic = kinetic_energy();
   }
 }
@@ -943,8 +947,7 @@ std::vector<double> System::particle_critical_steps() const {
   // the series stiffness; Hertz: at the reference overlap), so that its first impact is safe.
   // Each particle's step is independent of the others': the loop runs on all threads.
   std::vector<double> dt(n);
-#pragma omp parallel for schedule(static) if (n > kParallelThreshold)
-  for (std::size_t i = 0; i < n; ++i) {
+  for_each_index(n, [&](std::size_t i) {
     double kt = k_tran[i], kr = k_rot[i];
     if (kt == 0.0) {
       const Material& m = materials_[p.material[i]];
@@ -968,7 +971,7 @@ std::vector<double> System::particle_critical_steps() const {
     // Inertial masses: with density scaling these include the scale already applied.
     dt[i] = std::min(std::sqrt(1.0 / (p.inv_inertial_mass[i] * kt)),
                      std::sqrt(1.0 / (p.inv_inertial_inertia[i] * kr)));
-  }
+  });
   return dt;
 }
 
@@ -994,9 +997,7 @@ double System::rayleigh_time_step() const {
 namespace {
 // Every particle's inertial mass and inertia back to its real ones (inertia scale 1).
 void restore_real_inertia(ParticleStore& p) {
-  const std::size_t n = p.size();
-#pragma omp parallel for schedule(static) if (n > kParallelThreshold)
-  for (std::size_t i = 0; i < n; ++i) p.set_inertia_scale(i, 1.0);
+  for_each_index(p.size(), [&](std::size_t i) { p.set_inertia_scale(i, 1.0); });
 }
 }  // namespace
 
@@ -1022,15 +1023,15 @@ void System::update_time_step() {
     restore_real_inertia(p);
     const std::size_t n = p.size();
     const std::vector<double> dti = particle_critical_steps();
-    double max_scale = 1.0;
-#pragma omp parallel for reduction(max : max_scale) schedule(static) if (n > kParallelThreshold)
-    for (std::size_t i = 0; i < n; ++i) {
-      const double ratio = target / (settings_.time_step_safety * dti[i]);
-      const double scale = std::max(1.0, ratio * ratio);
-      p.set_inertia_scale(i, scale);
-      max_scale = std::max(max_scale, scale);
-    }
-    max_inertia_scale_ = max_scale;
+    max_inertia_scale_ = reduce_indices(
+        n, 1.0,
+        [&](std::size_t i) {
+          const double ratio = target / (settings_.time_step_safety * dti[i]);
+          const double scale = std::max(1.0, ratio * ratio);
+          p.set_inertia_scale(i, scale);
+          return scale;
+        },
+        [](double a, double b) { return std::max(a, b); });
     dt_ = target;
     return;
   }
