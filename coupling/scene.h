@@ -72,6 +72,9 @@ class Scene {
 
   dem::System& system() { return *system_; }
   const dem::System& system() const { return *system_; }
+  // The load program run() drives; bench/scene_loop_bench drives it with the bare kernel calls
+  // to measure what the scene's loop adds.
+  LoadProgram& program() { return *program_; }
 
  private:
   void build_container();
