@@ -4,6 +4,7 @@
 #include <cmath>
 #include <limits>
 #include <stdexcept>
+#include <utility>
 
 namespace demfe::dem {
 
@@ -48,6 +49,22 @@ double inertial_number(double strain_rate, double d, double rho, double p) {
 
 double CylinderRegion::volume() const { return M_PI * radius * radius * (z_max - z_min); }
 
+namespace {
+// First and last index in [lo, hi] of the run of indices where `inside` holds, from an estimate
+// `guess` of its first index: the estimate is moved by the exact test, so the run is the one a
+// test of every index gives (inside is true on one run of consecutive indices). hi < lo: none.
+template <class Inside>
+std::pair<long, long> run_of_indices(long lo, long hi, long guess_first, long guess_last, const Inside& inside) {
+  if (hi < lo) return {lo, hi};
+  long a = std::clamp(guess_first, lo, hi), b = std::clamp(guess_last, lo, hi);
+  while (a > lo && inside(a - 1)) --a;
+  while (a <= b && !inside(a)) ++a;
+  while (b < hi && inside(b + 1)) ++b;
+  while (b >= a && !inside(b)) --b;
+  return {a, b};
+}
+}  // namespace
+
 VoxelCount voxel_count(const ParticleStore& p, const CylinderRegion& region, double cell) {
   if (!(cell > 0.0)) throw std::invalid_argument("voxel_count: cell size must be positive");
   if (!(region.radius > 0.0) || !(region.z_max > region.z_min))
@@ -58,8 +75,33 @@ VoxelCount voxel_count(const ParticleStore& p, const CylinderRegion& region, dou
   const long nz = static_cast<long>(std::ceil((region.z_max - region.z_min) / cell));
   const double x0 = -region.radius, z0 = region.z_min;
   auto centre = [&](long i, double origin) { return origin + (static_cast<double>(i) + 0.5) * cell; };
-  std::vector<std::uint8_t> solid(static_cast<std::size_t>(nxy * nxy * nz), 0);
+  // The cells of a row whose centre lies within distance^2 `reach2` of coordinate c along it, in
+  // exact arithmetic (run_of_indices settles the ends by the floating-point test).
+  auto estimate = [&](double c, double reach2) {
+    const double h = std::sqrt(std::max(0.0, reach2));
+    return std::pair<long, long>(static_cast<long>(std::ceil((c - h - x0) / cell - 0.5)),
+                                 static_cast<long>(std::floor((c + h - x0) / cell - 0.5)));
+  };
+  // The region's cells of each row j: those whose centre lies in the disc of radius R; layers
+  // whose centre lies above z_max are not the region's.
+  const double R2 = region.radius * region.radius;
+  std::vector<std::pair<long, long>> disc_row(static_cast<std::size_t>(nxy));
+  for (long j = 0; j < nxy; ++j) {
+    const double cy = centre(j, x0);
+    auto inside = [&](long i) {
+      const double cx = centre(i, x0);
+      return cx * cx + cy * cy <= R2;
+    };
+    const auto [guess_a, guess_b] = estimate(0.0, R2 - cy * cy);
+    disc_row[static_cast<std::size_t>(j)] = run_of_indices(0, nxy - 1, guess_a, guess_b, inside);
+  }
+  long layers = nz;
+  while (layers > 0 && centre(layers - 1, z0) > region.z_max) --layers;
+  std::vector<std::uint8_t> solid(static_cast<std::size_t>(nxy * nxy * layers), 0);
   auto index = [&](long i, long j, long k) { return static_cast<std::size_t>((k * nxy + j) * nxy + i); };
+  // Each sphere marks, row by row, the run of the region's cells whose centre it holds: in row
+  // (j, k) those with dx^2 + dy^2 + dz^2 <= r^2, found at the ends of the run instead of cell by
+  // cell. A cell is counted when it is first marked, so overlapping volume counts once.
   for (std::size_t q = 0; q < p.size(); ++q) {
     if (!p.is_grain(q)) continue;
     const Vec3& x = p.position[q];
@@ -69,26 +111,26 @@ VoxelCount voxel_count(const ParticleStore& p, const CylinderRegion& region, dou
     const long j0 = std::max(0L, static_cast<long>(std::floor((x.y() - r - x0) / cell)));
     const long j1 = std::min(nxy - 1, static_cast<long>(std::floor((x.y() + r - x0) / cell)));
     const long k0 = std::max(0L, static_cast<long>(std::floor((x.z() - r - z0) / cell)));
-    const long k1 = std::min(nz - 1, static_cast<long>(std::floor((x.z() + r - z0) / cell)));
+    const long k1 = std::min(layers - 1, static_cast<long>(std::floor((x.z() + r - z0) / cell)));
     for (long k = k0; k <= k1; ++k) {
       const double dz = centre(k, z0) - x.z();
       for (long j = j0; j <= j1; ++j) {
         const double dy = centre(j, x0) - x.y();
-        for (long i = i0; i <= i1; ++i) {
+        auto inside = [&](long i) {
           const double dx = centre(i, x0) - x.x();
-          if (dx * dx + dy * dy + dz * dz <= r2) solid[index(i, j, k)] = 1;
-        }
+          return dx * dx + dy * dy + dz * dz <= r2;
+        };
+        const auto [guess_a, guess_b] = estimate(x.x(), r2 - dy * dy - dz * dz);
+        auto [a, b] = run_of_indices(i0, i1, guess_a, guess_b, inside);
+        a = std::max(a, disc_row[static_cast<std::size_t>(j)].first);
+        b = std::min(b, disc_row[static_cast<std::size_t>(j)].second);
+        if (a > b) continue;
+        const auto first = solid.begin() + static_cast<std::ptrdiff_t>(index(a, j, k));
+        const auto last = first + (b - a + 1);
+        out.solid_cells += static_cast<std::size_t>(std::count(first, last, std::uint8_t{0}));
+        std::fill(first, last, std::uint8_t{1});
       }
     }
-  }
-  const double R2 = region.radius * region.radius;
-  for (long k = 0; k < nz; ++k) {
-    if (centre(k, z0) > region.z_max) continue;
-    for (long j = 0; j < nxy; ++j)
-      for (long i = 0; i < nxy; ++i) {
-        const double cx = centre(i, x0), cy = centre(j, x0);
-        if (cx * cx + cy * cy <= R2) out.solid_cells += solid[index(i, j, k)];
-      }
   }
   out.region_volume = region.volume();
   return out;

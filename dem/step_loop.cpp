@@ -26,11 +26,16 @@ bool StepLoop::active(const std::string& phase) const {
 
 void StepLoop::step() {
   using clock = std::chrono::steady_clock;
+  // One clock reading per phase: a phase ends when the next begins (the skipped phases between
+  // them cost a test each). A reading costs about 25 ns on the 2-core VM, 1 % of a bare step of
+  // 155 grains for each phase timed with two.
+  auto t = clock::now();
   for (auto& p : phases_) {
     if (p.hooks.empty()) continue;
-    const auto t0 = clock::now();
     for (auto& h : p.hooks) h();
-    p.seconds += std::chrono::duration<double>(clock::now() - t0).count();
+    const auto t_end = clock::now();
+    p.seconds += std::chrono::duration<double>(t_end - t).count();
+    t = t_end;
     ++p.calls;
   }
 }

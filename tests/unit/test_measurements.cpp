@@ -44,6 +44,38 @@ TEST(Voxel, CountsOverlapOnce) {
   EXPECT_GT(std::abs(v.solid_volume() - solid_volume(p)), 0.5 * lens);
 }
 
+TEST(Voxel, MarksExactlyTheCellsWhoseCentreLiesInASphere) {
+  // The count finds each sphere's cells run by run along a row; the definition tests every cell.
+  // Overlapping spheres of radii spread 1:20, some reaching beyond the region: the counts must be
+  // equal, cell for cell (no tolerance: both apply the same test to the same cell centres).
+  ParticleStore p;
+  std::mt19937_64 rng(7);
+  std::uniform_real_distribution<double> u(-1.0, 1.0), s(0.0, 1.0);
+  for (int q = 0; q < 300; ++q)
+    p.add(Vec3(0.0055 * u(rng), 0.0055 * u(rng), 0.0035 + 0.004 * u(rng)), 5e-5 + 9.5e-4 * s(rng), 2650.0, 0);
+  const CylinderRegion region{0.005, 0.0, 0.007};
+  const double cell = 1e-4;  // 100 x 100 x 70 cells, 1 to 20 per smallest diameter
+  const VoxelCount v = voxel_count(p, region, cell);
+  const long nxy = static_cast<long>(std::ceil(2.0 * region.radius / cell));
+  const long nz = static_cast<long>(std::ceil((region.z_max - region.z_min) / cell));
+  std::size_t expected = 0;
+  for (long k = 0; k < nz; ++k)
+    for (long j = 0; j < nxy; ++j)
+      for (long i = 0; i < nxy; ++i) {
+        const Vec3 c(-region.radius + (i + 0.5) * cell, -region.radius + (j + 0.5) * cell, (k + 0.5) * cell);
+        if (c.z() > region.z_max || c.x() * c.x() + c.y() * c.y() > region.radius * region.radius) continue;
+        for (std::size_t q = 0; q < p.size(); ++q) {
+          const Vec3 d = c - p.position[q];
+          if (d.x() * d.x() + d.y() * d.y() + d.z() * d.z() <= p.radius[q] * p.radius[q]) {
+            ++expected;
+            break;
+          }
+        }
+      }
+  EXPECT_GT(expected, 50000u);  // the test spans many cells
+  EXPECT_EQ(v.solid_cells, expected);
+}
+
 namespace {
 // Area of the star of a disc of radius s whose centre is at distance c > s from the origin
 // (the convex hull of the origin and the disc): two tangent triangles, L s with L = sqrt(c^2 - s^2),
