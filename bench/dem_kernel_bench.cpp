@@ -17,6 +17,10 @@
 //   BM_ParticleCount/particles/threads
 //                                   full steps of 1000 to 100000 equal spheres of 2 mm packed
 //                                   and loaded the same way, timed as BM_DenseHertzCylinder.
+//   BM_SmallLoop/omp_region         a sum over 155 items on one thread: omp_region = 1 in an
+//                                   OpenMP parallel-for region (what the kernel's loops were),
+//                                   0 through reduce_indices (dem/parallel_loops.h), which skips
+//                                   OpenMP for loops too small to share.
 // Run: build/bench/dem_kernel_bench [--benchmark_filter=...]. The dense packing is generated once
 // and cached as dense_hertz_20000.csv in the working directory, the fractal ones as
 // relaxed_fractal_<ratio>_<count>.csv and, loaded, loaded_fractal_<ratio>_<count>.csv and
@@ -25,15 +29,18 @@
 
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <iomanip>
 #include <map>
 #include <random>
+#include <vector>
 
 #ifdef _OPENMP
 #include <omp.h>
 #endif
 
 #include "dem/neighbour_search.h"
+#include "dem/parallel_loops.h"
 #include "dem/specimen.h"
 #include "dem/system.h"
 
@@ -382,6 +389,28 @@ void BM_ParticleCount(benchmark::State& state) {
   time_steps(state, sys);
 }
 
+void BM_SmallLoop(benchmark::State& state) {
+#ifdef _OPENMP
+  const int threads_before = omp_get_max_threads();
+  omp_set_num_threads(1);
+#endif
+  const std::vector<double> v(155, 1.0);  // one value per grain of tests/app/oedometer_short.prm
+  const bool omp_region = state.range(0) != 0;
+  for (auto _ : state) {
+    double sum = 0.0;
+    if (omp_region) {
+#pragma omp parallel for reduction(+ : sum) schedule(static) if (v.size() > kParallelThreshold)
+      for (std::size_t i = 0; i < v.size(); ++i) sum += v[i];
+    } else {
+      sum = reduce_indices(v.size(), 0.0, [&](std::size_t i) { return v[i]; }, std::plus<double>());
+    }
+    benchmark::DoNotOptimize(sum);
+  }
+#ifdef _OPENMP
+  omp_set_num_threads(threads_before);
+#endif
+}
+
 }  // namespace
 
 BENCHMARK(BM_DenseHertzCylinder)
@@ -400,4 +429,5 @@ BENCHMARK(BM_ParticleCount)
     ->ArgsProduct({{1000, 3000, 10000, 30000, 100000}, {1, 2}})
     ->ArgNames({"particles", "threads"})
     ->Unit(benchmark::kMillisecond)->MinTime(3.0)->UseRealTime();
+BENCHMARK(BM_SmallLoop)->Arg(1)->Arg(0)->ArgName("omp_region")->Unit(benchmark::kNanosecond)->UseRealTime();
 BENCHMARK_MAIN();

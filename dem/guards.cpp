@@ -60,6 +60,10 @@ std::optional<GuardReport> check_guards(const System& system, const GuardLimits&
       return report("non-finite", i, "position, velocity or spin is not finite",
                     "the run became unstable: lower Numerics/time step safety (or Numerics/fixed time step) or Numerics/time "
                     "step update interval");
+    // travel = |v| dt / r > limit, compared squared: the guards run every few steps over every
+    // particle and pair, and a square root or a hypot per item is most of their cost.
+    const double reach = limits.max_step_travel * p.radius[i];
+    if (p.velocity[i].squaredNorm() * dt * dt <= reach * reach) continue;
     const double travel = p.velocity[i].norm() * dt / p.radius[i];
     if (travel > limits.max_step_travel)
       return report("runaway motion", i,
@@ -73,14 +77,18 @@ std::optional<GuardReport> check_guards(const System& system, const GuardLimits&
   const auto& pairs = system.pair_list();
   for (std::size_t k = 0; k < pairs.size(); ++k) {
     const auto& c = pairs[k];
+    // overlap = r_i + r_j - |x_j - x_i| > limit r_min <=> |x_j - x_i| < r_i + r_j - limit r_min,
+    // compared squared first: most pairs of the lists are far from it.
+    const double r_min = std::min(p.radius[c.i], p.radius[c.j]);
+    const double closest = p.radius[c.i] + p.radius[c.j] - limits.max_overlap * r_min;
+    if (!(closest > 0.0) || !((p.position[c.j] - p.position[c.i]).squaredNorm() < closest * closest)) continue;
+    const double overlap = p.radius[c.i] + p.radius[c.j] - (p.position[c.j] - p.position[c.i]).norm();
+    if (!(overlap > limits.max_overlap * r_min)) continue;
     // Pieces of one original grain start inside it, and a fragment inherits its parent's
     // overlaps with the parent's siblings while they are released: exempt.
     if (origins_known && p.origin[c.i] == p.origin[c.j] && (p.generation[c.i] > 0 || p.generation[c.j] > 0))
       continue;
     if (system.pair_released_part(k) > 0.0) continue;  // an overlap being released on purpose
-    const double r_min = std::min(p.radius[c.i], p.radius[c.j]);
-    const double overlap = p.radius[c.i] + p.radius[c.j] - (p.position[c.j] - p.position[c.i]).norm();
-    if (!(overlap > limits.max_overlap * r_min)) continue;
     // A grain loaded beyond its strength breaks at the next breakage check; until then its
     // contacts' overlaps are what the law gives for the load, however deep. Under a chain of
     // large grains at high stress such a grain is a small fragment: one of 39 um carrying the
@@ -133,7 +141,9 @@ std::optional<GuardReport> check_guards(const System& system, const GuardLimits&
     }
     for (const auto& cy : walls.cylinders) {
       if (x.z() < cy.z_min || x.z() > cy.z_max) continue;
-      const double rho = std::hypot(x.x() - cy.center.x(), x.y() - cy.center.y());
+      const double dx = x.x() - cy.center.x(), dy = x.y() - cy.center.y();
+      if (dx * dx + dy * dy <= (cy.radius + r) * (cy.radius + r)) continue;
+      const double rho = std::hypot(dx, dy);
       if (rho > cy.radius + r)
         return report("escaped", i, "its centre is " + num(rho - cy.radius) + " m outside cylinder '" + cy.name + "'",
                       "grains were pushed through the lateral wall: raise Container/wall normal stiffness or lower "

@@ -77,10 +77,11 @@ VoxelCount voxel_count(const ParticleStore& p, const CylinderRegion& region, dou
   auto centre = [&](long i, double origin) { return origin + (static_cast<double>(i) + 0.5) * cell; };
   // The cells of a row whose centre lies within distance^2 `reach2` of coordinate c along it, in
   // exact arithmetic (run_of_indices settles the ends by the floating-point test).
+  const double inv_cell = 1.0 / cell;  // an estimate only: a product is cheaper than a quotient
   auto estimate = [&](double c, double reach2) {
     const double h = std::sqrt(std::max(0.0, reach2));
-    return std::pair<long, long>(static_cast<long>(std::ceil((c - h - x0) / cell - 0.5)),
-                                 static_cast<long>(std::floor((c + h - x0) / cell - 0.5)));
+    return std::pair<long, long>(static_cast<long>(std::ceil((c - h - x0) * inv_cell - 0.5)),
+                                 static_cast<long>(std::floor((c + h - x0) * inv_cell - 0.5)));
   };
   // The region's cells of each row j: those whose centre lies in the disc of radius R; layers
   // whose centre lies above z_max are not the region's.
