@@ -8,7 +8,7 @@
 #pragma once
 
 #include <cstddef>
-#include <vector>
+#include <memory>
 
 #ifdef _OPENMP
 #include <omp.h>
@@ -52,7 +52,10 @@ T reduce_indices(std::size_t n, T identity, const Body& body, const Combine& com
     return total;
   }
 #ifdef _OPENMP
-  std::vector<T> block(static_cast<std::size_t>(omp_get_max_threads()), identity);
+  // One plain array element per thread (not std::vector<bool>, whose elements share words).
+  const auto threads = static_cast<std::size_t>(omp_get_max_threads());
+  std::unique_ptr<T[]> block(new T[threads]);
+  for (std::size_t t = 0; t < threads; ++t) block[t] = identity;
 #pragma omp parallel
   {
     T local = identity;
@@ -60,7 +63,7 @@ T reduce_indices(std::size_t n, T identity, const Body& body, const Combine& com
     for (std::size_t i = 0; i < n; ++i) local = combine(local, body(i));
     block[static_cast<std::size_t>(omp_get_thread_num())] = local;
   }
-  for (const T& b : block) total = combine(total, b);
+  for (std::size_t t = 0; t < threads; ++t) total = combine(total, block[t]);
 #endif
   return total;
 }

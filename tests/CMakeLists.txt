@@ -14,6 +14,7 @@ add_executable(dem_unit_tests
   unit/test_neighbour_search.cpp
   unit/test_particle_store.cpp
   unit/test_system.cpp
+  unit/test_parallel_loops.cpp
   unit/test_measurements.cpp
   unit/test_specimen.cpp
   unit/test_breakage.cpp
