@@ -26,9 +26,9 @@ bool StepLoop::active(const std::string& phase) const {
 
 void StepLoop::step() {
   using clock = std::chrono::steady_clock;
-  // One clock reading per phase: a phase ends when the next begins (the skipped phases between
-  // them cost a test each). A reading costs about 25 ns on the 2-core VM, 1 % of a bare step of
-  // 155 grains for each phase timed with two.
+  // One clock reading per phase: a phase ends where the next begins (the skipped phases between
+  // them cost a test each). Two readings per phase added 3 % to a step of 155 grains
+  // (docs/performance.md, "The scene's loop against the bare kernel").
   auto t = clock::now();
   for (auto& p : phases_) {
     if (p.hooks.empty()) continue;
