@@ -1,5 +1,7 @@
 #include "dem/neighbour_search.h"
 
+#include "dem/parallel_loops.h"
+
 #include <algorithm>
 #include <cmath>
 #include <numeric>
@@ -141,45 +143,50 @@ void HierarchicalGrid::find_pairs(const ParticleStore& p, const std::vector<doub
 #endif
   std::vector<std::vector<std::pair<std::uint32_t, std::uint32_t>>> local(
       static_cast<std::size_t>(nthreads));
-#pragma omp parallel if (n > 4096)
-  {
-    int t = 0;
-#ifdef _OPENMP
-    t = omp_get_thread_num();
-#endif
-    auto& out = local[static_cast<std::size_t>(t)];
-#pragma omp for schedule(static)
-    for (std::size_t i = 0; i < n; ++i) {
-      const Vec3& xi = p.position[i];
-      const double ri = p.radius[i];
-      const double ai = margin[i];
-      const int li = level_of_[i];
-      for (int l = 0; l <= li; ++l) {
-        const Level& L = levels_[static_cast<std::size_t>(l)];
-        if (L.count == 0) continue;
-        const double reach = ri + ai + L.max_reach;
-        const Vec3 a = xi - Vec3::Constant(reach) - origin_;
-        const Vec3 b = xi + Vec3::Constant(reach) - origin_;
-        const std::int64_t x0 = axis_cell(a.x(), L.cell, L.nx), x1 = axis_cell(b.x(), L.cell, L.nx);
-        const std::int64_t y0 = axis_cell(a.y(), L.cell, L.ny), y1 = axis_cell(b.y(), L.cell, L.ny);
-        const std::int64_t z0 = axis_cell(a.z(), L.cell, L.nz), z1 = axis_cell(b.z(), L.cell, L.nz);
-        for (std::int64_t ix = x0; ix <= x1; ++ix)
-          for (std::int64_t iy = y0; iy <= y1; ++iy) {
-            // Cells z0..z1 of the column (ix, iy) are consecutive: one run of members.
-            const std::size_t column = static_cast<std::size_t>((ix * L.ny + iy) * L.nz);
-            const std::uint32_t m_end = L.begin[column + static_cast<std::size_t>(z1) + 1];
-            for (std::uint32_t m = L.begin[column + static_cast<std::size_t>(z0)]; m < m_end; ++m) {
-              const std::uint32_t j = L.members[m];
-              if (l == li && j <= i) continue;
-              const double cut = (ri + p.radius[j]) + (ai + margin[j]);
-              if ((p.position[j] - xi).squaredNorm() < cut * cut) {
-                const auto ii = static_cast<std::uint32_t>(i);
-                out.emplace_back(std::min(ii, j), std::max(ii, j));
-              }
+  // Particle i's candidate pairs with the particles of levels 0 to its own (of its own level,
+  // those with j > i), appended to `out`.
+  auto find_partners = [&](std::size_t i, std::vector<std::pair<std::uint32_t, std::uint32_t>>& out) {
+    const Vec3& xi = p.position[i];
+    const double ri = p.radius[i];
+    const double ai = margin[i];
+    const int li = level_of_[i];
+    for (int l = 0; l <= li; ++l) {
+      const Level& L = levels_[static_cast<std::size_t>(l)];
+      if (L.count == 0) continue;
+      const double reach = ri + ai + L.max_reach;
+      const Vec3 a = xi - Vec3::Constant(reach) - origin_;
+      const Vec3 b = xi + Vec3::Constant(reach) - origin_;
+      const std::int64_t x0 = axis_cell(a.x(), L.cell, L.nx), x1 = axis_cell(b.x(), L.cell, L.nx);
+      const std::int64_t y0 = axis_cell(a.y(), L.cell, L.ny), y1 = axis_cell(b.y(), L.cell, L.ny);
+      const std::int64_t z0 = axis_cell(a.z(), L.cell, L.nz), z1 = axis_cell(b.z(), L.cell, L.nz);
+      for (std::int64_t ix = x0; ix <= x1; ++ix)
+        for (std::int64_t iy = y0; iy <= y1; ++iy) {
+          // Cells z0..z1 of the column (ix, iy) are consecutive: one run of members.
+          const std::size_t column = static_cast<std::size_t>((ix * L.ny + iy) * L.nz);
+          const std::uint32_t m_end = L.begin[column + static_cast<std::size_t>(z1) + 1];
+          for (std::uint32_t m = L.begin[column + static_cast<std::size_t>(z0)]; m < m_end; ++m) {
+            const std::uint32_t j = L.members[m];
+            if (l == li && j <= i) continue;
+            const double cut = (ri + p.radius[j]) + (ai + margin[j]);
+            if ((p.position[j] - xi).squaredNorm() < cut * cut) {
+              const auto ii = static_cast<std::uint32_t>(i);
+              out.emplace_back(std::min(ii, j), std::max(ii, j));
             }
           }
-      }
+        }
     }
+  };
+  if (!share_among_threads(n)) {
+    for (std::size_t i = 0; i < n; ++i) find_partners(i, local[0]);
+  } else {
+#ifdef _OPENMP
+#pragma omp parallel
+    {
+      auto& out = local[static_cast<std::size_t>(omp_get_thread_num())];
+#pragma omp for schedule(static)
+      for (std::size_t i = 0; i < n; ++i) find_partners(i, out);
+    }
+#endif
   }
   // Sorted by (i, j): a counting sort on i, then each particle's few partners in order.
   first_count_.assign(n + 1, 0);

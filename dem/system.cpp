@@ -464,7 +464,7 @@ System::PairEnergy System::compute_pair_forces() {
   const std::size_t n = p.size();
   std::size_t chunks = 1;
 #ifdef _OPENMP
-  if (npairs > kParallelThreshold) chunks = static_cast<std::size_t>(std::max(1, omp_get_max_threads()));
+  if (share_among_threads(npairs)) chunks = static_cast<std::size_t>(omp_get_max_threads());
 #endif
   chunk_particle_.assign(chunks + 1, n);
   chunk_pair_.assign(chunks + 1, npairs);
