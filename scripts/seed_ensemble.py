@@ -31,6 +31,11 @@ one with its standard error (the seeds paired; a pair shares a specimen and stre
 path). Both are positive where b's measure is larger in magnitude: a steeper slope is positive.
 Writes DIR/ensemble_runs.csv, DIR/ensemble.md and DIR/ensemble.png (each run's slopes
 against its steps, one colour per preset, the means with their standard errors).
+
+A run that fails (a stability guard, say) does not stop the others: the ensemble goes on, the
+failed run's measures are left empty, the means and the paired ratios are taken over the runs
+that completed, ensemble.md lists each failed run with demfe's message, and the script exits
+with status 1 once the outputs are written.
 """
 import argparse
 import concurrent.futures
@@ -116,6 +121,11 @@ def stage_e(result, target):
     return float("nan")
 
 
+def measure_names(ranges, e_targets):
+    return (["steps", "wall_s", "particles", "yield_MPa", "D", "slope"] + [range_name(lo, hi) for lo, hi in ranges]
+            + [e_name(t) for t in e_targets])
+
+
 def measures(out, ranges, e_targets):
     with open(os.path.join(out, "summary.json")) as f:
         summary = json.load(f)
@@ -136,6 +146,7 @@ def measures(out, ranges, e_targets):
         m[range_name(lo, hi)] = compression_slope(result, sorted(result["stages"]), (lo, hi))
     for t in e_targets:
         m[e_name(t)] = stage_e(result, t)
+    assert list(m) == measure_names(ranges, e_targets)
     return m
 
 
@@ -182,7 +193,7 @@ def fmt(x, digits=4):
     return "" if not math.isfinite(x) else f"{x:.{digits}g}"
 
 
-def write_outputs(out, runs, presets, seeds, names, stats, diffs, ranges):
+def write_outputs(out, runs, presets, seeds, names, stats, diffs, ranges, failed):
     with open(os.path.join(out, "ensemble_runs.csv.tmp"), "w", newline="") as f:
         w = csv.writer(f)
         w.writerow(["preset", "seed"] + names)
@@ -195,6 +206,9 @@ def write_outputs(out, runs, presets, seeds, names, stats, diffs, ranges):
     for p in presets:
         for s in seeds:
             lines.append(f"| {preset_label(p)} | {s} | " + " | ".join(fmt(runs[(p, s)][k]) for k in names) + " |")
+    if failed:
+        lines += ["", "Failed runs (their measures left empty, out of the means and the paired ratios):", ""]
+        lines += [f"- {preset_label(p)}, seed {s}: {msg}" for (p, s), msg in sorted(failed.items())]
     lines += ["", f"Over the seeds {', '.join(map(str, seeds))}: mean ± standard deviation (standard error of the mean)", "",
               "| measure | " + " | ".join(preset_label(p) for p in presets) + " |", "|---|" + "---|" * len(presets)]
     for k in names:
@@ -277,31 +291,33 @@ def main():
                     raise SystemExit(f"--demfe {a.demfe}: not an executable (build first, or give its path)")
                 jobs.append((p, s, out, sets))
 
+    failed = {}  # (preset, seed): demfe's message
+
     def one(job):
         p, s, out, sets = job
         try:
             wall, steps = demfe_run(a.demfe, a.scene, out, sets, preset_path(p))
         except RunFailed as e:
-            raise SystemExit(f"{out}: the run failed: {e}")
+            failed[(p, s)] = str(e)
+            print(f"{out}: the run failed: {e}", flush=True)
+            return
         print(f"{out}: {steps} steps in {wall:.0f} s", flush=True)
 
-    # A failed run stops the ensemble: the runs not started are cancelled, those running finish.
     with concurrent.futures.ThreadPoolExecutor(max_workers=a.jobs) as pool:
-        futures = [pool.submit(one, j) for j in jobs]
-        try:
-            for f in futures:
-                f.result()
-        except SystemExit:
-            pool.shutdown(cancel_futures=True)
-            raise
+        for f in [pool.submit(one, j) for j in jobs]:
+            f.result()
 
-    runs = {(p, s): measures(os.path.join(a.out, f"{preset_label(p)}_s{s}"), ranges, e_targets)
+    names = measure_names(ranges, e_targets)
+    runs = {(p, s): dict.fromkeys(names, float("nan")) if (p, s) in failed else
+            measures(os.path.join(a.out, f"{preset_label(p)}_s{s}"), ranges, e_targets)
             for p in presets for s in seeds}
-    names = list(runs[(presets[0], seeds[0])].keys())
     stats, diffs = summarise(runs, presets, seeds, names)
-    write_outputs(a.out, runs, presets, seeds, names, stats, diffs, ranges)
+    write_outputs(a.out, runs, presets, seeds, names, stats, diffs, ranges, failed)
     with open(os.path.join(a.out, "ensemble.md")) as f:
         print(f.read())
+    if failed:
+        raise SystemExit(f"{len(failed)} of {len(runs)} runs failed (listed in {os.path.join(a.out, 'ensemble.md')}); "
+                         "the summary is over the runs that completed")
 
 
 if __name__ == "__main__":

@@ -12,6 +12,9 @@
 2. Refusals (non-zero exit, naming the cause): a reused run made with another --set value, a
    reused run of another preset, a missing run with no demfe to make it, a reversed slope
    range, Scene/seed given by --set.
+   A run that fails (demfe = /bin/false) does not stop the ensemble: the outputs are written
+   with that run listed as failed and left out of its preset's mean and the paired ratios, and
+   the exit status is non-zero.
 3. The short crushing oedometer (SCENE) over seeds 1 and 2 with the production preset, two at a
    time: both runs complete, the two seeds draw different specimens (their voids ratios at the
    first stage differ), and running the same command again reuses both.
@@ -140,6 +143,23 @@ def main():
     expect_refusal(ensemble(script, good, seeds="1,2,3,4"), ["--demfe", "/nonexistent/demfe"], "a missing run without demfe")
     expect_refusal(ensemble(script, good, "--slope-range", "21e6:8e6"), ["--slope-range", "21e6:8e6"], "a reversed range")
     expect_refusal(ensemble(script, good, "--set", "Scene/seed=4"), ["Scene/seed", "--seeds"], "a seed by --set")
+
+    one_failed = os.path.join(work, "one_failed")
+    shutil.copytree(good, one_failed)
+    shutil.rmtree(os.path.join(one_failed, "production_s3"))
+    for name in ("ensemble.md", "ensemble_runs.csv"):
+        os.remove(os.path.join(one_failed, name))
+    r = ensemble(script, one_failed, "--slope-range", "8e6:21e6", demfe="/bin/false")
+    expect_refusal(r, ["1 of 6 runs failed"], "an ensemble with a failed run")
+    md = open(os.path.join(one_failed, "ensemble.md")).read()
+    if "- production, seed 3: exit code 1" not in md:
+        fail("ensemble.md does not list the failed run:\n" + md)
+    prod2 = stats([-K[("production", s)] for s in (1, 2)])
+    paired2 = stats([K[("production", s)] / K[("reference", s)] - 1 for s in (1, 2)])
+    for w in ["| slope_8_21MPa | %.4g ± %.2g (%.2g) | %.4g ± %.2g (%.2g) |" % (ref + prod2),
+              "%+.1f %% (%.1f %%) |" % (100 * paired2[0], 100 * paired2[2])]:
+        if w not in md:
+            fail(f"with seed 3 of production failed, ensemble.md lacks {w!r}:\n{md}")
 
     # 3. Real runs of the short crushing oedometer, two at a time.
     real = os.path.join(work, "real")
