@@ -782,7 +782,7 @@ std::vector<std::string> Scene::effects_table() const {
     t.push_back(row("breakage checks", b.check_mode == "interval"
                                            ? "every " + fmt(b.check_interval) + " s of simulated time"
                                            : "when the unbalanced ratio < " + fmt(b.relaxation_ratio) +
-                                                 " (at least " + std::to_string(b.minimum_check_steps) +
+                                                 " and no fragments are being released (at least " + std::to_string(b.minimum_check_steps) +
                                                  " steps apart, at most " + fmt(b.check_interval) + " s)"));
   } else {
     t.push_back(row("breakage", "none"));
@@ -1509,10 +1509,14 @@ RunStatus Scene::run(const RunOptions& options) {
           rp.last_check_time = -std::numeric_limits<double>::infinity();
         }
       }
+      // In relaxation mode the sample counts as relaxed only once the fragments of the last
+      // breakages have been pushed apart: while their overlap is being released the forces on
+      // them are not yet those of the new packing, however small the unbalanced force.
       const double since = sys.time() - rp.last_check_time;
       const bool due = relaxation ? sys.step_count() - rp.last_check_step >= prm_.breakage.minimum_check_steps &&
                                         (since >= prm_.breakage.check_interval ||
-                                         sys.unbalanced_force_ratio() <= prm_.breakage.relaxation_ratio)
+                                         (sys.unbalanced_force_ratio() <= prm_.breakage.relaxation_ratio &&
+                                          !sys.overlap_release_running()))
                                   : since >= prm_.breakage.check_interval;
       if (due) breakage_check();
     });
@@ -1520,9 +1524,11 @@ RunStatus Scene::run(const RunOptions& options) {
       // A stage (or a strain increment of the triaxial shear) ends when a check at equilibrium
       // breaks nothing and the fragments of the last breakage have had a check interval to
       // relax (the reference study cycled 0.003 s between checks); in relaxation mode the
-      // sample must also be below the ratio.
+      // sample must also be below the ratio, with no fragments still being released.
       if (sys.time() - rp.last_break_time < prm_.breakage.check_interval) return false;
-      if (relaxation && sys.unbalanced_force_ratio() > prm_.breakage.relaxation_ratio) return false;
+      if (relaxation &&
+          (sys.unbalanced_force_ratio() > prm_.breakage.relaxation_ratio || sys.overlap_release_running()))
+        return false;
       const auto t0 = clock::now();
       const bool none = breakage_check() == 0;
       loop.add_time("breakage", std::chrono::duration<double>(clock::now() - t0).count());

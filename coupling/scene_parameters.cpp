@@ -396,8 +396,9 @@ void BreakageSection::declare(ParameterHandler& prm) {
                     "reference study. Accuracy and stability knob [-].");
   prm.declare_entry("check mode", "interval", Selection("interval|relaxation"),
                     "When breakage is checked: every check interval of simulated time, or when "
-                    "the unbalanced-force ratio falls below the relaxation ratio (at the latest "
-                    "after the check interval). Accuracy knob.");
+                    "the unbalanced-force ratio falls below the relaxation ratio and no split "
+                    "grain's fragments are still being released (at the latest after the check "
+                    "interval). Accuracy knob.");
   prm.declare_entry("check interval", "0.003", Double(1e-12),
                     "Simulated time between breakage checks of the whole sample [s]. Accuracy "
                     "knob (the reference study used 0.003 s).");

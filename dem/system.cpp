@@ -86,6 +86,10 @@ void System::release_overlap(GlobalId a, GlobalId b, double overlap, std::uint32
   lists_valid_ = false;  // the pair entry picks the release up at the rebuild
 }
 
+bool System::overlap_release_running() const {
+  return std::any_of(releases_.begin(), releases_.end(), [this](const auto& kv) { return kv.second.end > steps_; });
+}
+
 std::vector<System::ActiveRelease> System::active_releases(GlobalId id) const {
   std::vector<ActiveRelease> out;
   for (const auto& [key, r] : releases_) {

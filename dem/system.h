@@ -209,6 +209,8 @@ class System {
     std::uint32_t steps_left = 0;
   };
   std::vector<ActiveRelease> active_releases(GlobalId id) const;
+  // True while any overlap release has steps left.
+  bool overlap_release_running() const;
 
   // History lookup by global ids: the shear force on b from a [N] (zero when the pair has none).
   Vec3 shear_history(GlobalId a, GlobalId b) const;

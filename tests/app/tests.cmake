@@ -72,6 +72,14 @@ add_test(NAME app.cemented_line_above_uncemented
 set_tests_properties(app.cemented_line_above_uncemented PROPERTIES LABELS app TIMEOUT 60
   FIXTURES_REQUIRED cemented_pair)
 
+# Relaxation-mode breakage checks on the short crushing scene: after a check that broke grains
+# the next comes only once the fragments' overlap is released, and quiet stages are checked
+# before the check interval (tests/tools/check_relaxation_checks.py). About 30 s.
+add_test(NAME app.breakage_relaxation_checks
+  COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/tools/check_relaxation_checks.py $<TARGET_FILE:demfe>
+    ${_app}/oedometer_crushing_short.prm ${CMAKE_CURRENT_BINARY_DIR}/app_runs/breakage_relaxation_checks)
+set_tests_properties(app.breakage_relaxation_checks PROPERTIES LABELS app TIMEOUT ${DEMFE_APP_TIMEOUT})
+
 # A script of scripts/ checked on the output of an app test: app.SCRIPT runs
 # tests/tools/check_SCRIPT.py with scripts/SCRIPT.py, the run directory of app test RUN and a work
 # directory, after the tests that set up FIXTURE (RUN among them).

@@ -380,9 +380,11 @@ TEST(OverlapRelease, ForceGrowsFromZeroToTheFullLawOverTheReleaseSteps) {
     sys.compute_forces();
   }
   EXPECT_NEAR(sys.particles().force[b].norm(), full * std::pow(0.5, 1.5), 1e-9 * full);
+  EXPECT_TRUE(sys.overlap_release_running());  // what relaxation-mode breakage checks wait for
   for (std::uint32_t k = 0; k < n; ++k) {
     sys.integrate();
     sys.compute_forces();
   }
   EXPECT_NEAR(sys.particles().force[b].norm(), full, 1e-9 * full);
+  EXPECT_FALSE(sys.overlap_release_running());
 }
