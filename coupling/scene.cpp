@@ -782,8 +782,9 @@ std::vector<std::string> Scene::effects_table() const {
     t.push_back(row("breakage checks", b.check_mode == "interval"
                                            ? "every " + fmt(b.check_interval) + " s of simulated time"
                                            : "when the unbalanced ratio < " + fmt(b.relaxation_ratio) +
-                                                 " and no fragments are being released (at least " + std::to_string(b.minimum_check_steps) +
-                                                 " steps apart, at most " + fmt(b.check_interval) + " s)"));
+                                                 " and no fragments are being released (at least " +
+                                                 std::to_string(b.minimum_check_steps) + " steps apart, at most " +
+                                                 fmt(b.check_interval) + " s)"));
   } else {
     t.push_back(row("breakage", "none"));
   }
