@@ -121,11 +121,6 @@ def stage_e(result, target):
     return float("nan")
 
 
-def measure_names(ranges, e_targets):
-    return (["steps", "wall_s", "particles", "yield_MPa", "D", "slope"] + [range_name(lo, hi) for lo, hi in ranges]
-            + [e_name(t) for t in e_targets])
-
-
 def measures(out, ranges, e_targets):
     with open(os.path.join(out, "summary.json")) as f:
         summary = json.load(f)
@@ -146,7 +141,6 @@ def measures(out, ranges, e_targets):
         m[range_name(lo, hi)] = compression_slope(result, sorted(result["stages"]), (lo, hi))
     for t in e_targets:
         m[e_name(t)] = stage_e(result, t)
-    assert list(m) == measure_names(ranges, e_targets)
     return m
 
 
@@ -307,10 +301,12 @@ def main():
         for f in [pool.submit(one, j) for j in jobs]:
             f.result()
 
-    names = measure_names(ranges, e_targets)
-    runs = {(p, s): dict.fromkeys(names, float("nan")) if (p, s) in failed else
-            measures(os.path.join(a.out, f"{preset_label(p)}_s{s}"), ranges, e_targets)
-            for p in presets for s in seeds}
+    done = {(p, s): measures(os.path.join(a.out, f"{preset_label(p)}_s{s}"), ranges, e_targets)
+            for p in presets for s in seeds if (p, s) not in failed}
+    if not done:
+        raise SystemExit(f"all {len(failed)} runs failed; nothing to summarise")
+    names = list(next(iter(done.values())))
+    runs = {(p, s): done.get((p, s), dict.fromkeys(names, float("nan"))) for p in presets for s in seeds}
     stats, diffs = summarise(runs, presets, seeds, names)
     write_outputs(a.out, runs, presets, seeds, names, stats, diffs, ranges, failed)
     with open(os.path.join(a.out, "ensemble.md")) as f:

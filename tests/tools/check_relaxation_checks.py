@@ -19,10 +19,7 @@ import os
 import subprocess
 import sys
 
-
-def fail(msg):
-    print("FAIL:", msg)
-    sys.exit(1)
+from script_check import fail
 
 
 def main():
