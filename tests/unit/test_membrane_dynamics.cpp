@@ -253,7 +253,7 @@ TEST(MembraneGuard, FoldedTriangleIsCountedAsInverted) {
 }
 
 TEST(MembraneThreads, ElementForcesDoNotDependOnTheThreadCount) {
-  // Above 4096 triangles the element forces run on all threads and each node gathers its corners
+  // Above 512 triangles the element forces run on all threads and each node gathers its corners
   // in triangle order, the order of the serial sweep: the nodal forces, the elastic energy and
   // the area and fold counts must come out bit for bit the same on one thread and on two.
   dealii::Triangulation<2, 3> tria;
@@ -264,7 +264,7 @@ TEST(MembraneThreads, ElementForcesDoNotDependOnTheThreadCount) {
   p.density = rho;
   p.wrinkling = Wrinkling::tension_field;
   Membrane m(tria, p);
-  ASSERT_GT(m.triangles().size(), 4096u);
+  ASSERT_GT(m.triangles().size(), 512u);
   m.set_pressure([](double) { return 1.0e4; });
   // A deformed state, stretched here and crumpled there, so that taut, wrinkled and slack
   // triangles all occur: each node moved by a smooth field plus a node-dependent jitter.
