@@ -1,12 +1,15 @@
 // What the scene's step loop costs over the bare DEM kernel (docs/performance.md, "Cost of
 // effects"). It reports, it asserts nothing, except that the two runs it compares took the same path.
-//   BM_SceneLoopOverBareKernel/history_interval
-//       tests/app/oedometer_short.prm (155 rigid Hertz–Mindlin grains of 2 mm, 1 MPa stages to
-//       3 MPa and back to 1 MPa, one thread), loaded from one packing file; plots off (they are
-//       drawn after the run). Each iteration runs the scene twice, in alternating order:
-//       - scene: Scene::run, with its phase timers, guards, history rows every history_interval
-//         steps (100 is the default, 20000 the regression scene's), stage records, log, summary
-//         and the particle VTU at the start and the end;
+//   BM_SceneLoopOverBareKernel/SCENE/history_interval/particle_interval/guard_interval (in steps,
+//   0 for the scene's own), one thread, the scene loaded from one packing file (made once by a
+//   run of the scene itself), plots off (they are drawn after the run):
+//     oedometer_short:   tests/app/oedometer_short.prm, 155 rigid Hertz–Mindlin grains of 2 mm,
+//                        1 MPa stages to 3 MPa and back to 1 MPa;
+//     compression_small: apps/scenes/compression_small.prm, 600 linear-spring grains, platen
+//                        compression to 15 % axial strain.
+//   Each iteration runs the scene twice, in alternating order:
+//       - scene: Scene::run, with its phase timers, the guards, history rows, stage records, log,
+//         summary and the particle VTU series (and at both ends);
 //       - bare:  the same System calls in the same order (time step, neighbours, forces,
 //         integration, load program, walls) in a plain loop, nothing else.
 //       Both end with the same step count and platen position (checked: a mismatch is reported as
@@ -19,6 +22,7 @@
 
 #include <chrono>
 #include <filesystem>
+#include <map>
 #include <sstream>
 #include <string>
 
@@ -33,26 +37,25 @@ namespace fs = std::filesystem;
 using demfe::coupling::Scene;
 using demfe::coupling::SceneParameters;
 
-const std::string kScene = std::string(DEMFE_SOURCE_DIR) + "/tests/app/oedometer_short.prm";
-
 fs::path work_directory() { return fs::temp_directory_path() / "demfe_scene_loop_bench"; }
 
-// The scene file with `overrides` (parameter-file text) read over it.
-SceneParameters scene_parameters(const std::string& overrides) {
+// The scene file with `overrides` (parameter-file text) read over it, on one thread.
+SceneParameters scene_parameters(const std::string& scene_file, const std::string& overrides) {
   dealii::ParameterHandler prm;
   SceneParameters::declare(prm);
-  prm.parse_input(kScene, "", /*skip_undefined=*/false, /*assert_mandatory=*/false);
+  prm.parse_input(scene_file, "", /*skip_undefined=*/false, /*assert_mandatory=*/false);
+  prm.parse_input_from_string("subsection Scene\n set threads = 1\nend\n");
   prm.parse_input_from_string(overrides);
   SceneParameters p;
   p.parse(prm);
   return p;
 }
 
-double run_scene(Scene& scene, const fs::path& dir) {
+double run_scene(Scene& scene, const std::string& scene_file, const fs::path& dir) {
   fs::remove_all(dir);
   demfe::coupling::RunOptions options;
   options.output_directory = dir.string();
-  options.scene_file = kScene;
+  options.scene_file = scene_file;
   const auto t0 = std::chrono::steady_clock::now();
   scene.run(options);
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
@@ -76,35 +79,39 @@ double run_bare(Scene& scene) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 }
 
-// The radius-expansion specimen of the scene, generated once and written as a packing file.
-const fs::path& packing_file() {
-  static const fs::path file = [] {
-    const fs::path dir = work_directory() / "generation";
-    Scene scene(scene_parameters("subsection Output\n set plots = false\nend\n"), fs::path(kScene).parent_path());
-    run_scene(scene, dir);
-    return dir / "packing_initial.csv";
-  }();
-  return file;
+// The scene's specimen, generated once by a run of the scene and written as a packing file.
+fs::path packing_file(const std::string& scene_file) {
+  static std::map<std::string, fs::path> files;
+  auto found = files.find(scene_file);
+  if (found != files.end()) return found->second;
+  const fs::path dir = work_directory() / ("generation_" + fs::path(scene_file).stem().string());
+  Scene scene(scene_parameters(scene_file, "subsection Output\n set plots = false\nend\n"),
+              fs::path(scene_file).parent_path());
+  run_scene(scene, scene_file, dir);
+  return files[scene_file] = dir / "packing_initial.csv";
 }
 
-void BM_SceneLoopOverBareKernel(benchmark::State& state) {
+void BM_SceneLoopOverBareKernel(benchmark::State& state, const std::string& scene_path) {
+  const std::string scene_file = std::string(DEMFE_SOURCE_DIR) + "/" + scene_path;
   std::ostringstream overrides;
-  overrides << "subsection Specimen\n set generation = file\n set packing file = " << packing_file().string()
-            << "\nend\nsubsection Output\n set plots = false\n set history interval = " << state.range(0)
-            << "\nend\n";
-  const SceneParameters parameters = scene_parameters(overrides.str());
-  const std::string scene_directory = fs::path(kScene).parent_path();
+  overrides << "subsection Specimen\n set generation = file\n set packing file = " << packing_file(scene_file).string()
+            << "\nend\nsubsection Output\n set plots = false\n set history interval = " << state.range(0) << "\n";
+  if (state.range(1) > 0) overrides << " set particle interval = " << state.range(1) << "\n";
+  overrides << "end\n";
+  if (state.range(2) > 0) overrides << "subsection Numerics\n set guard interval = " << state.range(2) << "\nend\n";
+  const SceneParameters parameters = scene_parameters(scene_file, overrides.str());
+  const std::string scene_directory = fs::path(scene_file).parent_path();
   double scene_seconds = 0.0, bare_seconds = 0.0;
   std::uint64_t steps = 0, iteration = 0;
   for (auto _ : state) {
     Scene with_loop(parameters, scene_directory), bare(parameters, scene_directory);
     double t_scene = 0.0, t_bare = 0.0;
     if (iteration++ % 2 == 0) {
-      t_scene = run_scene(with_loop, work_directory() / "scene");
+      t_scene = run_scene(with_loop, scene_file, work_directory() / "scene");
       t_bare = run_bare(bare);
     } else {
       t_bare = run_bare(bare);
-      t_scene = run_scene(with_loop, work_directory() / "scene");
+      t_scene = run_scene(with_loop, scene_file, work_directory() / "scene");
     }
     const auto& a = with_loop.system();
     const auto& b = bare.system();
@@ -126,10 +133,19 @@ void BM_SceneLoopOverBareKernel(benchmark::State& state) {
 
 }  // namespace
 
-BENCHMARK(BM_SceneLoopOverBareKernel)
-    ->Arg(100)
-    ->Arg(20000)
-    ->ArgName("history_interval")
+// Args: history interval, particle (VTU) interval and guard interval in steps, 0 for the scene's own.
+BENCHMARK_CAPTURE(BM_SceneLoopOverBareKernel, oedometer_short, std::string("tests/app/oedometer_short.prm"))
+    ->Args({100, 0, 0})
+    ->Args({20000, 0, 0})
+    ->ArgNames({"history_interval", "particle_interval", "guard_interval"})
+    ->Iterations(2)
+    ->UseManualTime()
+    ->Unit(benchmark::kSecond);
+BENCHMARK_CAPTURE(BM_SceneLoopOverBareKernel, compression_small, std::string("apps/scenes/compression_small.prm"))
+    ->Args({500, 0, 0})
+    ->Args({1000000000, 1000000000, 0})
+    ->Args({1000000000, 1000000000, 100})
+    ->ArgNames({"history_interval", "particle_interval", "guard_interval"})
     ->Iterations(2)
     ->UseManualTime()
     ->Unit(benchmark::kSecond);
