@@ -17,9 +17,9 @@ namespace demfe::membrane_fe {
 
 namespace {
 // Below this many triangles the element forces are computed on one thread. A triangle costs
-// about 65 ns (docs/performance.md, "Membrane element forces"), so 512 of them are some ten
-// times the price of a two-thread region; the main job's sleeve (1768 triangles) computes its
-// forces 1.75 times faster on two threads.
+// about 65 ns (docs/performance.md, "Membrane element forces"), so 512 of them take about 33 µs,
+// many times the microsecond or so of entering a parallel region; the main job's sleeve (1768
+// triangles) computes its forces 1.75 times faster on two threads.
 constexpr std::size_t kParallelTriangles = 512;
 
 Eigen::Vector3d to_eigen(const dealii::Tensor<1, 3>& t) { return {t[0], t[1], t[2]}; }
