@@ -131,23 +131,25 @@ void BM_SceneLoopOverBareKernel(benchmark::State& state, const std::string& scen
   state.counters["overhead_pct"] = 100.0 * (scene_seconds / bare_seconds - 1.0);
 }
 
+// Args: history interval, particle (VTU) interval and guard interval in steps, 0 for the scene's
+// own; two iterations per repetition, each timed by its scene run.
+void scene_loop_arguments(benchmark::internal::Benchmark* b) {
+  b->ArgNames({"history_interval", "particle_interval", "guard_interval"})
+      ->Iterations(2)
+      ->UseManualTime()
+      ->Unit(benchmark::kSecond);
+}
+
 }  // namespace
 
-// Args: history interval, particle (VTU) interval and guard interval in steps, 0 for the scene's own.
 BENCHMARK_CAPTURE(BM_SceneLoopOverBareKernel, oedometer_short, std::string("tests/app/oedometer_short.prm"))
     ->Args({100, 0, 0})
     ->Args({20000, 0, 0})
-    ->ArgNames({"history_interval", "particle_interval", "guard_interval"})
-    ->Iterations(2)
-    ->UseManualTime()
-    ->Unit(benchmark::kSecond);
+    ->Apply(scene_loop_arguments);
 BENCHMARK_CAPTURE(BM_SceneLoopOverBareKernel, compression_small, std::string("apps/scenes/compression_small.prm"))
     ->Args({500, 0, 0})
     ->Args({1000000000, 1000000000, 0})
     ->Args({1000000000, 1000000000, 100})
-    ->ArgNames({"history_interval", "particle_interval", "guard_interval"})
-    ->Iterations(2)
-    ->UseManualTime()
-    ->Unit(benchmark::kSecond);
+    ->Apply(scene_loop_arguments);
 
 BENCHMARK_MAIN();
