@@ -33,6 +33,38 @@ double contact_octahedral_stress(const System& system, std::size_t i) {
     if (wc.particle == i) add_contact_stress(stress, wc.arm, wc.force_on_particle, p.radius[i]);
   return octahedral_shear_stress(principal_stresses(stress).values);
 }
+
+// True when some particle may fail one of the particle or wall guards of check_guards: one sweep
+// with only their cheap first tests, each a superset of its guard's condition (a non-finite
+// component makes the sum of all nine non-finite). In a healthy state, nearly every pass, this
+// sweep is all the particle and wall guards cost; otherwise check_guards' own loops find and
+// report the first fault in their order. Before, those two loops over the particles took about
+// three quarters of a pass (perf annotate of apps/scenes/compression_small.prm with the guards
+// every step), the pair loop most of the rest.
+bool particles_may_fail(const System& system, const GuardLimits& limits) {
+  const ParticleStore& p = system.particles();
+  const double dt2 = system.time_step() * system.time_step();
+  const auto& walls = system.walls();
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    const Vec3& x = p.position[i];
+    const Vec3& v = p.velocity[i];
+    if (!std::isfinite(x.sum() + v.sum() + p.angular_velocity[i].sum())) return true;
+    const double r = p.radius[i];
+    const double reach = limits.max_step_travel * r;
+    if (v.squaredNorm() * dt2 > reach * reach) return true;
+    if (!p.is_grain(i)) continue;
+    for (const auto& w : walls.planes) {
+      const double d = w.distance(x);
+      if (d < -r || r - d > limits.max_overlap * r) return true;
+    }
+    for (const auto& cy : walls.cylinders) {
+      if (x.z() < cy.z_min || x.z() > cy.z_max) continue;
+      const double dx = x.x() - cy.center.x(), dy = x.y() - cy.center.y();
+      if (dx * dx + dy * dy > (cy.radius + r) * (cy.radius + r)) return true;
+    }
+  }
+  return false;
+}
 }  // namespace
 
 std::string GuardReport::message(std::uint64_t step) const {
@@ -55,7 +87,8 @@ std::optional<GuardReport> check_guards(const System& system, const GuardLimits&
     r.suggestion = suggestion;
     return std::optional<GuardReport>(r);
   };
-  for (std::size_t i = 0; i < p.size(); ++i) {
+  const bool particles_suspect = particles_may_fail(system, limits);
+  for (std::size_t i = 0; particles_suspect && i < p.size(); ++i) {
     if (!p.position[i].allFinite() || !p.velocity[i].allFinite() || !p.angular_velocity[i].allFinite())
       return report("non-finite", i, "position, velocity or spin is not finite",
                     "the run became unstable: lower Numerics/time step safety (or Numerics/fixed time step) or Numerics/time "
@@ -122,7 +155,7 @@ std::optional<GuardReport> check_guards(const System& system, const GuardLimits&
                     "press into their neighbours by about half their radius: raise Numerics/guard overlap");
   }
   const auto& walls = system.walls();
-  for (std::size_t i = 0; i < p.size(); ++i) {
+  for (std::size_t i = 0; particles_suspect && i < p.size(); ++i) {
     if (!p.is_grain(i)) continue;  // boundary balls touch no wall (the membrane wraps the platens)
     const Vec3& x = p.position[i];
     const double r = p.radius[i];

@@ -156,3 +156,22 @@ TEST(Guards, EscapedParticlesAreCaught) {
   r = expect_guard(out, "escaped");
   EXPECT_NE(r.detail.find("outside cylinder"), std::string::npos) << r.detail;
 }
+
+TEST(Guards, NonFinitePositionOrSpinIsCaught) {
+  System sys = pair_in_cylinder(1e-6);
+  sys.particles().angular_velocity[0].z() = std::numeric_limits<double>::infinity();
+  EXPECT_EQ(expect_guard(sys, "non-finite").particle, sys.particles().global_id[0]);
+  System other = pair_in_cylinder(1e-6);
+  other.particles().position[1].y() = -std::numeric_limits<double>::infinity();
+  EXPECT_EQ(expect_guard(other, "non-finite").particle, other.particles().global_id[1]);
+}
+
+TEST(Guards, ParticleFaultsAreReportedBeforeWallFaultsOfEarlierParticles) {
+  // The particle and wall guards share one screening sweep (dem/guards.cpp); the report must
+  // still follow the guards' order, non-finite values and runaway motion over all particles
+  // first, whatever particle the sweep meets first.
+  System sys = pair_in_cylinder(1e-6);
+  sys.particles().position[0].z() = -1.5e-3;  // escaped below the bottom platen
+  sys.particles().velocity[1].x() = std::numeric_limits<double>::quiet_NaN();
+  EXPECT_EQ(expect_guard(sys, "non-finite").particle, sys.particles().global_id[1]);
+}
